@@ -1,0 +1,35 @@
+cmake_minimum_required(VERSION 3.22)
+# C is declared too: PCL's config pulls VTK, whose MPI lookup needs a C compiler.
+project(dimkit VERSION 0.1.0 LANGUAGES C CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(DIMKIT_BUILD_TESTS "Build the GoogleTest suites" ON)
+option(DIMKIT_BUILD_BENCH "Build the benchmarks in bench/" ON)
+set(DIMKIT_SANITIZERS "" CACHE STRING "Semicolon list of sanitizers, e.g. address;undefined")
+
+list(APPEND CMAKE_MODULE_PATH "${CMAKE_CURRENT_SOURCE_DIR}/cmake")
+include(DimkitHelpers)
+include(DimkitDependencies)
+
+enable_testing()
+
+add_subdirectory(core)
+add_subdirectory(io)
+add_subdirectory(sim)
+add_subdirectory(gt)
+add_subdirectory(matching)
+add_subdirectory(eval)
+add_subdirectory(apps)
+if(DIMKIT_BUILD_TESTS)
+  add_subdirectory(tests)
+endif()
+if(DIMKIT_BUILD_BENCH)
+  add_subdirectory(bench)
+endif()

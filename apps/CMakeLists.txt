@@ -1,0 +1,15 @@
+# The subcommands live in a library so that tests call them in-process.
+dimkit_add_library(dimkit_apps
+  SRCS
+    commands.cc
+    info_command.cc
+  PUBLIC_DEPS
+    dimkit_core
+    dimkit_io
+    CLI11::CLI11
+    nlohmann_json::nlohmann_json
+)
+
+add_executable(dimkit main.cc)
+dimkit_target_defaults(dimkit)
+target_link_libraries(dimkit PRIVATE dimkit_apps)

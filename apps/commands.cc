@@ -1,0 +1,60 @@
+#include "apps/commands.h"
+
+#include <iostream>
+
+#include <CLI/CLI.hpp>
+
+#include "core/error.h"
+#include "core/progress.h"
+#include "io/atomic_file.h"
+
+namespace dimkit::apps {
+
+const std::vector<CommandSpec>& Commands() {
+  static const std::vector<CommandSpec> kCommands = {
+      {"info", "describe a scene, point cloud, raster or camera file", SetupInfo},
+  };
+  return kCommands;
+}
+
+int RunDimkit(int argc, const char* const* argv, std::ostream& out, std::ostream& err) {
+  CLI::App app{"dimkit: ground truth, dense matching and evaluation for aerial and satellite "
+               "imagery"};
+  app.name("dimkit");
+  app.require_subcommand(1);
+  app.set_version_flag("--version", "dimkit 0.1.0");
+  bool quiet = false;
+  app.add_flag("--quiet,-q", quiet, "no progress output on stderr")->configurable(false);
+  for (const CommandSpec& c : Commands()) {
+    CLI::App* sub = app.add_subcommand(c.name, c.summary);
+    c.setup(sub, &out);
+  }
+  app.parse_complete_callback([&] { Progress::SetQuiet(quiet); });
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp&) {
+    out << app.help();
+    return kExitOk;
+  } catch (const CLI::CallForAllHelp&) {
+    out << app.help("", CLI::AppFormatMode::All);
+    return kExitOk;
+  } catch (const CLI::CallForVersion&) {
+    out << "dimkit 0.1.0\n";
+    return kExitOk;
+  } catch (const CLI::ParseError& e) {
+    // Subcommand help: CLI11 raises CallForHelp from within the sub-app, handled above; any other
+    // parse error is bad usage.
+    err << "dimkit: " << e.what() << "\n";
+    err << "run 'dimkit --help' or 'dimkit <command> --help' for usage\n";
+    return kExitBadInput;
+  } catch (const InputError& e) {
+    err << "dimkit: " << e.what() << "\n";
+    return kExitBadInput;
+  } catch (const std::exception& e) {
+    err << "dimkit: error: " << e.what() << "\n";
+    return kExitFailure;
+  }
+  return kExitOk;
+}
+
+}  // namespace dimkit::apps

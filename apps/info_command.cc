@@ -1,0 +1,170 @@
+// dimkit info PATH [--json]: what a file holds, computed from its content (cli.md "Inspection").
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <iomanip>
+#include <limits>
+#include <ostream>
+
+#include <CLI/CLI.hpp>
+#include <nlohmann/json.hpp>
+
+#include "apps/commands.h"
+#include "core/error.h"
+#include "io/cloud_io.h"
+#include "io/las.h"
+#include "io/raster_io.h"
+#include "io/scene_io.h"
+
+namespace dimkit::apps {
+namespace {
+using nlohmann::json;
+
+std::string Extension(const std::string& path) {
+  std::string ext = std::filesystem::path(path).extension().string();
+  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return std::tolower(c); });
+  return ext;
+}
+
+json CloudInfo(const std::string& path) {
+  json j;
+  auto stream = io::OpenPointStream(path);
+  if (auto* las = dynamic_cast<io::LasReader*>(stream.get())) {
+    const io::LasHeader& h = las->Header();
+    j["las_version"] = StrCat(int(h.version_major), ".", int(h.version_minor));
+    j["point_format"] = h.point_format;
+    j["record_length"] = h.record_length;
+    j["header_points"] = h.point_count;
+    j["header_bounds"] = {h.min[0], h.min[1], h.min[2], h.max[0], h.max[1], h.max[2]};
+    j["scale"] = h.scale;
+    j["offset"] = h.offset;
+    j["software"] = h.generating_software;
+  }
+  const CloudSummary s = Summarise(stream.get());
+  j["format"] = Extension(path).substr(1);
+  j["points"] = s.points;
+  j["bounds"] = {s.min[0], s.min[1], s.min[2], s.max[0], s.max[1], s.max[2]};
+  return j;
+}
+
+json RasterInfoJson(const std::string& path) {
+  const io::RasterInfo info = io::ReadRasterInfo(path);
+  json j;
+  j["width"] = info.width;
+  j["height"] = info.height;
+  j["bands"] = info.bands;
+  j["type"] = info.type;
+  j["driver"] = info.driver;
+  if (info.has_palette) j["palette"] = true;
+  if (info.nodata) j["nodata"] = std::isnan(*info.nodata) ? json("nan") : json(*info.nodata);
+  if (info.geo) j["geotransform"] = info.geo->transform;
+  if (info.IsFloat()) {
+    const RasterF r = io::ReadFloatRaster(path);
+    uint64_t valid = 0;
+    float lo = std::numeric_limits<float>::infinity(), hi = -lo;
+    for (float v : r.Vector()) {
+      if (!IsValid(v)) continue;
+      ++valid;
+      lo = std::min(lo, v);
+      hi = std::max(hi, v);
+    }
+    j["valid"] = valid;
+    j["min"] = valid ? json(lo) : json(nullptr);
+    j["max"] = valid ? json(hi) : json(nullptr);
+  }
+  return j;
+}
+
+json JsonFileInfo(const std::string& path) {
+  const json raw = io::ReadJsonFile(path);
+  DIMKIT_REQUIRE(raw.is_object() && (raw.contains("model") || raw.contains("images")), path,
+                 ": neither a camera (no 'model') nor a scene manifest (no 'images')");
+  json j;
+  if (raw.contains("images")) {
+    const Scene s = io::ReadScene(path);
+    j["kind"] = "scene";
+    j["name"] = s.name;
+    j["crs"] = s.crs.empty() ? json(nullptr) : json(s.crs);
+    j["gsd"] = s.gsd ? json(*s.gsd) : json(nullptr);
+    j["images"] = json::array();
+    for (const auto& im : s.images) j["images"].push_back(im.id);
+    j["lidar"] = s.lidar;
+    j["gcp"] = !s.gcp_ground.empty();
+    return j;
+  }
+  if (raw["model"] == "rpc") {
+    // Validates the file fully but needs no CRS: the camera itself is not built.
+    const json& r = raw;
+    DIMKIT_REQUIRE(r.contains("rpc") && r["rpc"].is_string(), path,
+                   ": field 'rpc': expected a path string");
+    const RpcCoefficients c = io::ReadRpcCoefficients(io::ResolvePath(path, r["rpc"]));
+    j["kind"] = "camera";
+    j["model"] = "rpc";
+    j["width"] = r.value("width", 0);
+    j["height"] = r.value("height", 0);
+    j["center_lon_lat_h"] = {c.long_off, c.lat_off, c.height_off};
+    return j;
+  }
+  const auto cam = io::ReadCamera(path);
+  const auto* p = dynamic_cast<const PinholeCamera*>(cam.get());
+  j = io::PinholeToJson(*p);
+  j["kind"] = "camera";
+  return j;
+}
+
+void PrintText(const json& j, std::ostream& out, const std::string& indent = "") {
+  for (auto it = j.begin(); it != j.end(); ++it) {
+    out << indent << it.key() << ": ";
+    if (it->is_object()) {
+      out << "\n";
+      PrintText(*it, out, indent + "  ");
+    } else if (it->is_string()) {
+      out << it->get<std::string>() << "\n";
+    } else {
+      out << it->dump() << "\n";
+    }
+  }
+}
+
+}  // namespace
+
+void SetupInfo(CLI::App* sub, std::ostream* out) {
+  struct Args {
+    std::string path;
+    bool json = false;
+  };
+  auto args = std::make_shared<Args>();
+  sub->add_option("PATH", args->path,
+                  "scene manifest, point cloud (.las .ply .pcd .xyz), raster or camera JSON")
+      ->required();
+  sub->add_flag("--json", args->json, "print one JSON object instead of text");
+  sub->footer(
+      "Examples:\n"
+      "  dimkit info scene.json\n"
+      "  dimkit info lidar/tile_0.las --json   # points and bounds computed from the points\n"
+      "  dimkit info gt/a/depth.tif --json     # size, type, valid count, min, max");
+  sub->callback([args, out] {
+    const std::string& path = args->path;
+    DIMKIT_REQUIRE(std::filesystem::exists(path), path, ": no such file");
+    const std::string ext = Extension(path);
+    json j;
+    if (ext == ".json") {
+      j = JsonFileInfo(path);
+    } else if (ext == ".las" || ext == ".laz" || ext == ".ply" || ext == ".pcd" ||
+               ext == ".xyz") {
+      j = CloudInfo(path);
+      j["kind"] = "point_cloud";
+    } else {
+      j = RasterInfoJson(path);
+      j["kind"] = "raster";
+    }
+    j["path"] = path;
+    if (args->json) {
+      *out << j.dump(2) << "\n";
+    } else {
+      PrintText(j, *out);
+    }
+  });
+}
+
+}  // namespace dimkit::apps

@@ -1,0 +1,13 @@
+dimkit_add_library(dimkit_core
+  SRCS
+    camera.cc
+    error.cc
+    point_cloud.cc
+    progress.cc
+    rpc_camera.cc
+  PUBLIC_DEPS
+    Eigen3::Eigen
+  PRIVATE_DEPS
+    GDAL::GDAL
+    TBB::tbb
+)

@@ -1,0 +1,138 @@
+// Cameras: the one interface every module projects through.
+//
+// Project(X) maps a world point (metres, double) to (u, v, value): pixel column u, row v with the
+// centre of the top-left pixel at (0, 0), and value = depth along the optical axis (pinhole) or
+// ellipsoidal height in metres (RPC). Unproject is its inverse for a given value.
+// Batch versions take interleaved xyz / uvd arrays and are what the GT pipeline uses for millions
+// of Lidar points; a failed projection (behind the camera, outside the RPC's domain) yields NaN.
+#pragma once
+
+#include <array>
+#include <cstddef>
+#include <memory>
+#include <mutex>
+#include <string>
+
+#include <Eigen/Core>
+
+namespace dimkit {
+
+class Camera {
+ public:
+  virtual ~Camera() = default;
+
+  // "pinhole" or "rpc".
+  virtual std::string Model() const = 0;
+  virtual int Width() const = 0;
+  virtual int Height() const = 0;
+
+  // Returns false when X cannot be projected (behind a pinhole camera, RPC failure); *uvd is
+  // then left unspecified.
+  virtual bool Project(const Eigen::Vector3d& X, Eigen::Vector3d* uvd) const = 0;
+  // World point seen at pixel (u, v) with the given depth (pinhole) or height (RPC).
+  virtual Eigen::Vector3d Unproject(double u, double v, double value) const = 0;
+
+  // n points, xyz[3i..3i+2] -> uvd[3i..3i+2]; NaN triples where Project fails.
+  virtual void ProjectBatch(const double* xyz, size_t n, double* uvd) const;
+  // n pixels, uvd[3i..3i+2] -> xyz[3i..3i+2].
+  virtual void UnprojectBatch(const double* uvd, size_t n, double* xyz) const;
+
+  // True when the per-pixel value is a height (RPC) rather than a depth (pinhole).
+  virtual bool ValueIsHeight() const { return false; }
+};
+
+// OpenCV's Brown distortion model, coefficients as formats.md names them.
+struct Distortion {
+  double k1 = 0, k2 = 0, p1 = 0, p2 = 0, k3 = 0;
+  bool IsZero() const { return k1 == 0 && k2 == 0 && p1 == 0 && p2 == 0 && k3 == 0; }
+};
+
+// Pinhole camera of formats.md: x_cam = R (X - C), camera x right, y down, z forward;
+// (a, b) = (x/z, y/z) distorted by OpenCV's model, u = fx a' + cx, v = fy b' + cy.
+class PinholeCamera : public Camera {
+ public:
+  PinholeCamera(int width, int height, double fx, double fy, double cx, double cy,
+                const Distortion& distortion, const Eigen::Matrix3d& cam_from_world_rotation,
+                const Eigen::Vector3d& center);
+
+  std::string Model() const override { return "pinhole"; }
+  int Width() const override { return width_; }
+  int Height() const override { return height_; }
+  bool Project(const Eigen::Vector3d& X, Eigen::Vector3d* uvd) const override;
+  Eigen::Vector3d Unproject(double u, double v, double depth) const override;
+  void ProjectBatch(const double* xyz, size_t n, double* uvd) const override;
+
+  double fx() const { return fx_; }
+  double fy() const { return fy_; }
+  double cx() const { return cx_; }
+  double cy() const { return cy_; }
+  const Distortion& distortion() const { return distortion_; }
+  // World-to-camera rotation R.
+  const Eigen::Matrix3d& rotation() const { return rotation_; }
+  // Camera centre C in world coordinates (metres).
+  const Eigen::Vector3d& center() const { return center_; }
+  // Unit viewing direction (camera +z) in world coordinates.
+  Eigen::Vector3d ViewDirection() const { return rotation_.row(2).transpose(); }
+
+  // Normalised undistorted coordinates (a, b) -> distorted (a', b').
+  Eigen::Vector2d Distort(const Eigen::Vector2d& ab) const;
+  // Inverse of Distort by Newton iteration (converges to ~1e-15 for realistic lenses).
+  Eigen::Vector2d Undistort(const Eigen::Vector2d& ab_distorted) const;
+
+ private:
+  int width_, height_;
+  double fx_, fy_, cx_, cy_;
+  Distortion distortion_;
+  Eigen::Matrix3d rotation_;
+  Eigen::Vector3d center_;
+};
+
+// RPC00B coefficients (the 90 numbers of a _RPC.TXT / RPB file), in GDAL's convention: pixel 0
+// is the corner of the top-left pixel. Ground = (longitude, latitude, ellipsoidal height), WGS84.
+struct RpcCoefficients {
+  double line_off = 0, samp_off = 0, lat_off = 0, long_off = 0, height_off = 0;
+  double line_scale = 1, samp_scale = 1, lat_scale = 1, long_scale = 1, height_scale = 1;
+  std::array<double, 20> line_num{}, line_den{}, samp_num{}, samp_den{};
+};
+
+// RPC camera on GDAL's RPC transformer. World X, Y, Z in the scene CRS are converted to WGS84
+// (lon, lat, ellipsoidal height) through PROJ without ballpark transformations, so a missing
+// geoid grid or datum shift is an error rather than a silent offset.
+// correction: u' = u + c0 + c1 u + c2 v, v' = v + c3 + c4 u + c5 v (image space, after the RPC).
+class RpcCamera : public Camera {
+ public:
+  RpcCamera(int width, int height, const RpcCoefficients& rpc, const std::string& world_crs,
+            const std::array<double, 6>& correction = {0, 0, 0, 0, 0, 0});
+  ~RpcCamera() override;
+  RpcCamera(const RpcCamera&) = delete;
+  RpcCamera& operator=(const RpcCamera&) = delete;
+
+  std::string Model() const override { return "rpc"; }
+  int Width() const override { return width_; }
+  int Height() const override { return height_; }
+  bool ValueIsHeight() const override { return true; }
+  bool Project(const Eigen::Vector3d& X, Eigen::Vector3d* uvh) const override;
+  Eigen::Vector3d Unproject(double u, double v, double height) const override;
+  void ProjectBatch(const double* xyz, size_t n, double* uvh) const override;
+  void UnprojectBatch(const double* uvh, size_t n, double* xyz) const override;
+
+  const RpcCoefficients& coefficients() const { return rpc_; }
+  const std::array<double, 6>& correction() const { return correction_; }
+  const std::string& world_crs() const { return world_crs_; }
+
+ private:
+  void ApplyCorrection(double* u, double* v) const;
+  void RemoveCorrection(double* u, double* v) const;
+
+  int width_, height_;
+  RpcCoefficients rpc_;
+  std::string world_crs_;
+  std::array<double, 6> correction_;
+  // GDAL transformer and OGR transformations are not thread-safe: guard them.
+  mutable std::mutex mutex_;
+  void* transformer_ = nullptr;          // GDAL RPC transformer
+  void* world_to_wgs84_ = nullptr;       // OGRCoordinateTransformation*
+  void* wgs84_to_world_ = nullptr;
+};
+
+}  // namespace dimkit

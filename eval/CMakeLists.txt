@@ -1,0 +1,1 @@
+# dimkit_eval: see docs/architecture.md; sources arrive with its issue.

@@ -1,0 +1,1 @@
+# dimkit_gt: see docs/architecture.md; sources arrive with its issue.

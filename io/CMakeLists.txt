@@ -1,0 +1,15 @@
+dimkit_add_library(dimkit_io
+  SRCS
+    atomic_file.cc
+    cloud_io.cc
+    las.cc
+    pcl_cloud_io.cc
+    raster_io.cc
+    scene_io.cc
+  PUBLIC_DEPS
+    dimkit_core
+    nlohmann_json::nlohmann_json
+  PRIVATE_DEPS
+    GDAL::GDAL
+    dimkit_pcl
+)

@@ -1,0 +1,128 @@
+#include "io/cloud_io.h"
+
+#include <algorithm>
+#include <cerrno>
+#include <charconv>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+
+#include "core/error.h"
+#include "io/atomic_file.h"
+#include "io/las.h"
+
+namespace dimkit::io {
+namespace {
+
+// ASCII x y z per line, '#' starts a comment; extra columns are ignored.
+class XyzStream : public PointStream {
+ public:
+  explicit XyzStream(const std::string& path) : path_(path), in_(path) {
+    DIMKIT_REQUIRE(in_.good(), path, ": cannot open (missing or unreadable)");
+  }
+  std::string Name() const override { return path_; }
+
+  bool Next(size_t max_points, PointChunk* chunk) override {
+    chunk->Clear();
+    std::string line;
+    while (chunk->Size() < max_points && std::getline(in_, line)) {
+      ++line_no_;
+      const size_t hash = line.find('#');
+      if (hash != std::string::npos) line.resize(hash);
+      double v[3];
+      const char* p = line.data();
+      const char* end = line.data() + line.size();
+      int got = 0;
+      for (; got < 3; ++got) {
+        while (p < end && (*p == ' ' || *p == '\t' || *p == ',' || *p == '\r')) ++p;
+        if (p == end) break;
+        const auto r = std::from_chars(p, end, v[got]);
+        DIMKIT_REQUIRE(r.ec == std::errc(), path_, ": line ", line_no_, ": column ", got + 1,
+                       ": expected a number, got '", std::string(p, std::min(end, p + 20)), "'");
+        p = r.ptr;
+      }
+      if (got == 0) continue;  // blank or comment line
+      DIMKIT_REQUIRE(got == 3, path_, ": line ", line_no_, ": expected 'x y z', got ", got,
+                     " number(s)");
+      chunk->PushBack(v[0], v[1], v[2]);
+    }
+    return chunk->Size() > 0;
+  }
+
+ private:
+  std::string path_;
+  std::ifstream in_;
+  size_t line_no_ = 0;
+};
+
+// Owns an in-memory cloud and streams it.
+class OwnedCloudStream : public PointStream {
+ public:
+  OwnedCloudStream(PointCloud cloud, std::string name)
+      : cloud_(std::move(cloud)), inner_(&cloud_, name), name_(std::move(name)) {}
+  bool Next(size_t max_points, PointChunk* chunk) override { return inner_.Next(max_points, chunk); }
+  int64_t ExpectedCount() const override { return static_cast<int64_t>(cloud_.Size()); }
+  std::string Name() const override { return name_; }
+
+ private:
+  PointCloud cloud_;
+  MemoryPointStream inner_;
+  std::string name_;
+};
+
+}  // namespace
+
+CloudFormat CloudFormatOf(const std::string& path) {
+  std::string ext = std::filesystem::path(path).extension().string();
+  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return std::tolower(c); });
+  if (ext == ".las") return CloudFormat::kLas;
+  if (ext == ".ply") return CloudFormat::kPly;
+  if (ext == ".pcd") return CloudFormat::kPcd;
+  if (ext == ".xyz" || ext == ".txt") return CloudFormat::kXyz;
+  DIMKIT_REQUIRE(ext != ".laz", path, ": LAZ (compressed LAS) is not read; decompress it first, "
+                 "e.g. 'laszip -i in.laz -o out.las' or 'pdal translate in.laz out.las'");
+  throw InputError(StrCat(path, ": unknown point cloud extension '", ext,
+                          "' (expected .las, .ply, .pcd or .xyz)"));
+}
+
+std::unique_ptr<PointStream> OpenPointStream(const std::string& path) {
+  const CloudFormat format = CloudFormatOf(path);
+  DIMKIT_REQUIRE(std::filesystem::exists(path), path, ": no such file");
+  switch (format) {
+    case CloudFormat::kLas: return std::make_unique<LasReader>(path);
+    case CloudFormat::kXyz: return std::make_unique<XyzStream>(path);
+    default: return std::make_unique<OwnedCloudStream>(ReadPclCloud(path, format), path);
+  }
+}
+
+PointCloud ReadPointCloud(const std::string& path) {
+  auto stream = OpenPointStream(path);
+  PointCloud cloud;
+  if (stream->ExpectedCount() > 0) cloud.Reserve(static_cast<size_t>(stream->ExpectedCount()));
+  PointChunk chunk;
+  while (stream->Next(1 << 20, &chunk)) cloud.Append(chunk);
+  return cloud;
+}
+
+void WritePointCloud(const std::string& path, const PointCloud& cloud) {
+  const CloudFormat format = CloudFormatOf(path);
+  switch (format) {
+    case CloudFormat::kLas: WriteLas(path, cloud); return;
+    case CloudFormat::kXyz: {
+      AtomicOutput out(path);
+      {
+        std::FILE* f = std::fopen(out.TempPath().c_str(), "w");
+        DIMKIT_REQUIRE(f != nullptr, path, ": cannot open for writing");
+        for (size_t i = 0; i < cloud.Size(); ++i)
+          std::fprintf(f, "%.3f %.3f %.3f\n", cloud.x[i], cloud.y[i], cloud.z[i]);
+        const bool ok = std::fclose(f) == 0;
+        if (!ok) throw Error(StrCat(path, ": write failed"));
+      }
+      out.Commit();
+      return;
+    }
+    default: WritePclCloud(path, cloud, format);
+  }
+}
+
+}  // namespace dimkit::io

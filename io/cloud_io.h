@@ -1,0 +1,32 @@
+// Point cloud files of every kind dimkit reads, behind one PointStream.
+#pragma once
+
+#include <memory>
+#include <string>
+
+#include "core/point_cloud.h"
+
+namespace dimkit::io {
+
+enum class CloudFormat { kLas, kPly, kPcd, kXyz };
+
+// From the extension (case-insensitive): .las, .ply, .pcd, .xyz/.txt. .laz is refused with a
+// message to decompress; anything else is an InputError listing what is accepted.
+CloudFormat CloudFormatOf(const std::string& path);
+
+// Opens a point cloud file as a stream. LAS and XYZ stream from disk; PLY and PCD are loaded by
+// PCL first (PCL has no streaming reader), keeping double coordinates when the file has them.
+std::unique_ptr<PointStream> OpenPointStream(const std::string& path);
+
+// Reads a whole cloud into memory.
+PointCloud ReadPointCloud(const std::string& path);
+
+// Writes a cloud by extension: LAS 1.4 format 6, binary PLY / PCD with double x, y, z (PCL),
+// or ASCII XYZ with millimetre precision.
+void WritePointCloud(const std::string& path, const PointCloud& cloud);
+
+// PCL-backed parts, in their own translation unit (PCL headers are slow to compile).
+PointCloud ReadPclCloud(const std::string& path, CloudFormat format);
+void WritePclCloud(const std::string& path, const PointCloud& cloud, CloudFormat format);
+
+}  // namespace dimkit::io

@@ -1,0 +1,368 @@
+#include "io/las.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <filesystem>
+#include <limits>
+
+#include "core/error.h"
+#include "io/atomic_file.h"
+
+namespace dimkit::io {
+namespace {
+
+// LAS is little-endian; so is every machine dimkit targets (checked at compile time).
+static_assert(std::endian::native == std::endian::little, "LAS I/O assumes little-endian");
+
+template <typename T>
+T Get(const uint8_t* p) {
+  T v;
+  std::memcpy(&v, p, sizeof(T));
+  return v;
+}
+
+template <typename T>
+void Put(std::vector<uint8_t>* buf, size_t at, T value) {
+  std::memcpy(buf->data() + at, &value, sizeof(T));
+}
+
+std::string FixedString(const uint8_t* p, size_t n) {
+  std::string s(reinterpret_cast<const char*>(p), n);
+  s.erase(std::find(s.begin(), s.end(), '\0'), s.end());
+  while (!s.empty() && s.back() == ' ') s.pop_back();
+  return s;
+}
+
+uint16_t MinimumHeaderSize(int minor) { return minor <= 2 ? 227 : (minor == 3 ? 235 : 375); }
+
+constexpr size_t kLegacyHeaderSize = 227;
+constexpr size_t kHeader14Size = 375;
+
+}  // namespace
+
+int LasMinimumRecordLength(int f) {
+  static constexpr int kLengths[11] = {20, 28, 26, 34, 57, 63, 30, 36, 38, 59, 67};
+  return (f >= 0 && f <= 10) ? kLengths[f] : -1;
+}
+
+LasHeader ParseLasHeader(const uint8_t* d, size_t available, uint64_t file_size,
+                         const std::string& name) {
+  DIMKIT_REQUIRE(available >= 4 && std::memcmp(d, "LASF", 4) == 0, name,
+                 ": field 'file_signature': expected 'LASF', this is not a LAS file");
+  DIMKIT_REQUIRE(available >= kLegacyHeaderSize, name, ": truncated header: the file has ",
+                 file_size, " bytes, a LAS header needs at least ", kLegacyHeaderSize);
+  LasHeader h;
+  h.file_size = file_size;
+  h.file_source_id = Get<uint16_t>(d + 4);
+  h.global_encoding = Get<uint16_t>(d + 6);
+  h.version_major = d[24];
+  h.version_minor = d[25];
+  DIMKIT_REQUIRE(h.version_major == 1 && h.version_minor <= 4, name,
+                 ": field 'version': expected 1.0 to 1.4, got ", int(h.version_major), ".",
+                 int(h.version_minor));
+  h.system_identifier = FixedString(d + 26, 32);
+  h.generating_software = FixedString(d + 58, 32);
+  h.creation_day = Get<uint16_t>(d + 90);
+  h.creation_year = Get<uint16_t>(d + 92);
+  h.header_size = Get<uint16_t>(d + 94);
+  h.offset_to_point_data = Get<uint32_t>(d + 96);
+  h.number_of_vlrs = Get<uint32_t>(d + 100);
+  const uint8_t format_byte = d[104];
+  h.record_length = Get<uint16_t>(d + 105);
+  const uint32_t legacy_count = Get<uint32_t>(d + 107);
+  for (int i = 0; i < 5; ++i) h.points_by_return[i] = Get<uint32_t>(d + 111 + 4 * i);
+  for (int k = 0; k < 3; ++k) {
+    h.scale[k] = Get<double>(d + 131 + 8 * k);
+    h.offset[k] = Get<double>(d + 155 + 8 * k);
+    h.max[k] = Get<double>(d + 179 + 16 * k);
+    h.min[k] = Get<double>(d + 187 + 16 * k);
+  }
+
+  // LAZ marks compression in the two high bits of the point format byte.
+  DIMKIT_REQUIRE((format_byte & 0xC0) == 0, name, ": the file is LAZ-compressed (point format "
+                 "byte ", int(format_byte), "); decompress it to LAS first, e.g. with "
+                 "'laszip -i in.laz -o out.las' or 'pdal translate in.laz out.las'");
+  h.point_format = format_byte;
+  DIMKIT_REQUIRE(h.point_format <= 10, name, ": field 'point_data_format': expected 0 to 10, got ",
+                 int(h.point_format));
+  DIMKIT_REQUIRE(h.point_format <= 5 || h.version_minor >= 4, name,
+                 ": field 'point_data_format': format ", int(h.point_format),
+                 " needs LAS 1.4, the header says 1.", int(h.version_minor));
+
+  const uint16_t min_header = MinimumHeaderSize(h.version_minor);
+  DIMKIT_REQUIRE(h.header_size >= min_header, name, ": field 'header_size': LAS 1.",
+                 int(h.version_minor), " needs at least ", min_header, " bytes, got ",
+                 h.header_size);
+  DIMKIT_REQUIRE(h.header_size <= file_size && available >= min_header, name,
+                 ": truncated header: header_size is ", h.header_size, " bytes, the file has ",
+                 file_size);
+  DIMKIT_REQUIRE(h.offset_to_point_data >= h.header_size && h.offset_to_point_data <= file_size,
+                 name, ": field 'offset_to_point_data': ", h.offset_to_point_data,
+                 " is outside the file (header ends at ", h.header_size, ", file size ",
+                 file_size, ")");
+  const int min_record = LasMinimumRecordLength(h.point_format);
+  DIMKIT_REQUIRE(h.record_length >= min_record, name,
+                 ": field 'point_data_record_length': format ", int(h.point_format),
+                 " needs at least ", min_record, " bytes, got ", h.record_length);
+
+  h.point_count = legacy_count;
+  if (h.version_minor >= 4) {
+    const uint64_t count64 = Get<uint64_t>(d + 247);
+    for (int i = 0; i < 15; ++i) h.points_by_return[i] = Get<uint64_t>(d + 255 + 8 * i);
+    DIMKIT_REQUIRE(legacy_count == 0 || legacy_count == count64, name,
+                   ": field 'legacy_number_of_point_records' (", legacy_count,
+                   ") disagrees with 'number_of_point_records' (", count64, ")");
+    h.point_count = count64;
+  }
+  for (int k = 0; k < 3; ++k) {
+    DIMKIT_REQUIRE(std::isfinite(h.scale[k]) && h.scale[k] != 0, name, ": field '",
+                   "xyz"[k], "_scale_factor': expected a non-zero number, got ", h.scale[k]);
+    DIMKIT_REQUIRE(std::isfinite(h.offset[k]), name, ": field '", "xyz"[k],
+                   "_offset': not a finite number");
+  }
+  const uint64_t data_bytes = file_size - h.offset_to_point_data;
+  DIMKIT_REQUIRE(h.point_count <= data_bytes / h.record_length, name,
+                 ": field 'number_of_point_records': the header states ", h.point_count,
+                 " points of ", h.record_length, " bytes, the file holds ", data_bytes,
+                 " bytes of point data (", data_bytes / h.record_length,
+                 " points): truncated file or wrong count");
+  return h;
+}
+
+LasReader::LasReader(const std::string& path) : path_(path) {
+  std::error_code ec;
+  const auto size = std::filesystem::file_size(path, ec);
+  DIMKIT_REQUIRE(!ec, path, ": cannot open (", ec.message(), ")");
+  file_ = std::fopen(path.c_str(), "rb");
+  DIMKIT_REQUIRE(file_ != nullptr, path, ": cannot open for reading");
+  uint8_t head[kHeader14Size] = {};
+  const size_t got = std::fread(head, 1, sizeof(head), file_);
+  header_ = ParseLasHeader(head, got, size, path);
+  DIMKIT_REQUIRE(std::fseek(file_, static_cast<long>(header_.offset_to_point_data), SEEK_SET) == 0,
+                 path, ": cannot seek to the point data");
+}
+
+LasReader::~LasReader() {
+  if (file_) std::fclose(file_);
+}
+
+bool LasReader::Next(size_t max_points, PointChunk* chunk) {
+  const uint64_t remaining = header_.point_count - read_;
+  const size_t n = static_cast<size_t>(std::min<uint64_t>(remaining, max_points));
+  chunk->Resize(n);
+  if (n == 0) return false;
+  const size_t rec = header_.record_length;
+  buffer_.resize(n * rec);
+  const size_t got = std::fread(buffer_.data(), rec, n, file_);
+  DIMKIT_REQUIRE(got == n, path_, ": truncated point data: point ", read_ + got,
+                 " of ", header_.point_count, " could not be read");
+  const double sx = header_.scale[0], sy = header_.scale[1], sz = header_.scale[2];
+  const double ox = header_.offset[0], oy = header_.offset[1], oz = header_.offset[2];
+  const uint8_t* p = buffer_.data();
+  double* x = chunk->x.data();
+  double* y = chunk->y.data();
+  double* z = chunk->z.data();
+  uint16_t* intensity = chunk->intensity.data();
+  uint8_t* cls = chunk->classification.data();
+  uint8_t* ret = chunk->return_number.data();
+  uint8_t* nret = chunk->number_of_returns.data();
+  // Two loops rather than a branch per point: the legacy (0-5) and extended (6-10) layouts
+  // differ only in where the return bits and the class live.
+  if (header_.point_format <= 5) {
+    for (size_t i = 0; i < n; ++i, p += rec) {
+      x[i] = Get<int32_t>(p) * sx + ox;
+      y[i] = Get<int32_t>(p + 4) * sy + oy;
+      z[i] = Get<int32_t>(p + 8) * sz + oz;
+      intensity[i] = Get<uint16_t>(p + 12);
+      ret[i] = p[14] & 0x07;
+      nret[i] = (p[14] >> 3) & 0x07;
+      cls[i] = p[15] & 0x1F;
+    }
+  } else {
+    for (size_t i = 0; i < n; ++i, p += rec) {
+      x[i] = Get<int32_t>(p) * sx + ox;
+      y[i] = Get<int32_t>(p + 4) * sy + oy;
+      z[i] = Get<int32_t>(p + 8) * sz + oz;
+      intensity[i] = Get<uint16_t>(p + 12);
+      ret[i] = p[14] & 0x0F;
+      nret[i] = p[14] >> 4;
+      cls[i] = p[16];
+    }
+  }
+  read_ += n;
+  return true;
+}
+
+// ---------------------------------------------------------------------------------------------
+
+bool LasWriterOptions::Check(std::string* error) const {
+  if (version_minor != 2 && version_minor != 4) {
+    *error = "version_minor must be 2 (LAS 1.2, format 3) or 4 (LAS 1.4, format 6)";
+    return false;
+  }
+  for (double s : scale)
+    if (!(s > 0) || !std::isfinite(s)) {
+      *error = "scale must be positive";
+      return false;
+    }
+  return true;
+}
+
+struct LasWriter::Impl {
+  std::string path;
+  LasWriterOptions options;
+  std::unique_ptr<AtomicOutput> out;
+  std::FILE* file = nullptr;
+  uint64_t count = 0;
+  std::array<uint64_t, 15> by_return{};
+  std::array<double, 3> min{}, max{};
+  uint32_t point_offset = 0;
+  std::vector<uint8_t> buffer;
+  bool closed = false;
+
+  int Format() const { return options.version_minor == 4 ? 6 : 3; }
+  int RecordLength() const { return LasMinimumRecordLength(Format()); }
+
+  std::vector<uint8_t> Header() const {
+    const bool v14 = options.version_minor == 4;
+    std::vector<uint8_t> h(v14 ? kHeader14Size : kLegacyHeaderSize, 0);
+    std::memcpy(h.data(), "LASF", 4);
+    // Bit 4: CRS given as WKT, required with formats 6-10.
+    Put<uint16_t>(&h, 6, v14 ? 0x10 : 0);
+    h[24] = 1;
+    h[25] = static_cast<uint8_t>(options.version_minor);
+    std::memcpy(h.data() + 26, "dimkit", 6);
+    std::memcpy(h.data() + 58, options.software.data(), std::min<size_t>(31, options.software.size()));
+    Put<uint16_t>(&h, 94, static_cast<uint16_t>(h.size()));
+    Put<uint32_t>(&h, 96, point_offset);
+    Put<uint32_t>(&h, 100, options.crs_wkt.empty() ? 0 : 1);
+    h[104] = static_cast<uint8_t>(Format());
+    Put<uint16_t>(&h, 105, static_cast<uint16_t>(RecordLength()));
+    // 1.4 keeps the legacy fields zero when the count does not fit in 32 bits.
+    const bool legacy_fits = count <= std::numeric_limits<uint32_t>::max();
+    Put<uint32_t>(&h, 107, legacy_fits ? static_cast<uint32_t>(count) : 0);
+    for (int i = 0; i < 5; ++i)
+      Put<uint32_t>(&h, 111 + 4 * i, legacy_fits ? static_cast<uint32_t>(by_return[i]) : 0);
+    for (int k = 0; k < 3; ++k) {
+      Put<double>(&h, 131 + 8 * k, options.scale[k]);
+      Put<double>(&h, 155 + 8 * k, options.offset[k]);
+      Put<double>(&h, 179 + 16 * k, count ? max[k] : 0.0);
+      Put<double>(&h, 187 + 16 * k, count ? min[k] : 0.0);
+    }
+    if (v14) {
+      Put<uint64_t>(&h, 247, count);
+      for (int i = 0; i < 15; ++i) Put<uint64_t>(&h, 255 + 8 * i, by_return[i]);
+    }
+    return h;
+  }
+
+  std::vector<uint8_t> WktVlr() const {
+    if (options.crs_wkt.empty()) return {};
+    std::vector<uint8_t> v(54, 0);
+    const std::string user_id = "LASF_Projection", description = "OGC WKT";
+    std::copy(user_id.begin(), user_id.end(), v.begin() + 2);
+    Put<uint16_t>(&v, 18, 2112);  // OGC coordinate system WKT
+    Put<uint16_t>(&v, 20, static_cast<uint16_t>(options.crs_wkt.size() + 1));
+    std::copy(description.begin(), description.end(), v.begin() + 22);
+    v.insert(v.end(), options.crs_wkt.begin(), options.crs_wkt.end());
+    v.push_back(0);
+    return v;
+  }
+};
+
+LasWriter::LasWriter(const std::string& path, const LasWriterOptions& options)
+    : impl_(new Impl) {
+  std::string error;
+  DIMKIT_REQUIRE(options.Check(&error), path, ": LAS writer: ", error);
+  DIMKIT_REQUIRE(options.crs_wkt.size() < 65000, path, ": CRS WKT too long for a VLR");
+  impl_->path = path;
+  impl_->options = options;
+  impl_->out = std::make_unique<AtomicOutput>(path);
+  impl_->file = std::fopen(impl_->out->TempPath().c_str(), "wb");
+  DIMKIT_REQUIRE(impl_->file != nullptr, path, ": cannot open for writing");
+  const std::vector<uint8_t> vlr = impl_->WktVlr();
+  impl_->point_offset =
+      static_cast<uint32_t>((options.version_minor == 4 ? kHeader14Size : kLegacyHeaderSize) +
+                            vlr.size());
+  const std::vector<uint8_t> header = impl_->Header();
+  std::fwrite(header.data(), 1, header.size(), impl_->file);
+  std::fwrite(vlr.data(), 1, vlr.size(), impl_->file);
+}
+
+LasWriter::~LasWriter() {
+  if (impl_->file) std::fclose(impl_->file);
+}
+
+void LasWriter::Write(const PointChunk& pts) {
+  Impl& w = *impl_;
+  DIMKIT_CHECK(!w.closed);
+  const size_t n = pts.Size();
+  if (n == 0) return;
+  if (!w.options.has_offset) {
+    w.options.offset = {std::floor(pts.x[0] / 1000) * 1000, std::floor(pts.y[0] / 1000) * 1000,
+                        std::floor(pts.z[0] / 1000) * 1000};
+    w.options.has_offset = true;
+  }
+  if (w.count == 0) {
+    w.min = {pts.x[0], pts.y[0], pts.z[0]};
+    w.max = w.min;
+  }
+  const size_t rec = w.RecordLength();
+  w.buffer.assign(n * rec, 0);
+  const bool v14 = w.options.version_minor == 4;
+  const auto& s = w.options.scale;
+  const auto& o = w.options.offset;
+  for (size_t i = 0; i < n; ++i) {
+    uint8_t* p = w.buffer.data() + i * rec;
+    const double c[3] = {pts.x[i], pts.y[i], pts.z[i]};
+    for (int k = 0; k < 3; ++k) {
+      const double r = std::round((c[k] - o[k]) / s[k]);
+      DIMKIT_REQUIRE(r >= std::numeric_limits<int32_t>::min() &&
+                         r <= std::numeric_limits<int32_t>::max(),
+                     w.path, ": coordinate ", c[k], " does not fit LAS int32 records with scale ",
+                     s[k], " and offset ", o[k]);
+      const int32_t ri = static_cast<int32_t>(r);
+      std::memcpy(p + 4 * k, &ri, 4);
+      // Bounds of the stored (quantised) values, as readers will see them.
+      const double stored = ri * s[k] + o[k];
+      w.min[k] = std::min(w.min[k], stored);
+      w.max[k] = std::max(w.max[k], stored);
+    }
+    std::memcpy(p + 12, &pts.intensity[i], 2);
+    const uint8_t ret = pts.return_number[i], nret = pts.number_of_returns[i];
+    if (v14) {
+      p[14] = static_cast<uint8_t>((ret & 0x0F) | ((nret & 0x0F) << 4));
+      p[16] = pts.classification[i];
+    } else {
+      p[14] = static_cast<uint8_t>((ret & 0x07) | ((nret & 0x07) << 3));
+      p[15] = pts.classification[i] & 0x1F;
+    }
+    if (ret >= 1 && ret <= (v14 ? 15 : 5)) ++w.by_return[ret - 1];
+  }
+  const size_t put = std::fwrite(w.buffer.data(), 1, w.buffer.size(), w.file);
+  if (put != w.buffer.size()) throw Error(StrCat(w.path, ": write failed (disk full?)"));
+  w.count += n;
+}
+
+void LasWriter::Close() {
+  Impl& w = *impl_;
+  DIMKIT_CHECK(!w.closed);
+  const std::vector<uint8_t> header = w.Header();
+  std::fseek(w.file, 0, SEEK_SET);
+  std::fwrite(header.data(), 1, header.size(), w.file);
+  const bool ok = std::fflush(w.file) == 0;
+  std::fclose(w.file);
+  w.file = nullptr;
+  if (!ok) throw Error(StrCat(w.path, ": write failed"));
+  w.out->Commit();
+  w.closed = true;
+}
+
+void WriteLas(const std::string& path, const PointCloud& cloud, const LasWriterOptions& options) {
+  LasWriter writer(path, options);
+  writer.Write(cloud);
+  writer.Close();
+}
+
+}  // namespace dimkit::io

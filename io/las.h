@@ -1,0 +1,96 @@
+// LAS 1.0-1.4 reader and writer, written here: no Debian package reads LAS.
+//
+// The reader streams point records in chunks (bounded memory for any file size), steps by the
+// header's record length (so extra bytes are skipped), uses the 64-bit counts of LAS 1.4, and
+// applies scale and offset in double. Every malformed header is an InputError naming the file
+// and the field. LAZ (compressed) files are refused with a message to decompress them first.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <cstdio>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "core/point_cloud.h"
+
+namespace dimkit::io {
+
+struct LasHeader {
+  uint8_t version_major = 1, version_minor = 2;
+  uint16_t file_source_id = 0, global_encoding = 0;
+  std::string system_identifier, generating_software;
+  uint16_t creation_day = 0, creation_year = 0;
+  uint16_t header_size = 0;
+  uint32_t offset_to_point_data = 0;
+  uint32_t number_of_vlrs = 0;
+  uint8_t point_format = 0;
+  uint16_t record_length = 0;
+  uint64_t point_count = 0;
+  std::array<uint64_t, 15> points_by_return{};
+  std::array<double, 3> scale{}, offset{}, min{}, max{};
+  uint64_t file_size = 0;  // of the file the header was read from
+};
+
+// Smallest record of each point data format 0-10, in bytes.
+int LasMinimumRecordLength(int point_format);
+
+// Parses and validates a header from the first bytes of a file. `size` is the whole file size
+// (used to check offsets and counts); `name` is used in messages.
+LasHeader ParseLasHeader(const uint8_t* data, size_t available, uint64_t file_size,
+                         const std::string& name);
+
+class LasReader : public PointStream {
+ public:
+  explicit LasReader(const std::string& path);
+  ~LasReader() override;
+  LasReader(const LasReader&) = delete;
+  LasReader& operator=(const LasReader&) = delete;
+
+  const LasHeader& Header() const { return header_; }
+  bool Next(size_t max_points, PointChunk* chunk) override;
+  int64_t ExpectedCount() const override { return static_cast<int64_t>(header_.point_count); }
+  std::string Name() const override { return path_; }
+
+ private:
+  std::string path_;
+  LasHeader header_;
+  std::FILE* file_ = nullptr;
+  uint64_t read_ = 0;
+  std::vector<uint8_t> buffer_;
+};
+
+struct LasWriterOptions {
+  // 2 -> LAS 1.2 point format 3; 4 -> LAS 1.4 point format 6.
+  int version_minor = 4;
+  // Coordinate resolution in metres (record = round((X - offset) / scale)).
+  std::array<double, 3> scale{0.001, 0.001, 0.001};
+  // Offset in metres; when unset, taken from the first chunk (rounded down to 1 km), which
+  // keeps int32 records in range for tiles up to +/- 2000 km at 1 mm.
+  bool has_offset = false;
+  std::array<double, 3> offset{0, 0, 0};
+  std::string crs_wkt;  // written as an OGC WKT VLR when non-empty
+  std::string software = "dimkit";
+  bool Check(std::string* error) const;
+};
+
+// Streams points into a LAS file; the header (count, bounds, returns) is completed by Close(),
+// which then moves the file into place. Without Close() nothing appears at `path`.
+class LasWriter {
+ public:
+  LasWriter(const std::string& path, const LasWriterOptions& options);
+  ~LasWriter();
+  void Write(const PointChunk& points);
+  void Close();
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+// Convenience: the whole cloud in one call.
+void WriteLas(const std::string& path, const PointCloud& cloud,
+              const LasWriterOptions& options = {});
+
+}  // namespace dimkit::io

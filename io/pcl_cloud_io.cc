@@ -1,0 +1,110 @@
+// PLY and PCD through PCL's generic PCLPointCloud2, which keeps each field's stored type: PCL's
+// typed clouds (PointXYZ) are float and would lose centimetres at projected coordinates.
+#include <cstring>
+
+#include <pcl/PCLPointCloud2.h>
+#include <pcl/console/print.h>
+#include <pcl/io/pcd_io.h>
+#include <pcl/io/ply_io.h>
+
+#include "core/error.h"
+#include "io/atomic_file.h"
+#include "io/cloud_io.h"
+
+namespace dimkit::io {
+namespace {
+
+double ReadAs(const uint8_t* p, uint8_t datatype) {
+  switch (datatype) {
+    case pcl::PCLPointField::INT8: { int8_t v; std::memcpy(&v, p, 1); return v; }
+    case pcl::PCLPointField::UINT8: return *p;
+    case pcl::PCLPointField::INT16: { int16_t v; std::memcpy(&v, p, 2); return v; }
+    case pcl::PCLPointField::UINT16: { uint16_t v; std::memcpy(&v, p, 2); return v; }
+    case pcl::PCLPointField::INT32: { int32_t v; std::memcpy(&v, p, 4); return v; }
+    case pcl::PCLPointField::UINT32: { uint32_t v; std::memcpy(&v, p, 4); return v; }
+    case pcl::PCLPointField::FLOAT32: { float v; std::memcpy(&v, p, 4); return v; }
+    case pcl::PCLPointField::FLOAT64: { double v; std::memcpy(&v, p, 8); return v; }
+    default: return std::numeric_limits<double>::quiet_NaN();
+  }
+}
+
+const pcl::PCLPointField* FindField(const pcl::PCLPointCloud2& c, const std::string& name) {
+  for (const auto& f : c.fields)
+    if (f.name == name) return &f;
+  return nullptr;
+}
+
+}  // namespace
+
+PointCloud ReadPclCloud(const std::string& path, CloudFormat format) {
+  pcl::console::setVerbosityLevel(pcl::console::L_ALWAYS);
+  pcl::PCLPointCloud2 blob;
+  Eigen::Vector4f origin;
+  Eigen::Quaternionf orientation;
+  int status = -1;
+  if (format == CloudFormat::kPly) {
+    pcl::PLYReader reader;
+    int version = 0;
+    status = reader.read(path, blob, origin, orientation, version, 0);
+  } else {
+    pcl::PCDReader reader;
+    int version = 0;
+    status = reader.read(path, blob, origin, orientation, version, 0);
+  }
+  DIMKIT_REQUIRE(status >= 0, path, ": PCL could not read the file (status ", status, ")");
+  const pcl::PCLPointField* fx = FindField(blob, "x");
+  const pcl::PCLPointField* fy = FindField(blob, "y");
+  const pcl::PCLPointField* fz = FindField(blob, "z");
+  DIMKIT_REQUIRE(fx && fy && fz, path, ": the cloud has no 'x', 'y', 'z' fields");
+  const pcl::PCLPointField* fi = FindField(blob, "intensity");
+  const size_t n = static_cast<size_t>(blob.width) * blob.height;
+  PointCloud cloud;
+  cloud.Reserve(n);
+  for (size_t i = 0; i < n; ++i) {
+    const uint8_t* p = blob.data.data() + i * blob.point_step;
+    const double x = ReadAs(p + fx->offset, fx->datatype);
+    const double y = ReadAs(p + fy->offset, fy->datatype);
+    const double z = ReadAs(p + fz->offset, fz->datatype);
+    if (!std::isfinite(x) || !std::isfinite(y) || !std::isfinite(z)) continue;  // PCL's NaN = none
+    const double inten = fi ? ReadAs(p + fi->offset, fi->datatype) : 0;
+    cloud.PushBack(x, y, z, 0, 1, 1,
+                   static_cast<uint16_t>(std::clamp(inten, 0.0, 65535.0)));
+  }
+  return cloud;
+}
+
+void WritePclCloud(const std::string& path, const PointCloud& cloud, CloudFormat format) {
+  pcl::PCLPointCloud2 blob;
+  blob.height = 1;
+  blob.width = static_cast<uint32_t>(cloud.Size());
+  const char* names[3] = {"x", "y", "z"};
+  for (int k = 0; k < 3; ++k) {
+    pcl::PCLPointField f;
+    f.name = names[k];
+    f.offset = 8 * k;
+    f.datatype = pcl::PCLPointField::FLOAT64;
+    f.count = 1;
+    blob.fields.push_back(f);
+  }
+  blob.point_step = 24;
+  blob.row_step = blob.point_step * blob.width;
+  blob.is_dense = true;
+  blob.data.resize(static_cast<size_t>(blob.row_step));
+  for (size_t i = 0; i < cloud.Size(); ++i) {
+    const double xyz[3] = {cloud.x[i], cloud.y[i], cloud.z[i]};
+    std::memcpy(blob.data.data() + i * 24, xyz, 24);
+  }
+  AtomicOutput out(path);
+  int status;
+  if (format == CloudFormat::kPly) {
+    pcl::PLYWriter writer;
+    status = writer.writeBinary(out.TempPath(), blob);
+  } else {
+    pcl::PCDWriter writer;
+    status = writer.writeBinary(out.TempPath(), blob);
+  }
+  if (status < 0) throw Error(StrCat(path, ": PCL could not write the file"));
+  out.Commit();
+}
+
+}  // namespace dimkit::io

@@ -1,0 +1,55 @@
+// Raster files: GDAL for GeoTIFF/PNG/anything GDAL reads, dimkit's own code for PFM.
+// All writes are atomic (see atomic_file.h).
+#pragma once
+
+#include <optional>
+#include <string>
+
+#include "core/raster.h"
+
+namespace dimkit::io {
+
+struct RasterInfo {
+  int width = 0, height = 0, bands = 0;
+  std::string type;     // GDAL data type name of band 1 ("Byte", "UInt16", "Float32", ...)
+  std::string driver;   // GDAL driver short name, or "PFM"
+  bool has_palette = false;
+  std::optional<double> nodata;  // band 1's declared nodata value
+  std::optional<GeoReference> geo;
+  bool IsFloat() const { return type == "Float32" || type == "Float64"; }
+};
+
+RasterInfo ReadRasterInfo(const std::string& path);
+
+// Band `band` (1-based) as float. The band's declared nodata becomes NaN; palette rasters are
+// read through their palette (value = the entry's grey level). PFM by extension.
+RasterF ReadFloatRaster(const std::string& path, int band = 1);
+
+// An image as grey in its native range (0-255 or 0-65535): one band as is, three or more bands
+// (RGB) as luminance 0.299 R + 0.587 G + 0.114 B; palettes through the palette.
+RasterF ReadGreyImage(const std::string& path);
+// The same rounded to 8 bits; 16-bit images are scaled by 255/65535.
+Image8 ReadGrey8(const std::string& path);
+
+// A mask: 255 where the stored (palette-resolved) value >= min_value, else 0.
+Mask ReadMask(const std::string& path, double min_value = 1);
+
+// Single-band float32 GeoTIFF, nodata = NaN, DEFLATE compressed; georeferenced if raster.Geo().
+void WriteFloatGeoTiff(const std::string& path, const RasterF& raster);
+// 8-bit single band; the format follows the extension (.png, .tif/.tiff).
+void WriteImage8(const std::string& path, const Image8& image);
+// 8-bit RGB (interleaved r, g, b per pixel, width*height*3 bytes), PNG.
+void WriteRgbPng(const std::string& path, int width, int height, const uint8_t* rgb);
+
+// Portable float map: "Pf" (grey) read and written; "PF" (colour) read as its first channel.
+// Rows are stored bottom to top; the sign of the scale gives the byte order.
+RasterF ReadPfm(const std::string& path);
+void WritePfm(const std::string& path, const RasterF& raster);
+
+// Any float raster by extension: .pfm -> PFM, else float GeoTIFF.
+void WriteFloatRaster(const std::string& path, const RasterF& raster);
+
+// Registers GDAL's drivers once (safe to call from anywhere).
+void EnsureGdal();
+
+}  // namespace dimkit::io

@@ -1,0 +1,611 @@
+#include "io/scene_io.h"
+
+#include <algorithm>
+#include <charconv>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <set>
+#include <sstream>
+
+#include <Eigen/Dense>
+#include <cpl_error.h>
+#include <gdal_priv.h>
+
+#include "core/error.h"
+#include "io/atomic_file.h"
+#include "io/raster_io.h"
+
+namespace dimkit::io {
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+namespace {
+
+std::string TypeName(const json& j) {
+  if (j.is_null()) return "null";
+  if (j.is_boolean()) return "a boolean";
+  if (j.is_number()) return "a number";
+  if (j.is_string()) return "a string";
+  if (j.is_array()) return "an array";
+  return "an object";
+}
+
+// A strict view of one JSON object: every accessor names file and field in its errors, and
+// Finish() rejects keys nobody asked for (typos must not pass silently).
+class Fields {
+ public:
+  Fields(const json& j, std::string file, std::string prefix)
+      : j_(j), file_(std::move(file)), prefix_(std::move(prefix)) {
+    DIMKIT_REQUIRE(j.is_object(), file_, ": ", prefix_.empty() ? "top level" : "field '" + prefix_ + "'",
+                   ": expected an object, got ", TypeName(j));
+  }
+
+  std::string Name(const std::string& key) const {
+    return prefix_.empty() ? key : prefix_ + "." + key;
+  }
+  bool Has(const std::string& key) {
+    seen_.insert(key);
+    return j_.contains(key) && !j_.at(key).is_null();
+  }
+  const json& Get(const std::string& key) {
+    seen_.insert(key);
+    DIMKIT_REQUIRE(j_.contains(key), file_, ": field '", Name(key), "' is missing");
+    return j_.at(key);
+  }
+  double Number(const std::string& key) {
+    const json& v = Get(key);
+    DIMKIT_REQUIRE(v.is_number(), file_, ": field '", Name(key), "': expected a number, got ",
+                   TypeName(v));
+    const double d = v.get<double>();
+    DIMKIT_REQUIRE(std::isfinite(d), file_, ": field '", Name(key), "': not a finite number");
+    return d;
+  }
+  double Positive(const std::string& key) {
+    const double d = Number(key);
+    DIMKIT_REQUIRE(d > 0, file_, ": field '", Name(key), "': expected a positive number, got ", d);
+    return d;
+  }
+  int PositiveInt(const std::string& key) {
+    const json& v = Get(key);
+    DIMKIT_REQUIRE(v.is_number_integer() && v.get<int64_t>() > 0 && v.get<int64_t>() < (1 << 30),
+                   file_, ": field '", Name(key), "': expected a positive integer, got ",
+                   v.dump());
+    return v.get<int>();
+  }
+  std::string String(const std::string& key) {
+    const json& v = Get(key);
+    DIMKIT_REQUIRE(v.is_string(), file_, ": field '", Name(key), "': expected a string, got ",
+                   TypeName(v));
+    return v.get<std::string>();
+  }
+  std::vector<double> Numbers(const std::string& key, size_t n) {
+    const json& v = Get(key);
+    DIMKIT_REQUIRE(v.is_array() && v.size() == n, file_, ": field '", Name(key),
+                   "': expected an array of ", n, " numbers");
+    std::vector<double> out;
+    for (size_t i = 0; i < n; ++i) {
+      DIMKIT_REQUIRE(v[i].is_number() && std::isfinite(v[i].get<double>()), file_, ": field '",
+                     Name(key), "[", i, "]': expected a number, got ", TypeName(v[i]));
+      out.push_back(v[i].get<double>());
+    }
+    return out;
+  }
+  void Finish() const {
+    for (auto it = j_.begin(); it != j_.end(); ++it) {
+      DIMKIT_REQUIRE(seen_.count(it.key()), file_, ": unknown field '", Name(it.key()),
+                     "' (misspelt? see formats.md)");
+    }
+  }
+  const std::string& File() const { return file_; }
+
+ private:
+  const json& j_;
+  std::string file_;
+  std::string prefix_;
+  std::set<std::string> seen_;
+};
+
+std::string RelativeTo(const std::string& path, const std::string& dir) {
+  if (path.empty()) return path;
+  std::error_code ec;
+  const fs::path rel = fs::relative(fs::absolute(path), fs::absolute(dir), ec);
+  return (ec || rel.empty()) ? path : rel.generic_string();
+}
+
+Eigen::Matrix3d ParseRotation(Fields& f) {
+  const json& r = f.Get("rotation");
+  DIMKIT_REQUIRE(r.is_array() && r.size() == 3, f.File(),
+                 ": field 'rotation': expected a 3x3 array (rows of the world-to-camera R)");
+  Eigen::Matrix3d R;
+  for (int i = 0; i < 3; ++i) {
+    DIMKIT_REQUIRE(r[i].is_array() && r[i].size() == 3, f.File(), ": field 'rotation[", i,
+                   "]': expected 3 numbers");
+    for (int k = 0; k < 3; ++k) {
+      DIMKIT_REQUIRE(r[i][k].is_number(), f.File(), ": field 'rotation[", i, "][", k,
+                     "]': expected a number, got ", TypeName(r[i][k]));
+      R(i, k) = r[i][k].get<double>();
+    }
+  }
+  const double ortho = (R * R.transpose() - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff();
+  DIMKIT_REQUIRE(ortho < 1e-6, f.File(), ": field 'rotation': not orthonormal (|R R^T - I| = ",
+                 ortho, ", expected < 1e-6)");
+  DIMKIT_REQUIRE(R.determinant() > 0, f.File(),
+                 ": field 'rotation': determinant is -1 (a reflection, not a rotation)");
+  return R;
+}
+
+// ---- CSV ------------------------------------------------------------------------------------
+
+std::vector<std::string> SplitCsv(const std::string& line) {
+  std::vector<std::string> out;
+  std::string cell;
+  for (char c : line) {
+    if (c == ',') { out.push_back(cell); cell.clear(); }
+    else if (c != '\r') cell += c;
+  }
+  out.push_back(cell);
+  for (auto& s : out) {
+    const size_t b = s.find_first_not_of(" \t"), e = s.find_last_not_of(" \t");
+    s = b == std::string::npos ? "" : s.substr(b, e - b + 1);
+  }
+  return out;
+}
+
+struct Csv {
+  std::string file;
+  std::map<std::string, size_t> columns;
+  std::vector<std::pair<size_t, std::vector<std::string>>> rows;  // (line number, cells)
+
+  bool HasColumn(const std::string& name) const { return columns.count(name) > 0; }
+  const std::string& Cell(size_t row, const std::string& col) const {
+    return rows[row].second[columns.at(col)];
+  }
+  double Number(size_t row, const std::string& col) const {
+    const std::string& s = Cell(row, col);
+    double v = 0;
+    const auto r = std::from_chars(s.data(), s.data() + s.size(), v);
+    DIMKIT_REQUIRE(!s.empty() && r.ec == std::errc() && r.ptr == s.data() + s.size() &&
+                       std::isfinite(v),
+                   file, ": line ", rows[row].first, ": column '", col,
+                   "': expected a number, got '", s, "'");
+    return v;
+  }
+};
+
+Csv ReadCsv(const std::string& path, const std::vector<std::string>& required,
+            const std::vector<std::string>& optional) {
+  std::ifstream in(path);
+  DIMKIT_REQUIRE(in.good(), path, ": cannot open (missing or unreadable)");
+  Csv csv;
+  csv.file = path;
+  std::string line;
+  size_t line_no = 0;
+  while (std::getline(in, line)) {
+    ++line_no;
+    if (line.find_first_not_of(" \t\r") == std::string::npos) continue;
+    const std::vector<std::string> cells = SplitCsv(line);
+    if (csv.columns.empty()) {
+      for (size_t i = 0; i < cells.size(); ++i) {
+        const std::string& name = cells[i];
+        const bool known = std::count(required.begin(), required.end(), name) ||
+                           std::count(optional.begin(), optional.end(), name);
+        std::string all;
+        for (const auto& c : required) all += (all.empty() ? "" : ",") + c;
+        for (const auto& c : optional) all += "," + c;
+        DIMKIT_REQUIRE(known, path, ": line ", line_no, ": unknown column '", name,
+                       "' (expected the header to name columns among: ", all, ")");
+        DIMKIT_REQUIRE(!csv.columns.count(name), path, ": line ", line_no, ": column '", name,
+                       "' appears twice");
+        csv.columns[name] = i;
+      }
+      for (const auto& r : required)
+        DIMKIT_REQUIRE(csv.columns.count(r), path, ": header line: required column '", r,
+                       "' is missing");
+      continue;
+    }
+    DIMKIT_REQUIRE(cells.size() == csv.columns.size(), path, ": line ", line_no, ": expected ",
+                   csv.columns.size(), " comma-separated values, got ", cells.size());
+    csv.rows.emplace_back(line_no, cells);
+  }
+  DIMKIT_REQUIRE(!csv.columns.empty(), path, ": empty file (a header line is required)");
+  return csv;
+}
+
+std::string FormatDouble(double v) {
+  std::ostringstream s;
+  s.precision(17);
+  s << v;
+  return s.str();
+}
+
+// ---- RPC ------------------------------------------------------------------------------------
+
+// GDAL's metadata keys for the ten scalars and four coefficient lists.
+const char* kRpcScalars[10] = {"LINE_OFF", "SAMP_OFF", "LAT_OFF", "LONG_OFF", "HEIGHT_OFF",
+                               "LINE_SCALE", "SAMP_SCALE", "LAT_SCALE", "LONG_SCALE",
+                               "HEIGHT_SCALE"};
+const char* kRpcLists[4] = {"LINE_NUM_COEFF", "LINE_DEN_COEFF", "SAMP_NUM_COEFF",
+                            "SAMP_DEN_COEFF"};
+
+double* ScalarSlot(RpcCoefficients* c, int i) {
+  double* slots[10] = {&c->line_off, &c->samp_off, &c->lat_off, &c->long_off, &c->height_off,
+                       &c->line_scale, &c->samp_scale, &c->lat_scale, &c->long_scale,
+                       &c->height_scale};
+  return slots[i];
+}
+std::array<double, 20>* ListSlot(RpcCoefficients* c, int i) {
+  std::array<double, 20>* slots[4] = {&c->line_num, &c->line_den, &c->samp_num, &c->samp_den};
+  return slots[i];
+}
+
+double ParseRpcNumber(const std::string& s, const std::string& path, const std::string& key) {
+  double v = 0;
+  std::string t = s;
+  if (!t.empty() && t[0] == '+') t.erase(0, 1);
+  const auto r = std::from_chars(t.data(), t.data() + t.size(), v);
+  DIMKIT_REQUIRE(!t.empty() && r.ec == std::errc() && std::isfinite(v), path, ": field '", key,
+                 "': expected a number, got '", s, "'");
+  return v;
+}
+
+// _RPC.TXT: "KEY: value [unit]" lines, coefficients as LINE_NUM_COEFF_1 ... _20.
+RpcCoefficients ParseRpcTxt(const std::string& path) {
+  std::ifstream in(path);
+  DIMKIT_REQUIRE(in.good(), path, ": cannot open (missing or unreadable)");
+  std::map<std::string, std::string> kv;
+  std::string line;
+  while (std::getline(in, line)) {
+    const size_t colon = line.find(':');
+    if (colon == std::string::npos) continue;
+    std::string key = line.substr(0, colon);
+    key.erase(std::remove_if(key.begin(), key.end(), ::isspace), key.end());
+    std::istringstream rest(line.substr(colon + 1));
+    std::string value;
+    rest >> value;
+    kv[key] = value;
+  }
+  RpcCoefficients c;
+  for (int i = 0; i < 10; ++i) {
+    DIMKIT_REQUIRE(kv.count(kRpcScalars[i]), path, ": field '", kRpcScalars[i],
+                   "' is missing (expected an RPC00B _RPC.TXT file)");
+    *ScalarSlot(&c, i) = ParseRpcNumber(kv[kRpcScalars[i]], path, kRpcScalars[i]);
+  }
+  for (int l = 0; l < 4; ++l)
+    for (int k = 0; k < 20; ++k) {
+      const std::string key = StrCat(kRpcLists[l], "_", k + 1);
+      DIMKIT_REQUIRE(kv.count(key), path, ": field '", key, "' is missing");
+      (*ListSlot(&c, l))[k] = ParseRpcNumber(kv[key], path, key);
+    }
+  return c;
+}
+
+// .RPB: "name = value;" and "name = ( v1, v2, ... );" inside BEGIN_GROUP = IMAGE.
+RpcCoefficients ParseRpb(const std::string& path) {
+  const std::string text = ReadTextFile(path);
+  std::map<std::string, std::vector<std::string>> kv;
+  size_t pos = 0;
+  while (pos < text.size()) {
+    const size_t eq = text.find('=', pos);
+    if (eq == std::string::npos) break;
+    const size_t semi = text.find(';', eq);
+    if (semi == std::string::npos) break;
+    std::string key = text.substr(pos, eq - pos);
+    key.erase(std::remove_if(key.begin(), key.end(), ::isspace), key.end());
+    std::string value = text.substr(eq + 1, semi - eq - 1);
+    std::replace_if(value.begin(), value.end(),
+                    [](char ch) { return ch == '(' || ch == ')' || ch == ',' || ch == '\n' ||
+                                         ch == '\r' || ch == '\t'; }, ' ');
+    std::istringstream vs(value);
+    std::vector<std::string> values;
+    for (std::string t; vs >> t;) values.push_back(t);
+    kv[key] = values;
+    pos = semi + 1;
+  }
+  const char* names[10] = {"lineOffset", "sampOffset", "latOffset", "longOffset", "heightOffset",
+                           "lineScale", "sampScale", "latScale", "longScale", "heightScale"};
+  const char* lists[4] = {"lineNumCoef", "lineDenCoef", "sampNumCoef", "sampDenCoef"};
+  RpcCoefficients c;
+  for (int i = 0; i < 10; ++i) {
+    DIMKIT_REQUIRE(kv.count(names[i]) && kv[names[i]].size() == 1, path, ": field '", names[i],
+                   "' is missing or not one number (expected an RPC00B .RPB file)");
+    *ScalarSlot(&c, i) = ParseRpcNumber(kv[names[i]][0], path, names[i]);
+  }
+  for (int l = 0; l < 4; ++l) {
+    DIMKIT_REQUIRE(kv.count(lists[l]) && kv[lists[l]].size() == 20, path, ": field '", lists[l],
+                   "': expected 20 coefficients");
+    for (int k = 0; k < 20; ++k)
+      (*ListSlot(&c, l))[k] = ParseRpcNumber(kv[lists[l]][k], path, lists[l]);
+  }
+  return c;
+}
+
+RpcCoefficients ReadRpcFromRaster(const std::string& path) {
+  EnsureGdal();
+  CPLPushErrorHandler(CPLQuietErrorHandler);
+  GDALDatasetH d = GDALOpen(path.c_str(), GA_ReadOnly);
+  CPLPopErrorHandler();
+  DIMKIT_REQUIRE(d != nullptr, path, ": cannot read RPC coefficients (not _RPC.TXT, .RPB, or a "
+                 "raster GDAL opens)");
+  char** md = GDALGetMetadata(d, "RPC");
+  GDALRPCInfoV2 info{};
+  const int ok = md ? GDALExtractRPCInfoV2(md, &info) : 0;
+  GDALClose(d);
+  DIMKIT_REQUIRE(ok, path, ": the raster has no RPC metadata");
+  RpcCoefficients c;
+  c.line_off = info.dfLINE_OFF; c.samp_off = info.dfSAMP_OFF; c.lat_off = info.dfLAT_OFF;
+  c.long_off = info.dfLONG_OFF; c.height_off = info.dfHEIGHT_OFF;
+  c.line_scale = info.dfLINE_SCALE; c.samp_scale = info.dfSAMP_SCALE;
+  c.lat_scale = info.dfLAT_SCALE; c.long_scale = info.dfLONG_SCALE;
+  c.height_scale = info.dfHEIGHT_SCALE;
+  for (int i = 0; i < 20; ++i) {
+    c.line_num[i] = info.adfLINE_NUM_COEFF[i]; c.line_den[i] = info.adfLINE_DEN_COEFF[i];
+    c.samp_num[i] = info.adfSAMP_NUM_COEFF[i]; c.samp_den[i] = info.adfSAMP_DEN_COEFF[i];
+  }
+  return c;
+}
+
+std::string Upper(std::string s) {
+  std::transform(s.begin(), s.end(), s.begin(), [](unsigned char ch) { return std::toupper(ch); });
+  return s;
+}
+
+}  // namespace
+
+std::string ResolvePath(const std::string& anchor_file, const std::string& relative) {
+  const fs::path rel(relative);
+  if (rel.is_absolute()) return rel.lexically_normal().string();
+  return (fs::absolute(anchor_file).parent_path() / rel).lexically_normal().string();
+}
+
+json ReadJsonFile(const std::string& path) {
+  const std::string text = ReadTextFile(path);
+  try {
+    return json::parse(text);
+  } catch (const json::parse_error& e) {
+    // nlohmann reports a byte offset; turn it into line:column for humans.
+    size_t line = 1, col = 1;
+    for (size_t i = 0; i + 1 < e.byte && i < text.size(); ++i) {
+      if (text[i] == '\n') { ++line; col = 1; } else { ++col; }
+    }
+    throw InputError(StrCat(path, ":", line, ":", col, ": invalid JSON"));
+  }
+}
+
+void WriteJsonFile(const std::string& path, const json& j) { WriteTextFile(path, j.dump(2) + "\n"); }
+
+RpcCoefficients ReadRpcCoefficients(const std::string& path) {
+  DIMKIT_REQUIRE(fs::exists(path), path, ": no such file");
+  const std::string up = Upper(path);
+  auto ends = [&](const std::string& s) { return up.size() >= s.size() && up.compare(up.size() - s.size(), s.size(), s) == 0; };
+  if (ends(".TXT")) return ParseRpcTxt(path);
+  if (ends(".RPB")) return ParseRpb(path);
+  return ReadRpcFromRaster(path);
+}
+
+void WriteRpcTxt(const std::string& path, const RpcCoefficients& rpc) {
+  std::ostringstream s;
+  s.precision(17);
+  const char* units[10] = {"pixels", "pixels", "degrees", "degrees", "meters",
+                           "pixels", "pixels", "degrees", "degrees", "meters"};
+  RpcCoefficients c = rpc;
+  for (int i = 0; i < 10; ++i) s << kRpcScalars[i] << ": " << *ScalarSlot(&c, i) << " " << units[i] << "\n";
+  for (int l = 0; l < 4; ++l)
+    for (int k = 0; k < 20; ++k) s << kRpcLists[l] << "_" << k + 1 << ": " << (*ListSlot(&c, l))[k] << "\n";
+  WriteTextFile(path, s.str());
+}
+
+std::unique_ptr<Camera> ReadCamera(const std::string& path, const std::string& world_crs) {
+  const json j = ReadJsonFile(path);
+  Fields f(j, path, "");
+  const std::string model = f.String("model");
+  if (model == "pinhole") {
+    const int w = f.PositiveInt("width"), h = f.PositiveInt("height");
+    const double fx = f.Positive("fx"), fy = f.Positive("fy");
+    const double cx = f.Number("cx"), cy = f.Number("cy");
+    Distortion d;
+    if (f.Has("distortion")) {
+      Fields fd(f.Get("distortion"), path, "distortion");
+      auto opt = [&](const char* k, double* v) { if (fd.Has(k)) *v = fd.Number(k); };
+      opt("k1", &d.k1); opt("k2", &d.k2); opt("p1", &d.p1); opt("p2", &d.p2); opt("k3", &d.k3);
+      fd.Finish();
+    }
+    const Eigen::Matrix3d R = ParseRotation(f);
+    const std::vector<double> c = f.Numbers("center", 3);
+    f.Finish();
+    return std::make_unique<PinholeCamera>(w, h, fx, fy, cx, cy, d, R,
+                                           Eigen::Vector3d(c[0], c[1], c[2]));
+  }
+  if (model == "rpc") {
+    const int w = f.PositiveInt("width"), h = f.PositiveInt("height");
+    const std::string rpc_path = ResolvePath(path, f.String("rpc"));
+    std::array<double, 6> corr{0, 0, 0, 0, 0, 0};
+    if (f.Has("correction")) {
+      const std::vector<double> c = f.Numbers("correction", 6);
+      std::copy(c.begin(), c.end(), corr.begin());
+    }
+    f.Finish();
+    DIMKIT_REQUIRE(!world_crs.empty(), path, ": RPC camera in a scene without 'crs' (a local "
+                   "frame cannot be converted to WGS84)");
+    try {
+      return std::make_unique<RpcCamera>(w, h, ReadRpcCoefficients(rpc_path), world_crs, corr);
+    } catch (const InputError& e) {
+      throw InputError(StrCat(path, ": ", e.what()));
+    }
+  }
+  throw InputError(StrCat(path, ": field 'model': expected \"pinhole\" or \"rpc\", got \"",
+                          model, "\""));
+}
+
+json PinholeToJson(const PinholeCamera& cam) {
+  json j;
+  j["model"] = "pinhole";
+  j["width"] = cam.Width();
+  j["height"] = cam.Height();
+  j["fx"] = cam.fx(); j["fy"] = cam.fy(); j["cx"] = cam.cx(); j["cy"] = cam.cy();
+  const Distortion& d = cam.distortion();
+  j["distortion"] = {{"k1", d.k1}, {"k2", d.k2}, {"p1", d.p1}, {"p2", d.p2}, {"k3", d.k3}};
+  json r = json::array();
+  for (int i = 0; i < 3; ++i)
+    r.push_back({cam.rotation()(i, 0), cam.rotation()(i, 1), cam.rotation()(i, 2)});
+  j["rotation"] = r;
+  j["center"] = {cam.center().x(), cam.center().y(), cam.center().z()};
+  return j;
+}
+
+void WritePinholeCamera(const std::string& path, const PinholeCamera& camera) {
+  WriteJsonFile(path, PinholeToJson(camera));
+}
+
+void WriteRpcCamera(const std::string& path, int width, int height, const std::string& rpc_file,
+                    const std::array<double, 6>& correction) {
+  json j;
+  j["model"] = "rpc";
+  j["width"] = width;
+  j["height"] = height;
+  j["rpc"] = RelativeTo(rpc_file, fs::absolute(path).parent_path().string());
+  j["correction"] = correction;
+  WriteJsonFile(path, j);
+}
+
+Scene ReadScene(const std::string& path) {
+  const json j = ReadJsonFile(path);
+  Fields f(j, path, "");
+  Scene s;
+  s.source_path = fs::absolute(path).lexically_normal().string();
+  s.name = f.Has("name") ? f.String("name") : fs::path(path).stem().string();
+  if (f.Has("crs")) s.crs = f.String("crs");
+  if (f.Has("gsd")) s.gsd = f.Positive("gsd");
+  const json& images = f.Get("images");
+  DIMKIT_REQUIRE(images.is_array() && !images.empty(), path,
+                 ": field 'images': expected a non-empty array");
+  std::set<std::string> ids;
+  for (size_t i = 0; i < images.size(); ++i) {
+    Fields fi(images[i], path, StrCat("images[", i, "]"));
+    SceneImage im;
+    im.id = fi.String("id");
+    DIMKIT_REQUIRE(!im.id.empty(), path, ": field 'images[", i, "].id': must not be empty");
+    DIMKIT_REQUIRE(im.id.find_first_of("/\\,") == std::string::npos, path, ": field 'images[",
+                   i, "].id': '", im.id, "' may not contain '/', '\\' or ','");
+    DIMKIT_REQUIRE(ids.insert(im.id).second, path, ": field 'images[", i, "].id': '", im.id,
+                   "' is used twice");
+    im.image_path = ResolvePath(path, fi.String("image"));
+    im.camera_path = ResolvePath(path, fi.String("camera"));
+    fi.Finish();
+    s.images.push_back(im);
+  }
+  if (f.Has("lidar")) {
+    const json& l = f.Get("lidar");
+    DIMKIT_REQUIRE(l.is_array(), path, ": field 'lidar': expected an array of paths");
+    for (size_t i = 0; i < l.size(); ++i) {
+      DIMKIT_REQUIRE(l[i].is_string(), path, ": field 'lidar[", i, "]': expected a string, got ",
+                     TypeName(l[i]));
+      s.lidar.push_back(ResolvePath(path, l[i].get<std::string>()));
+    }
+  }
+  if (f.Has("gcp")) {
+    Fields fg(f.Get("gcp"), path, "gcp");
+    s.gcp_ground = ResolvePath(path, fg.String("ground"));
+    s.gcp_observations = ResolvePath(path, fg.String("observations"));
+    fg.Finish();
+  }
+  f.Finish();
+  return s;
+}
+
+json SceneToJson(const Scene& scene, const std::string& dir) {
+  json j;
+  j["name"] = scene.name;
+  if (!scene.crs.empty()) j["crs"] = scene.crs;
+  if (scene.gsd) j["gsd"] = *scene.gsd;
+  j["images"] = json::array();
+  for (const auto& im : scene.images)
+    j["images"].push_back({{"id", im.id},
+                           {"image", RelativeTo(im.image_path, dir)},
+                           {"camera", RelativeTo(im.camera_path, dir)}});
+  if (!scene.lidar.empty()) {
+    j["lidar"] = json::array();
+    for (const auto& l : scene.lidar) j["lidar"].push_back(RelativeTo(l, dir));
+  }
+  if (!scene.gcp_ground.empty())
+    j["gcp"] = {{"ground", RelativeTo(scene.gcp_ground, dir)},
+                {"observations", RelativeTo(scene.gcp_observations, dir)}};
+  return j;
+}
+
+void WriteScene(const std::string& path, const Scene& scene) {
+  WriteJsonFile(path, SceneToJson(scene, fs::absolute(path).parent_path().string()));
+}
+
+std::vector<GroundPoint> ReadGroundPoints(const std::string& path) {
+  const Csv csv = ReadCsv(path, {"id", "x", "y", "z"}, {"sx", "sy", "sz", "role"});
+  std::vector<GroundPoint> out;
+  std::set<std::string> ids;
+  for (size_t r = 0; r < csv.rows.size(); ++r) {
+    GroundPoint g;
+    g.id = csv.Cell(r, "id");
+    DIMKIT_REQUIRE(!g.id.empty(), path, ": line ", csv.rows[r].first, ": column 'id' is empty");
+    DIMKIT_REQUIRE(ids.insert(g.id).second, path, ": line ", csv.rows[r].first, ": id '", g.id,
+                   "' appears twice");
+    g.x = csv.Number(r, "x"); g.y = csv.Number(r, "y"); g.z = csv.Number(r, "z");
+    for (const char* k : {"sx", "sy", "sz"}) {
+      if (!csv.HasColumn(k) || csv.Cell(r, k).empty()) continue;
+      const double s = csv.Number(r, k);
+      DIMKIT_REQUIRE(s > 0, path, ": line ", csv.rows[r].first, ": column '", k,
+                     "': expected a positive standard deviation in metres, got ", s);
+      (k[1] == 'x' ? g.sx : k[1] == 'y' ? g.sy : g.sz) = s;
+    }
+    if (csv.HasColumn("role") && !csv.Cell(r, "role").empty()) {
+      const std::string& role = csv.Cell(r, "role");
+      DIMKIT_REQUIRE(role == "gcp" || role == "check", path, ": line ", csv.rows[r].first,
+                     ": column 'role': expected 'gcp' or 'check', got '", role, "'");
+      g.role = role == "check" ? GroundPoint::Role::kCheck : GroundPoint::Role::kGcp;
+    }
+    out.push_back(g);
+  }
+  return out;
+}
+
+std::vector<GcpObservation> ReadObservations(const std::string& path) {
+  const Csv csv = ReadCsv(path, {"id", "image", "u", "v"}, {"su"});
+  std::vector<GcpObservation> out;
+  for (size_t r = 0; r < csv.rows.size(); ++r) {
+    GcpObservation o;
+    o.id = csv.Cell(r, "id");
+    o.image = csv.Cell(r, "image");
+    DIMKIT_REQUIRE(!o.id.empty() && !o.image.empty(), path, ": line ", csv.rows[r].first,
+                   ": columns 'id' and 'image' must not be empty");
+    o.u = csv.Number(r, "u");
+    o.v = csv.Number(r, "v");
+    if (csv.HasColumn("su") && !csv.Cell(r, "su").empty()) {
+      o.su = csv.Number(r, "su");
+      DIMKIT_REQUIRE(o.su > 0, path, ": line ", csv.rows[r].first,
+                     ": column 'su': expected a positive standard deviation in pixels, got ", o.su);
+    }
+    out.push_back(o);
+  }
+  return out;
+}
+
+void WriteGroundPoints(const std::string& path, const std::vector<GroundPoint>& points) {
+  std::ostringstream s;
+  s << "id,x,y,z,sx,sy,sz,role\n";
+  auto opt = [](const std::optional<double>& v) { return v ? FormatDouble(*v) : std::string(); };
+  for (const auto& g : points)
+    s << g.id << "," << FormatDouble(g.x) << "," << FormatDouble(g.y) << "," << FormatDouble(g.z)
+      << "," << opt(g.sx) << "," << opt(g.sy) << "," << opt(g.sz) << ","
+      << (g.role == GroundPoint::Role::kCheck ? "check" : "gcp") << "\n";
+  WriteTextFile(path, s.str());
+}
+
+void WriteObservations(const std::string& path, const std::vector<GcpObservation>& obs) {
+  std::ostringstream s;
+  s << "id,image,u,v,su\n";
+  for (const auto& o : obs)
+    s << o.id << "," << o.image << "," << FormatDouble(o.u) << "," << FormatDouble(o.v) << ","
+      << FormatDouble(o.su) << "\n";
+  WriteTextFile(path, s.str());
+}
+
+}  // namespace dimkit::io

@@ -1,0 +1,1 @@
+# dimkit_matching: see docs/architecture.md; sources arrive with its issue.

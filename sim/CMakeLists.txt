@@ -1,0 +1,1 @@
+# dimkit_sim: see docs/architecture.md; sources arrive with its issue.
