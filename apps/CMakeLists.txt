@@ -3,9 +3,11 @@ dimkit_add_library(dimkit_apps
   SRCS
     commands.cc
     info_command.cc
+    synth_command.cc
   PUBLIC_DEPS
     dimkit_core
     dimkit_io
+    dimkit_sim
     CLI11::CLI11
     nlohmann_json::nlohmann_json
 )

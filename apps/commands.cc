@@ -12,6 +12,7 @@ namespace dimkit::apps {
 
 const std::vector<CommandSpec>& Commands() {
   static const std::vector<CommandSpec> kCommands = {
+      {"synth", "generate a synthetic scene with exact truth", SetupSynth},
       {"info", "describe a scene, point cloud, raster or camera file", SetupInfo},
   };
   return kCommands;

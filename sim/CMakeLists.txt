@@ -1,1 +1,14 @@
-# dimkit_sim: see docs/architecture.md; sources arrive with its issue.
+dimkit_add_library(dimkit_sim
+  SRCS
+    city.cc
+    geometry.cc
+    lidar_sim.cc
+    render.cc
+    synth_options.cc
+    synthetic_scene.cc
+  PUBLIC_DEPS
+    dimkit_core
+    nlohmann_json::nlohmann_json
+  PRIVATE_DEPS
+    TBB::tbb
+)

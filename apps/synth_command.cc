@@ -1,0 +1,131 @@
+// dimkit synth --out DIR [--config FILE.json] [--seed N]
+#include <chrono>
+#include <filesystem>
+#include <iostream>
+
+#include <CLI/CLI.hpp>
+#include <unistd.h>
+
+#include "apps/commands.h"
+#include "core/error.h"
+#include "core/progress.h"
+#include "io/cloud_io.h"
+#include "io/las.h"
+#include "io/raster_io.h"
+#include "io/scene_io.h"
+#include "sim/synthetic_scene.h"
+
+namespace dimkit::apps {
+namespace fs = std::filesystem;
+
+namespace {
+
+// Writes every file of the scene under `dir` (which must exist and be empty).
+void WriteScene(const sim::SyntheticScene& s, const fs::path& dir, double seconds) {
+  Scene manifest;
+  manifest.name = s.options.name;
+  manifest.crs = s.options.crs;
+  manifest.gsd = s.options.cameras.gsd_m;
+  for (const auto& v : s.views) {
+    const std::string image = (dir / "images" / (v.id + ".tif")).string();
+    const std::string camera = (dir / "cameras" / (v.id + ".json")).string();
+    io::WriteImage8(image, v.image);
+    io::WritePinholeCamera(camera, *v.given_camera);
+    io::WritePinholeCamera((dir / "truth" / "cameras" / (v.id + ".json")).string(), *v.true_camera);
+    io::WriteFloatGeoTiff((dir / "truth" / "depth" / (v.id + ".tif")).string(), v.depth);
+    io::WriteImage8((dir / "truth" / "masks" / (v.id + "_lidar_seen.png")).string(), v.lidar_seen);
+    manifest.images.push_back({v.id, image, camera});
+  }
+  for (const auto& o : s.occlusions) {
+    const std::string name = "occlusion_" + s.views[o.from].id + "_" + s.views[o.to].id + ".png";
+    io::WriteImage8((dir / "truth" / "masks" / name).string(), o.hidden);
+  }
+  io::LasWriterOptions las;
+  las.version_minor = 4;
+  las.crs_wkt = "";  // the manifest's crs is the reference; a WKT VLR would need PROJ here
+  const std::string lidar = (dir / "lidar" / "lidar.las").string();
+  io::WriteLas(lidar, s.lidar, las);
+  manifest.lidar.push_back(lidar);
+  manifest.gcp_ground = (dir / "gcp" / "ground.csv").string();
+  manifest.gcp_observations = (dir / "gcp" / "observations.csv").string();
+  io::WriteGroundPoints(manifest.gcp_ground, s.ground_points);
+  io::WriteObservations(manifest.gcp_observations, s.observations);
+  io::WriteScene((dir / "scene.json").string(), manifest);
+
+  nlohmann::json meta;
+  meta["generator"] = "dimkit synth 0.1.0";
+  meta["config"] = sim::SynthOptionsToJson(s.options);
+  meta["rebuild"] = "dimkit synth --out DIR --config synth.json (the 'config' object)";
+  meta["stats"] = {{"buildings", s.buildings}, {"trees", s.trees}, {"cars", s.cars},
+                   {"views", s.views.size()}, {"lidar_points", s.lidar.Size()},
+                   {"lidar_pulses", s.lidar_pulses}, {"lidar_outliers", s.lidar_outliers},
+                   {"lidar_seen_radius_m", s.lidar_seen_radius_m},
+                   {"gcps", s.ground_points.size()}, {"gcp_observations", s.observations.size()},
+                   {"occlusion_pairs", s.occlusions.size()}, {"seconds", seconds}};
+  meta["truth"] = {
+      {"depth", "truth/depth/<id>.tif: z-depth in metres through truth/cameras/<id>.json, NaN = no surface"},
+      {"lidar_seen", "truth/masks/<id>_lidar_seen.png: 255 where a Lidar point lies on the same face within lidar_seen_radius_m"},
+      {"occlusion", "truth/masks/occlusion_<a>_<b>.png: 255 where the surface at a pixel of a is hidden in b or outside it"},
+      {"cameras", "cameras/<id>.json are the true cameras perturbed by 'misregistration'"}};
+  io::WriteJsonFile((dir / "synth.json").string(), meta);
+}
+
+}  // namespace
+
+void SetupSynth(CLI::App* sub, std::ostream* out) {
+  struct Args {
+    std::string out, config;
+    int64_t seed = -1;
+  };
+  auto a = std::make_shared<Args>();
+  sub->add_option("--out", a->out, "output folder (created; a previous synth output is replaced)")
+      ->required();
+  sub->add_option("--config", a->config,
+                  "JSON configuration (any subset of the options; see docs/synth.md)");
+  sub->add_option("--seed", a->seed, "random seed (overrides the configuration's)")
+      ->check(CLI::NonNegativeNumber);
+  sub->footer("Examples:\n"
+              "  dimkit synth --out scene                       # the default aerial block\n"
+              "  dimkit synth --out tiny --config data-samples/tiny.json --seed 7");
+  sub->callback([a, out] {
+    sim::SynthOptions options;
+    if (!a->config.empty())
+      options = sim::SynthOptionsFromJson(io::ReadJsonFile(a->config), a->config);
+    if (a->seed >= 0) options.seed = static_cast<uint64_t>(a->seed);
+    try {
+      options.Check();
+    } catch (const InputError& e) {
+      throw InputError(StrCat(a->config.empty() ? "options" : a->config, ": ", e.what()));
+    }
+    const fs::path dir = fs::absolute(a->out).lexically_normal();
+    if (fs::exists(dir)) {
+      DIMKIT_REQUIRE(fs::is_directory(dir), a->out, ": exists and is not a folder");
+      DIMKIT_REQUIRE(fs::is_empty(dir) || fs::exists(dir / "synth.json"), a->out,
+                     ": folder exists and is not a previous 'dimkit synth' output; refusing to "
+                     "replace it");
+    }
+    const auto t0 = std::chrono::steady_clock::now();
+    const sim::SyntheticScene scene = sim::GenerateSyntheticScene(options, Progress::DefaultEnabled());
+    const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    // Everything goes to a sibling folder first, renamed into place when complete.
+    const fs::path temp = dir.parent_path() / (".partial-" + std::to_string(getpid()) + "-" +
+                                               dir.filename().string());
+    fs::remove_all(temp);
+    fs::create_directories(temp);
+    try {
+      WriteScene(scene, temp, seconds);
+      const std::string scene_json = (temp / "scene.json").string();
+      fs::remove_all(dir);
+      fs::rename(temp, dir);
+    } catch (...) {
+      std::error_code ec;
+      fs::remove_all(temp, ec);
+      throw;
+    }
+    *out << "synth: " << scene.views.size() << " views, " << scene.lidar.Size()
+         << " Lidar points, " << scene.ground_points.size() << " GCPs, " << scene.buildings
+         << " buildings in " << seconds << " s -> " << (dir / "scene.json").string() << "\n";
+  });
+}
+
+}  // namespace dimkit::apps
