@@ -2,6 +2,7 @@
 dimkit_add_library(dimkit_apps
   SRCS
     commands.cc
+    demo_command.cc
     info_command.cc
     synth_command.cc
   PUBLIC_DEPS
@@ -15,3 +16,4 @@ dimkit_add_library(dimkit_apps
 add_executable(dimkit main.cc)
 dimkit_target_defaults(dimkit)
 target_link_libraries(dimkit PRIVATE dimkit_apps)
+target_compile_definitions(dimkit_apps PRIVATE DIMKIT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

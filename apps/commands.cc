@@ -14,6 +14,7 @@ const std::vector<CommandSpec>& Commands() {
   static const std::vector<CommandSpec> kCommands = {
       {"synth", "generate a synthetic scene with exact truth", SetupSynth},
       {"info", "describe a scene, point cloud, raster or camera file", SetupInfo},
+      {"demo", "the whole pipeline on the embedded sample", SetupDemo},
   };
   return kCommands;
 }

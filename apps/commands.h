@@ -36,5 +36,6 @@ int RunDimkit(int argc, const char* const* argv, std::ostream& out, std::ostream
 // Subcommand registrations (one file each).
 void SetupInfo(CLI::App* sub, std::ostream* out);
 void SetupSynth(CLI::App* sub, std::ostream* out);
+void SetupDemo(CLI::App* sub, std::ostream* out);
 
 }  // namespace dimkit::apps

@@ -251,3 +251,13 @@ TEST(SynthOptions, BadConfigurationsNameTheKey) {
 
 }  // namespace
 }  // namespace dimkit::sim
+
+namespace dimkit::sim {
+namespace {
+// data-samples/default.json documents the defaults: it must stay equal to them.
+TEST(SynthOptions, DefaultJsonSampleEqualsTheBuiltInDefaults) {
+  const auto j = io::ReadJsonFile(std::string(DIMKIT_SOURCE_DIR) + "/data-samples/default.json");
+  EXPECT_EQ(j, SynthOptionsToJson(SynthOptions()));
+}
+}  // namespace
+}  // namespace dimkit::sim
