@@ -3,12 +3,15 @@ dimkit_add_library(dimkit_apps
   SRCS
     commands.cc
     demo_command.cc
+    eval_command.cc
     info_command.cc
+    report_command.cc
     synth_command.cc
   PUBLIC_DEPS
     dimkit_core
     dimkit_io
     dimkit_sim
+    dimkit_eval
     CLI11::CLI11
     nlohmann_json::nlohmann_json
 )

@@ -37,5 +37,7 @@ int RunDimkit(int argc, const char* const* argv, std::ostream& out, std::ostream
 void SetupInfo(CLI::App* sub, std::ostream* out);
 void SetupSynth(CLI::App* sub, std::ostream* out);
 void SetupDemo(CLI::App* sub, std::ostream* out);
+void SetupEval(CLI::App* sub, std::ostream* out);
+void SetupReport(CLI::App* sub, std::ostream* out);
 
 }  // namespace dimkit::apps

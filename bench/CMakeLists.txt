@@ -1,2 +1,3 @@
 # Benchmarks: run by hand (not by ctest); each prints medians, a peer's figure and peak memory.
 dimkit_add_bench(las_read_bench SRCS las_read_bench.cc DEPS dimkit_io)
+dimkit_add_bench(eval_bench SRCS eval_bench.cc DEPS dimkit_eval dimkit_io GDAL::GDAL)

@@ -1,1 +1,13 @@
-# dimkit_eval: see docs/architecture.md; sources arrive with its issue.
+dimkit_add_library(dimkit_eval
+  SRCS
+    masks.cc
+    metrics.cc
+    report.cc
+    resample.cc
+    visualize.cc
+  PUBLIC_DEPS
+    dimkit_core
+    nlohmann_json::nlohmann_json
+  PRIVATE_DEPS
+    TBB::tbb
+)

@@ -10,7 +10,10 @@
 #include <mutex>
 #include <vector>
 
+#include <atomic>
+
 #include <cpl_conv.h>
+#include <cpl_vsi.h>
 #include <cpl_error.h>
 #include <gdal_priv.h>
 
@@ -137,7 +140,12 @@ void WriteThroughMem(const std::string& path, const char* driver_name, int w, in
 
 void EnsureGdal() {
   static std::once_flag once;
-  std::call_once(once, [] { GDALAllRegister(); });
+  std::call_once(once, [] {
+    GDALAllRegister();
+    // GDAL's default block cache is 5% of RAM; dimkit streams row blocks and needs only a tile
+    // row per open raster. A smaller cache avoids faulting in a gigabyte of fresh pages.
+    if (CPLGetConfigOption("GDAL_CACHEMAX", nullptr) == nullptr) GDALSetCacheMax64(128 << 20);
+  });
 }
 
 RasterInfo ReadRasterInfo(const std::string& path) {
@@ -305,6 +313,94 @@ void WritePfm(const std::string& path, const RasterF& raster) {
 void WriteFloatRaster(const std::string& path, const RasterF& raster) {
   if (IsPfm(path)) WritePfm(path, raster);
   else WriteFloatGeoTiff(path, raster);
+}
+
+}  // namespace dimkit::io
+
+#include <ogr_spatialref.h>
+
+namespace dimkit::io {
+namespace {
+
+class GdalRasterSource : public RasterSource {
+ public:
+  GdalRasterSource(DatasetPtr dataset, int band, std::string path)
+      : dataset_(std::move(dataset)), band_(dataset_->GetRasterBand(band)), path_(std::move(path)) {
+    int has = 0;
+    const double nd = band_->GetNoDataValue(&has);
+    has_nodata_ = has && !std::isnan(nd);
+    nodata_ = static_cast<float>(nd);
+  }
+  int Width() const override { return dataset_->GetRasterXSize(); }
+  int Height() const override { return dataset_->GetRasterYSize(); }
+  std::string Name() const override { return path_; }
+  void ReadRows(int row, int rows, float* out) override {
+    CheckIo(band_->RasterIO(GF_Read, 0, row, Width(), rows, out, Width(), rows, GDT_Float32, 0, 0),
+            path_);
+    if (has_nodata_) {
+      const size_t n = static_cast<size_t>(rows) * Width();
+      for (size_t i = 0; i < n; ++i)
+        if (out[i] == nodata_) out[i] = kInvalidDepth;
+    }
+  }
+
+ private:
+  DatasetPtr dataset_;
+  GDALRasterBand* band_;
+  std::string path_;
+  bool has_nodata_ = false;
+  float nodata_ = 0;
+};
+
+}  // namespace
+
+std::unique_ptr<RasterSource> OpenRasterSource(const std::string& path, int band) {
+  if (IsPfm(path)) return std::make_unique<OwnedRasterSource>(ReadPfm(path), path);
+  DatasetPtr d = OpenRaster(path);
+  DIMKIT_REQUIRE(band >= 1 && band <= d->GetRasterCount(), path, ": band ", band,
+                 " requested, the raster has ", d->GetRasterCount());
+  GDALRasterBand* b = d->GetRasterBand(band);
+  if (b->GetColorTable() != nullptr && b->GetColorInterpretation() == GCI_PaletteIndex)
+    return std::make_unique<OwnedRasterSource>(ReadBand(d.get(), band, path, true), path);
+  return std::make_unique<GdalRasterSource>(std::move(d), band, path);
+}
+
+bool SameCrs(const std::string& a, const std::string& b) {
+  if (a.empty() || b.empty()) return a.empty() && b.empty();
+  OGRSpatialReference sa, sb;
+  if (sa.importFromWkt(a.c_str()) != OGRERR_NONE || sb.importFromWkt(b.c_str()) != OGRERR_NONE)
+    return a == b;
+  return sa.IsSame(&sb);
+}
+
+std::string PngThumbnail(const std::string& path, int max_side) {
+  DatasetPtr d = OpenRaster(path);
+  const int w = d->GetRasterXSize(), h = d->GetRasterYSize();
+  const double scale = std::max(1.0, std::max(w, h) / static_cast<double>(max_side));
+  const int tw = std::max(1, static_cast<int>(w / scale)), th = std::max(1, static_cast<int>(h / scale));
+  const int bands = std::min(3, d->GetRasterCount());
+  std::vector<uint8_t> buf(static_cast<size_t>(tw) * th * bands);
+  for (int b = 0; b < bands; ++b)
+    CheckIo(d->GetRasterBand(b + 1)->RasterIO(GF_Read, 0, 0, w, h, buf.data() + b, tw, th, GDT_Byte,
+                                              bands, static_cast<GSpacing>(tw) * bands),
+            path);
+  GDALDriver* mem = GetGDALDriverManager()->GetDriverByName("MEM");
+  DatasetPtr tmp(mem->Create("", tw, th, bands, GDT_Byte, nullptr));
+  for (int b = 0; b < bands; ++b)
+    CheckIo(tmp->GetRasterBand(b + 1)->RasterIO(GF_Write, 0, 0, tw, th, buf.data() + b, tw, th,
+                                                GDT_Byte, bands, static_cast<GSpacing>(tw) * bands),
+            path);
+  static std::atomic<int> counter{0};
+  const std::string vsi = StrCat("/vsimem/dimkit_thumb_", counter++, ".png");
+  GDALDataset* png = GetGDALDriverManager()->GetDriverByName("PNG")->CreateCopy(
+      vsi.c_str(), tmp.get(), FALSE, nullptr, nullptr, nullptr);
+  DIMKIT_CHECK(png != nullptr);
+  GDALClose(png);
+  vsi_l_offset size = 0;
+  GByte* bytes = VSIGetMemFileBuffer(vsi.c_str(), &size, TRUE);
+  std::string out(reinterpret_cast<char*>(bytes), static_cast<size_t>(size));
+  CPLFree(bytes);
+  return out;
 }
 
 }  // namespace dimkit::io

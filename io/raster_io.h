@@ -53,3 +53,23 @@ void WriteFloatRaster(const std::string& path, const RasterF& raster);
 void EnsureGdal();
 
 }  // namespace dimkit::io
+
+#include <memory>
+
+#include "core/raster_source.h"
+
+namespace dimkit::io {
+
+// A streaming source on a raster file: GDAL reads row blocks on demand (band 1); PFM and
+// palette rasters are loaded whole (they are small by nature) and served from memory.
+std::unique_ptr<RasterSource> OpenRasterSource(const std::string& path, int band = 1);
+
+// True when the two WKT strings describe the same CRS (OGR's IsSame); empty strings are equal
+// only to each other.
+bool SameCrs(const std::string& wkt_a, const std::string& wkt_b);
+
+// PNG bytes of `path` reduced to fit max_side x max_side (nearest-neighbour decimation), for
+// embedding in self-contained reports.
+std::string PngThumbnail(const std::string& path, int max_side);
+
+}  // namespace dimkit::io

@@ -10,3 +10,6 @@ dimkit_add_test(apps_info_command_test SRCS apps/info_command_test.cc DEPS dimki
 dimkit_add_test(apps_synth_command_test SRCS apps/synth_command_test.cc DEPS dimkit_apps)
 dimkit_add_test(sim_geometry_test SRCS sim/geometry_test.cc DEPS dimkit_sim)
 dimkit_add_test(sim_synthetic_scene_test SRCS sim/synthetic_scene_test.cc DEPS dimkit_sim dimkit_io)
+dimkit_add_test(eval_metrics_test SRCS eval/metrics_test.cc DEPS dimkit_eval)
+dimkit_add_test(eval_masks_test SRCS eval/masks_test.cc DEPS dimkit_eval)
+dimkit_add_test(apps_eval_command_test SRCS apps/eval_command_test.cc DEPS dimkit_apps)

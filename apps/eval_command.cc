@@ -1,0 +1,236 @@
+// dimkit eval --pred P --gt G --gsd M [--mask [NAME=]PATH]... [--json OUT.json] ...
+#include <filesystem>
+#include <sstream>
+
+#include <CLI/CLI.hpp>
+
+#include "apps/commands.h"
+#include "core/error.h"
+#include "eval/masks.h"
+#include "eval/metrics.h"
+#include "eval/resample.h"
+#include "eval/visualize.h"
+#include "io/atomic_file.h"
+#include "io/raster_io.h"
+#include "io/scene_io.h"
+
+namespace dimkit::apps {
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+namespace {
+
+struct EvalArgs {
+  std::string pred, gt, json_out, error_map, histogram_csv, hillshade, image, label;
+  std::vector<std::string> masks, tags;
+  std::string multipliers = "1,1.5,2,3,5";
+  eval::EvalOptions options;
+  bool auto_masks = false;
+  double disc_threshold = 0;  // 0 = 5 x gsd
+  int disc_radius = 3;
+  double textureless_std = 4;
+  double error_range = 0;     // 0 = the inlier threshold
+  bool depth_is_distance = true;
+};
+
+std::vector<double> ParseList(const std::string& s, const std::string& flag) {
+  std::vector<double> out;
+  std::stringstream in(s);
+  for (std::string item; std::getline(in, item, ',');) {
+    try {
+      size_t used = 0;
+      out.push_back(std::stod(item, &used));
+      DIMKIT_REQUIRE(used == item.size(), "");
+    } catch (const std::exception&) {
+      throw InputError(StrCat(flag, ": expected comma-separated numbers, got '", s, "'"));
+    }
+  }
+  return out;
+}
+
+// Reads a whole raster with the options' scale and zero-invalid applied (for pictures and
+// derived masks, which need the full grid).
+RasterF ReadClean(const std::string& path, double scale, bool zero_invalid) {
+  RasterF r = io::ReadFloatRaster(path);
+  for (float& v : r.Vector())
+    if (!IsValid(v) || (zero_invalid && v == 0)) v = kInvalidDepth;
+    else v = static_cast<float>(v / scale);
+  return r;
+}
+
+RasterF MaskToFloat(const Mask& m) {
+  RasterF r(m.Width(), m.Height());
+  for (size_t i = 0; i < m.Size(); ++i) r.Data()[i] = m.Data()[i];
+  return r;
+}
+
+void RunEval(const EvalArgs& a, std::ostream& out) {
+  eval::EvalOptions o = a.options;
+  o.multipliers = ParseList(a.multipliers, "--multipliers");
+  o.Check();
+  json tags = json::object();
+  for (const std::string& t : a.tags) {
+    const size_t eq = t.find('=');
+    DIMKIT_REQUIRE(eq != std::string::npos && eq > 0, "--tag: expected KEY=VALUE, got '", t, "'");
+    tags[t.substr(0, eq)] = t.substr(eq + 1);
+  }
+  for (const std::string* p : {&a.pred, &a.gt})
+    DIMKIT_REQUIRE(fs::exists(*p), *p, ": no such file");
+
+  // Georeferenced rasters on different grids: resample the prediction onto the GT grid.
+  const io::RasterInfo pi = io::ReadRasterInfo(a.pred), gi = io::ReadRasterInfo(a.gt);
+  std::unique_ptr<RasterSource> pred, gt = io::OpenRasterSource(a.gt);
+  bool resampled = false;
+  if (pi.geo && gi.geo && (pi.width != gi.width || pi.height != gi.height ||
+                           pi.geo->transform != gi.geo->transform)) {
+    DIMKIT_REQUIRE(io::SameCrs(pi.geo->crs_wkt, gi.geo->crs_wkt), a.pred, " and ", a.gt,
+                   " are in different CRSs: reproject one of them first");
+    const RasterF p = io::ReadFloatRaster(a.pred);
+    pred = std::make_unique<OwnedRasterSource>(
+        eval::ResampleBilinear(p, pi.geo->transform, gi.geo->transform, gi.width, gi.height), a.pred);
+    resampled = true;
+  } else {
+    DIMKIT_REQUIRE(pi.width == gi.width && pi.height == gi.height, a.pred, " is ", pi.width, "x",
+                   pi.height, " but ", a.gt, " is ", gi.width, "x", gi.height,
+                   ": sizes must match in image geometry");
+    pred = io::OpenRasterSource(a.pred);
+  }
+
+  std::vector<std::unique_ptr<RasterSource>> mask_sources;
+  std::vector<eval::NamedMask> masks;
+  json mask_paths = json::object();
+  for (const std::string& m : a.masks) {
+    const size_t eq = m.find('=');
+    const std::string name = eq == std::string::npos ? fs::path(m).stem().string() : m.substr(0, eq);
+    const std::string path = eq == std::string::npos ? m : m.substr(eq + 1);
+    DIMKIT_REQUIRE(!name.empty() && !path.empty(), "--mask: expected [NAME=]PATH, got '", m, "'");
+    DIMKIT_REQUIRE(!mask_paths.contains(name), "--mask: the name '", name, "' is used twice");
+    DIMKIT_REQUIRE(fs::exists(path), path, ": no such file (--mask ", name, ")");
+    mask_sources.push_back(io::OpenRasterSource(path));
+    masks.push_back({name, mask_sources.back().get()});
+    mask_paths[name] = path;
+  }
+  if (a.auto_masks) {
+    if (masks.empty()) masks.push_back({"all", nullptr});
+    const RasterF g = ReadClean(a.gt, o.gt_scale, o.zero_invalid);
+    const double jump = a.disc_threshold > 0 ? a.disc_threshold : 5 * o.gsd;
+    mask_sources.push_back(std::make_unique<OwnedRasterSource>(
+        MaskToFloat(eval::DiscontinuityMask(g, jump, a.disc_radius)), "auto:discontinuities"));
+    masks.push_back({"discontinuities", mask_sources.back().get()});
+    if (!a.image.empty()) {
+      const RasterF im = io::ReadGreyImage(a.image);
+      DIMKIT_REQUIRE(SameSize(im, g), a.image, " is ", im.Width(), "x", im.Height(), " but ", a.gt,
+                     " is ", g.Width(), "x", g.Height());
+      mask_sources.push_back(std::make_unique<OwnedRasterSource>(
+          MaskToFloat(eval::TexturelessMask(im, 4, a.textureless_std)), "auto:textureless"));
+      masks.push_back({"textureless", mask_sources.back().get()});
+    }
+  }
+  // Auto masks must pass mask_min whatever the user's files need: they hold 255 or 0.
+  eval::EvalResult result = eval::Evaluate(*pred, *gt, masks, o);
+
+  // Everything is computed: now write the outputs.
+  json j;
+  j["dimkit"] = "eval";
+  j["version"] = "0.1.0";
+  j["label"] = a.label.empty() ? fs::path(a.pred).stem().string() : a.label;
+  j["tags"] = tags;
+  j["gsd"] = o.gsd;
+  j["inlier_threshold"] = o.threshold;
+  j["multipliers"] = o.multipliers;
+  j["inputs"] = {{"pred", fs::absolute(a.pred).string()}, {"gt", fs::absolute(a.gt).string()},
+                 {"masks", mask_paths}, {"gt_scale", o.gt_scale}, {"pred_scale", o.pred_scale},
+                 {"zero_invalid", o.zero_invalid}, {"mask_min", o.mask_min},
+                 {"pred_resampled_to_gt_grid", resampled}};
+  const eval::Metrics& head = result.Headline();
+  j["metrics"] = head.ToJson(o);
+  j["mask"] = result.by_mask.front().first;
+  if (result.by_mask.size() > 1 || !masks.empty()) {
+    json by = json::object();
+    for (const auto& [name, m] : result.by_mask) by[name] = m.ToJson(o);
+    j["by_mask"] = by;
+  }
+  json counts = json::array();
+  for (int64_t c : head.histogram) counts.push_back(c);
+  j["histogram"] = {{"bin_width", head.bin_width}, {"counts", counts}, {"cumulative", head.cumulative}};
+  json outputs = json::object();
+
+  if (!a.error_map.empty() || !a.hillshade.empty()) {
+    const RasterF p = resampled ? [&] {
+      RasterF r(gi.width, gi.height);
+      pred->ReadRows(0, gi.height, r.Data());
+      for (float& v : r.Vector())
+        if (!IsValid(v) || (o.zero_invalid && v == 0)) v = kInvalidDepth; else v = static_cast<float>(v / o.pred_scale);
+      return r;
+    }() : ReadClean(a.pred, o.pred_scale, o.zero_invalid);
+    if (!a.error_map.empty()) {
+      const RasterF g = ReadClean(a.gt, o.gt_scale, o.zero_invalid);
+      std::optional<Mask> first_mask;
+      if (!a.masks.empty()) first_mask = io::ReadMask(mask_paths.begin().value().get<std::string>(), o.mask_min);
+      const auto rgb = eval::ErrorColorMap(p, g, first_mask ? &*first_mask : nullptr,
+                                           a.error_range > 0 ? a.error_range : o.threshold);
+      io::WriteRgbPng(a.error_map, g.Width(), g.Height(), rgb.data());
+      outputs["error_map"] = fs::absolute(a.error_map).string();
+    }
+    if (!a.hillshade.empty()) {
+      io::WriteImage8(a.hillshade, eval::Hillshade(p, o.gsd, a.depth_is_distance));
+      outputs["hillshade"] = fs::absolute(a.hillshade).string();
+    }
+  }
+  if (!a.histogram_csv.empty()) {
+    std::ostringstream csv;
+    csv << "bin_start,bin_end,count,percent_of_evaluated,cumulative_percent\n";
+    for (size_t b = 0; b < head.histogram.size(); ++b)
+      csv << b * head.bin_width << "," << (b + 1) * head.bin_width << "," << head.histogram[b] << ","
+          << 100.0 * head.histogram[b] / head.n_evaluated << "," << head.cumulative[b] << "\n";
+    io::WriteTextFile(a.histogram_csv, csv.str());
+    outputs["histogram_csv"] = fs::absolute(a.histogram_csv).string();
+  }
+  j["outputs"] = outputs;
+  if (!a.json_out.empty()) io::WriteJsonFile(a.json_out, j);
+
+  out << "eval " << j["label"].get<std::string>() << " (" << a.pred << " vs " << a.gt << ")\n";
+  for (const auto& [name, m] : result.by_mask) {
+    out << "[" << name << "] " << m.Brief(o);
+  }
+}
+
+}  // namespace
+
+void SetupEval(CLI::App* sub, std::ostream* out) {
+  auto a = std::make_shared<EvalArgs>();
+  eval::EvalOptions& o = a->options;
+  sub->add_option("--pred", a->pred, "predicted depth / height / disparity raster")->required();
+  sub->add_option("--gt", a->gt, "ground-truth raster, same units")->required();
+  sub->add_option("--gsd", o.gsd, "ground sampling distance (units of the rasters: m, or px)")->required();
+  sub->add_option("--mask", a->masks,
+                  "evaluation mask, [NAME=]PATH; repeatable: 'metrics' is for the first, "
+                  "'by_mask' holds all");
+  sub->add_option("--json", a->json_out, "write the metrics of docs/metrics.md as JSON");
+  sub->add_option("--threshold", o.threshold, "inlier threshold t")->capture_default_str();
+  sub->add_option("--multipliers", a->multipliers, "x of D_x*GSD, comma separated")->capture_default_str();
+  sub->add_option("--gt-scale", o.gt_scale, "divide stored GT values by S (Middlebury PNG: 4, 8, 16)")->capture_default_str();
+  sub->add_option("--pred-scale", o.pred_scale, "divide stored predicted values by S")->capture_default_str();
+  sub->add_flag("--zero-invalid", o.zero_invalid, "0 means no data (PNG / integer inputs)");
+  sub->add_option("--mask-min", o.mask_min, "a mask pixel is used where its value >= V (Middlebury: 255)")->capture_default_str();
+  sub->add_option("--label", a->label, "name of this run in reports (default: the prediction's file name)");
+  sub->add_option("--tag", a->tags, "KEY=VALUE attached to the run (method, views, prior...); repeatable");
+  sub->add_flag("--auto-masks", a->auto_masks,
+                "also report a depth-discontinuity band from the GT, and textureless areas of --image");
+  sub->add_option("--image", a->image, "reference image (for the textureless mask)");
+  sub->add_option("--disc-threshold", a->disc_threshold, "GT jump that makes a discontinuity (default 5 x gsd)");
+  sub->add_option("--disc-radius", a->disc_radius, "dilation of the discontinuity band, pixels")->capture_default_str();
+  sub->add_option("--textureless-std", a->textureless_std, "grey-level std below which a 9x9 window is textureless")->capture_default_str();
+  sub->add_option("--error-map", a->error_map, "PNG of the signed error (diverging colours, NaN grey)");
+  sub->add_option("--error-range", a->error_range, "error that saturates the colours (default: --threshold)");
+  sub->add_option("--hillshade", a->hillshade, "PNG hillshade of the prediction");
+  sub->add_option("--histogram", a->histogram_csv, "CSV of the |e| histogram (bins of gsd/4) and cumulative curve");
+  sub->footer(
+      "Examples:\n"
+      "  dimkit eval --pred depth.tif --gt truth/depth/v00.tif --gsd 0.08 --json run.json\n"
+      "  dimkit eval --pred alg.png --gt groundtruth.png --gsd 1 --threshold 1000 --gt-scale 16 \\\n"
+      "      --pred-scale 16 --zero-invalid --mask-min 255 --mask nonocc=nonocc.png --mask all=all.png");
+  sub->callback([a, out] { RunEval(*a, *out); });
+}
+
+}  // namespace dimkit::apps

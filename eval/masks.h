@@ -1,0 +1,19 @@
+// Masks derived from the ground truth (and the reference image), for `eval --auto-masks`.
+#pragma once
+
+#include "core/raster.h"
+
+namespace dimkit::eval {
+
+// 255 within `radius` pixels (Chebyshev) of a GT jump: |G(p) - G(q)| > jump for a 4-neighbour
+// q, or a valid pixel next to an invalid one. Units are the GT's (metres, disparities).
+Mask DiscontinuityMask(const RasterF& gt, double jump, int radius);
+
+// 255 where the reference image's standard deviation over a (2 half + 1)^2 window is below
+// `max_std` grey levels: areas where no matcher can do better than guess.
+Mask TexturelessMask(const RasterF& image, int half, double max_std);
+
+// 255 where `m` is 0 (complement), for "everything but" masks.
+Mask Complement(const Mask& m);
+
+}  // namespace dimkit::eval

@@ -1,0 +1,42 @@
+#include "eval/resample.h"
+
+#include <cmath>
+
+#include "core/error.h"
+
+namespace dimkit::eval {
+
+RasterF ResampleBilinear(const RasterF& src, const std::array<double, 6>& s,
+                         const std::array<double, 6>& t, int width, int height) {
+  // Inverse of the source geotransform: world -> source pixel (corner convention).
+  const double det = s[1] * s[5] - s[2] * s[4];
+  DIMKIT_REQUIRE(std::abs(det) > 1e-30, "prediction geotransform is not invertible");
+  RasterF out(width, height, kInvalidDepth);
+  for (int v = 0; v < height; ++v)
+    for (int u = 0; u < width; ++u) {
+      // Centre of the target pixel in world coordinates.
+      const double X = t[0] + (u + 0.5) * t[1] + (v + 0.5) * t[2];
+      const double Y = t[3] + (u + 0.5) * t[4] + (v + 0.5) * t[5];
+      const double dx = X - s[0], dy = Y - s[3];
+      // Source pixel coordinates with the centre of the top-left pixel at (0, 0).
+      const double px = (s[5] * dx - s[2] * dy) / det - 0.5;
+      const double py = (-s[4] * dx + s[1] * dy) / det - 0.5;
+      if (px < -0.5 || py < -0.5 || px > src.Width() - 0.5 || py > src.Height() - 0.5) continue;
+      const int x0 = static_cast<int>(std::floor(px)), y0 = static_cast<int>(std::floor(py));
+      const double fx = px - x0, fy = py - y0;
+      double sum = 0, weight = 0;
+      for (int k = 0; k < 4; ++k) {
+        const int x = x0 + (k & 1), y = y0 + (k >> 1);
+        if (!src.Contains(x, y)) continue;
+        const float val = src.At(x, y);
+        if (!IsValid(val)) continue;
+        const double wgt = ((k & 1) ? fx : 1 - fx) * ((k >> 1) ? fy : 1 - fy);
+        sum += wgt * val;
+        weight += wgt;
+      }
+      if (weight > 1e-9) out.At(u, v) = static_cast<float>(sum / weight);
+    }
+  return out;
+}
+
+}  // namespace dimkit::eval
