@@ -4,6 +4,8 @@ dimkit_add_library(dimkit_apps
     commands.cc
     demo_command.cc
     eval_command.cc
+    gt_command.cc
+    gt_report.cc
     info_command.cc
     report_command.cc
     synth_command.cc
@@ -12,6 +14,7 @@ dimkit_add_library(dimkit_apps
     dimkit_io
     dimkit_sim
     dimkit_eval
+    dimkit_gt
     CLI11::CLI11
     nlohmann_json::nlohmann_json
 )

@@ -38,6 +38,7 @@ void SetupInfo(CLI::App* sub, std::ostream* out);
 void SetupSynth(CLI::App* sub, std::ostream* out);
 void SetupDemo(CLI::App* sub, std::ostream* out);
 void SetupEval(CLI::App* sub, std::ostream* out);
+void SetupGt(CLI::App* sub, std::ostream* out);
 void SetupReport(CLI::App* sub, std::ostream* out);
 
 }  // namespace dimkit::apps

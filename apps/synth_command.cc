@@ -51,6 +51,11 @@ void WriteScene(const sim::SyntheticScene& s, const fs::path& dir, double second
   io::WriteGroundPoints(manifest.gcp_ground, s.ground_points);
   io::WriteObservations(manifest.gcp_observations, s.observations);
   io::WriteScene((dir / "scene.json").string(), manifest);
+  // The same scene with the true cameras: GT quality can be measured apart from misregistration.
+  Scene truth = manifest;
+  for (auto& im : truth.images) im.camera_path = (dir / "truth" / "cameras" / (im.id + ".json")).string();
+  truth.name = manifest.name + " (true cameras)";
+  io::WriteScene((dir / "truth" / "scene.json").string(), truth);
 
   nlohmann::json meta;
   meta["generator"] = "dimkit synth 0.1.0";

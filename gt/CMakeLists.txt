@@ -1,1 +1,20 @@
-# dimkit_gt: see docs/architecture.md; sources arrive with its issue.
+dimkit_add_library(dimkit_gt
+  SRCS
+    densify.cc
+    gt_options.cc
+    knn_grid.cc
+    outliers.cc
+    pipeline.cc
+    reproject.cc
+    selection.cc
+    visibility.cc
+  PUBLIC_DEPS
+    dimkit_core
+    nlohmann_json::nlohmann_json
+  PRIVATE_DEPS
+    TBB::tbb
+    CGAL::CGAL
+    dimkit_pcl
+)
+# CGAL is header-only here; its exact predicates need frounding-math to be safe.
+target_compile_options(dimkit_gt PRIVATE -frounding-math)

@@ -70,7 +70,39 @@ class OwnedCloudStream : public PointStream {
   std::string name_;
 };
 
+class ConcatStream : public PointStream {
+ public:
+  explicit ConcatStream(std::vector<std::unique_ptr<PointStream>> parts) : parts_(std::move(parts)) {}
+  bool Next(size_t max_points, PointChunk* chunk) override {
+    while (current_ < parts_.size()) {
+      if (parts_[current_]->Next(max_points, chunk)) return true;
+      ++current_;
+    }
+    chunk->Clear();
+    return false;
+  }
+  int64_t ExpectedCount() const override {
+    int64_t total = 0;
+    for (const auto& p : parts_) {
+      if (p->ExpectedCount() < 0) return -1;
+      total += p->ExpectedCount();
+    }
+    return total;
+  }
+  std::string Name() const override { return parts_.empty() ? "none" : parts_.front()->Name(); }
+
+ private:
+  std::vector<std::unique_ptr<PointStream>> parts_;
+  size_t current_ = 0;
+};
+
 }  // namespace
+
+std::unique_ptr<PointStream> OpenPointStreams(const std::vector<std::string>& paths) {
+  std::vector<std::unique_ptr<PointStream>> parts;
+  for (const auto& p : paths) parts.push_back(OpenPointStream(p));
+  return std::make_unique<ConcatStream>(std::move(parts));
+}
 
 CloudFormat CloudFormatOf(const std::string& path) {
   std::string ext = std::filesystem::path(path).extension().string();

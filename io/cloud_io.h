@@ -3,6 +3,7 @@
 
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "core/point_cloud.h"
 
@@ -17,6 +18,10 @@ CloudFormat CloudFormatOf(const std::string& path);
 // Opens a point cloud file as a stream. LAS and XYZ stream from disk; PLY and PCD are loaded by
 // PCL first (PCL has no streaming reader), keeping double coordinates when the file has them.
 std::unique_ptr<PointStream> OpenPointStream(const std::string& path);
+
+// Several files as one stream, in order (a scene's Lidar tiles). Every file is checked (and its
+// header read) up front, so a missing tile fails before any work is done.
+std::unique_ptr<PointStream> OpenPointStreams(const std::vector<std::string>& paths);
 
 // Reads a whole cloud into memory.
 PointCloud ReadPointCloud(const std::string& path);

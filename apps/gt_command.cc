@@ -1,0 +1,158 @@
+// dimkit gt SCENE.json --out DIR [--images id,id] [--report] ...
+#include <chrono>
+#include <filesystem>
+#include <fstream>
+#include <iomanip>
+#include <sstream>
+
+#include <CLI/CLI.hpp>
+
+#include "apps/commands.h"
+#include "apps/gt_report.h"
+#include "core/error.h"
+#include "core/progress.h"
+#include "gt/pipeline.h"
+#include "io/atomic_file.h"
+#include "io/cloud_io.h"
+#include "io/raster_io.h"
+#include "io/scene_io.h"
+
+namespace dimkit::apps {
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+std::string HashFile(const std::string& path) {
+  // FNV-1a 64 over the bytes: enough to tell inputs apart in gt.json (not a security hash).
+  std::ifstream f(path, std::ios::binary);
+  uint64_t h = 1469598103934665603ull;
+  std::vector<char> buf(1 << 20);
+  while (f) {
+    f.read(buf.data(), static_cast<std::streamsize>(buf.size()));
+    for (std::streamsize i = 0; i < f.gcount(); ++i) {
+      h ^= static_cast<uint8_t>(buf[i]);
+      h *= 1099511628211ull;
+    }
+  }
+  std::ostringstream s;
+  s << "fnv1a64:" << std::hex << std::setw(16) << std::setfill('0') << h;
+  return s.str();
+}
+
+std::vector<std::string> SplitIds(const std::string& s) {
+  std::vector<std::string> out;
+  std::stringstream in(s);
+  for (std::string id; std::getline(in, id, ',');)
+    if (!id.empty()) out.push_back(id);
+  return out;
+}
+
+GtRunSummary RunGt(const GtRunArgs& a, std::ostream& out) {
+  a.options.Check();
+  const Scene scene = io::ReadScene(a.scene);
+  DIMKIT_REQUIRE(!scene.lidar.empty(), a.scene, ": the scene lists no 'lidar' file");
+  for (const auto& l : scene.lidar) DIMKIT_REQUIRE(fs::exists(l), l, ": no such file (listed in ", a.scene, ")");
+  io::OpenPointStreams(scene.lidar);  // validates every header before any work
+  std::vector<int> which;
+  if (a.images.empty()) {
+    for (size_t i = 0; i < scene.images.size(); ++i) which.push_back(static_cast<int>(i));
+  } else {
+    for (const std::string& id : SplitIds(a.images)) {
+      const int i = scene.FindImage(id);
+      DIMKIT_REQUIRE(i >= 0, "--images: '", id, "' is not an image of ", a.scene);
+      which.push_back(i);
+    }
+  }
+  // Cameras and image sizes first: a mismatch fails before hours of work.
+  std::vector<std::unique_ptr<Camera>> cams;
+  for (int i : which) {
+    const SceneImage& im = scene.images[i];
+    cams.push_back(io::ReadCamera(im.camera_path, scene.crs));
+    const io::RasterInfo info = io::ReadRasterInfo(im.image_path);
+    DIMKIT_REQUIRE(info.width == cams.back()->Width() && info.height == cams.back()->Height(),
+                   im.camera_path, ": camera is ", cams.back()->Width(), "x", cams.back()->Height(),
+                   " but its image ", im.image_path, " is ", info.width, "x", info.height);
+  }
+  const std::string truth = a.report ? FindTruth(a.scene, a.truth) : "";
+  DIMKIT_REQUIRE(!a.report || !truth.empty(), "--report: no truth found for ", a.scene,
+                 " (expected a 'truth' folder with depth/ beside the manifest, or --truth DIR)");
+
+  json summary;
+  summary["dimkit"] = "gt";
+  summary["version"] = "0.1.0";
+  summary["scene"] = fs::absolute(a.scene).string();
+  summary["options"] = a.options.ToJson();
+  json hashes;
+  hashes["scene"] = HashFile(a.scene);
+  for (const auto& l : scene.lidar) hashes[l] = HashFile(l);
+  json images = json::array();
+  GtRunSummary result;
+  Progress bar("gt", static_cast<int64_t>(which.size()), Progress::DefaultEnabled());
+  for (size_t k = 0; k < which.size(); ++k) {
+    const SceneImage& im = scene.images[which[k]];
+    hashes[im.camera_path] = HashFile(im.camera_path);
+    const auto t0 = std::chrono::steady_clock::now();
+    auto lidar = io::OpenPointStreams(scene.lidar);
+    gt::ImageGt g = gt::ComputeImageGt(lidar.get(), *cams[k], a.options, a.report);
+    const fs::path dir = fs::path(a.out) / im.id;
+    io::WriteFloatGeoTiff((dir / "depth.tif").string(), g.dense.value);
+    io::WriteFloatGeoTiff((dir / "depth_sparse.tif").string(), g.sparse.value);
+    io::WriteImage8((dir / "source.tif").string(), g.dense.source);
+    g.stats["image"] = im.id;
+    g.stats["seconds"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    if (a.report) {
+      GtQuality q = EvaluateGtAgainstTruth(g, *cams[k], truth, im.id, scene.crs, a.options);
+      g.stats["truth"] = q.ToJson();
+      result.quality.emplace_back(im.id, q);
+    }
+    io::WriteJsonFile((dir / "visibility.json").string(), g.stats);
+    json entry = {{"id", im.id}, {"depth", (dir / "depth.tif").string()},
+                  {"projected", g.reproject.projected}, {"kept", g.visibility.kept},
+                  {"removed_as_hidden", g.visibility.removed},
+                  {"dense_pixels", g.dense.lidar_pixels + g.dense.interpolated_pixels},
+                  {"seconds", g.stats["seconds"]}, {"warnings", g.warnings}};
+    for (const auto& w : g.warnings) std::cerr << "dimkit gt: warning: image " << im.id << ": " << w << "\n";
+    images.push_back(entry);
+    bar.Advance();
+    out << "gt " << im.id << ": " << g.reproject.projected << " projected, " << g.visibility.removed
+        << " hidden removed, " << g.dense.lidar_pixels + g.dense.interpolated_pixels << " dense pixels\n";
+  }
+  bar.Done();
+  summary["inputs"] = hashes;
+  summary["images"] = images;
+  if (a.report) {
+    const json rep = QualityReportJson(result.quality);
+    summary["truth_report"] = rep;
+    io::WriteJsonFile((fs::path(a.out) / "report.json").string(), rep);
+    const std::string md = QualityReportMarkdown(result.quality);
+    io::WriteTextFile((fs::path(a.out) / "report.md").string(), md);
+    out << md;
+  }
+  io::WriteJsonFile((fs::path(a.out) / "gt.json").string(), summary);
+  return result;
+}
+
+void SetupGt(CLI::App* sub, std::ostream* out) {
+  auto a = std::make_shared<GtRunArgs>();
+  gt::GtOptions& o = a->options;
+  sub->add_option("SCENE.json", a->scene, "scene manifest")->required();
+  sub->add_option("--out", a->out, "output folder: <id>/depth.tif, depth_sparse.tif, source.tif, visibility.json; gt.json")->required();
+  sub->add_option("--images", a->images, "comma-separated image ids (default: all)");
+  sub->add_flag("--report", a->report, "compare with the scene's exact truth (synthetic scenes): report.md, report.json");
+  sub->add_option("--truth", a->truth, "truth folder (default: 'truth' beside the manifest)");
+  sub->add_option("--margin", o.reproject.margin_px, "keep points this many pixels outside the image")->capture_default_str();
+  sub->add_option("--drop-classes", o.reproject.drop_classes, "LAS classes removed first")->delimiter(',')->capture_default_str();
+  sub->add_flag("--remove-outliers", o.reproject.remove_outliers, "PCL statistical outlier removal first");
+  sub->add_option("--k", o.visibility.k, "image-plane neighbours of the visibility score")->capture_default_str();
+  sub->add_option("--v-threshold", o.visibility.v_threshold, "keep when V >= this")->capture_default_str();
+  sub->add_option("--max-iterations", o.visibility.max_iterations, "visibility passes")->capture_default_str();
+  sub->add_option("--gap", o.visibility.gap_m, "range gap (m) that makes a point occludable")->capture_default_str();
+  sub->add_option("--surround", o.visibility.surround_deg, "front points must leave no angular gap this large (degrees)")->capture_default_str();
+  sub->add_flag("!--no-guards", o.visibility.guards, "Biasutti's score alone (no gap / surround guards)");
+  sub->add_option("--max-edge", o.densify.max_edge_px, "longest triangle edge, px (0 = 3 x mean point spacing)")->capture_default_str();
+  sub->footer("Examples:\n"
+              "  dimkit gt scene/scene.json --out gt\n"
+              "  dimkit gt scene/truth/scene.json --out gt-true --report   # quality against exact truth");
+  sub->callback([a, out] { RunGt(*a, *out); });
+}
+
+}  // namespace dimkit::apps

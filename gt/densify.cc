@@ -1,0 +1,111 @@
+#include "gt/densify.h"
+
+#include <algorithm>
+#include <cmath>
+#include <vector>
+
+#include <CGAL/Delaunay_triangulation_2.h>
+#include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
+#include <CGAL/Triangulation_vertex_base_with_info_2.h>
+
+namespace dimkit::gt {
+namespace {
+
+using Kernel = CGAL::Exact_predicates_inexact_constructions_kernel;
+using Vb = CGAL::Triangulation_vertex_base_with_info_2<uint32_t, Kernel>;
+using Tds = CGAL::Triangulation_data_structure_2<Vb>;
+using Delaunay = CGAL::Delaunay_triangulation_2<Kernel, Tds>;
+
+}  // namespace
+
+DenseDepth Densify(const ProjectedPoints& p, const SparseDepth& s, double pixel_angle,
+                   bool value_is_height, const DensifyOptions& o) {
+  o.Check();
+  const int w = s.value.Width(), h = s.value.Height();
+  DenseDepth d{DepthMap(w, h, kInvalidDepth), Raster<uint8_t>(w, h, 0)};
+  std::vector<std::pair<Kernel::Point_2, uint32_t>> sites;
+  for (int v = 0; v < h; ++v)
+    for (int u = 0; u < w; ++u) {
+      const int32_t i = s.index.At(u, v);
+      if (i < 0) continue;
+      sites.emplace_back(Kernel::Point_2(p.u[i], p.v[i]), static_cast<uint32_t>(i));
+    }
+  if (sites.size() < 3) {
+    for (int v = 0; v < h; ++v)
+      for (int u = 0; u < w; ++u)
+        if (s.index.At(u, v) >= 0) { d.value.At(u, v) = s.value.At(u, v); d.source.At(u, v) = 1; ++d.lidar_pixels; }
+    return d;
+  }
+  // Range insertion (spatially sorted by CGAL) of (point, index) pairs.
+  Delaunay dt(sites.begin(), sites.end());
+
+  // Edge limit from the mean point spacing sqrt(area / points): nearest-neighbour distances
+  // would understate it (scan lines and overlapping strips put points close in pairs).
+  double limit = o.max_edge_px;
+  if (limit <= 0) {
+    const double spacing = std::sqrt(static_cast<double>(w) * h / sites.size());
+    limit = std::max(2.0, 3.0 * spacing);
+  }
+  d.max_edge_px = limit;
+  const double slope = std::tan(o.max_incidence_deg * M_PI / 180.0);
+  const double min_sin = std::sin(o.min_angle_deg * M_PI / 180.0);
+
+  for (auto f = dt.finite_faces_begin(); f != dt.finite_faces_end(); ++f) {
+    ++d.triangles;
+    uint32_t id[3];
+    double x[3], y[3], r[3], val[3];
+    for (int k = 0; k < 3; ++k) {
+      id[k] = f->vertex(k)->info();
+      x[k] = p.u[id[k]]; y[k] = p.v[id[k]];
+      r[k] = p.range[id[k]]; val[k] = p.value[id[k]];
+    }
+    double len[3];
+    bool jump = false;
+    for (int k = 0; k < 3; ++k) {
+      const int a = k, b = (k + 1) % 3;
+      len[k] = std::hypot(x[a] - x[b], y[a] - y[b]);
+      // A surface tilted by up to max_incidence changes range by at most slope x footprint.
+      const double footprint = std::min(r[a], r[b]) * pixel_angle * len[k];
+      if (std::abs(r[a] - r[b]) > slope * footprint + o.jump_tolerance_m) jump = true;
+    }
+    const double longest = std::max({len[0], len[1], len[2]});
+    if (longest > limit) { ++d.rejected_long; continue; }
+    if (jump) { ++d.rejected_jump; continue; }
+    const double area2 = std::abs((x[1] - x[0]) * (y[2] - y[0]) - (x[2] - x[0]) * (y[1] - y[0]));
+    // Smallest angle's sine = 2 area / (product of the two longest edges).
+    std::sort(len, len + 3);
+    if (area2 / (len[1] * len[2]) < min_sin) { ++d.rejected_sliver; continue; }
+    ++d.kept_triangles;
+    // Rasterise: pixel centres inside the triangle (barycentric), inverse depth for pinhole.
+    const int u0 = std::max(0, static_cast<int>(std::ceil(std::min({x[0], x[1], x[2]}))));
+    const int u1 = std::min(w - 1, static_cast<int>(std::floor(std::max({x[0], x[1], x[2]}))));
+    const int v0 = std::max(0, static_cast<int>(std::ceil(std::min({y[0], y[1], y[2]}))));
+    const int v1 = std::min(h - 1, static_cast<int>(std::floor(std::max({y[0], y[1], y[2]}))));
+    const double det = (y[1] - y[2]) * (x[0] - x[2]) + (x[2] - x[1]) * (y[0] - y[2]);
+    for (int v = v0; v <= v1; ++v)
+      for (int u = u0; u <= u1; ++u) {
+        const double l0 = ((y[1] - y[2]) * (u - x[2]) + (x[2] - x[1]) * (v - y[2])) / det;
+        const double l1 = ((y[2] - y[0]) * (u - x[2]) + (x[0] - x[2]) * (v - y[2])) / det;
+        const double l2 = 1 - l0 - l1;
+        if (l0 < -1e-9 || l1 < -1e-9 || l2 < -1e-9) continue;
+        double value;
+        if (value_is_height) value = l0 * val[0] + l1 * val[1] + l2 * val[2];
+        else value = 1.0 / (l0 / val[0] + l1 / val[1] + l2 / val[2]);
+        d.value.At(u, v) = static_cast<float>(value);
+        d.source.At(u, v) = 2;
+      }
+  }
+  // Pixels holding a Lidar point are marked as such. Their value stays the interpolated one at
+  // the pixel centre when a triangle covers it (the point itself sits up to half a pixel away,
+  // which on a tilted roof is centimetres); isolated points give their own value.
+  for (int v = 0; v < h; ++v)
+    for (int u = 0; u < w; ++u)
+      if (s.index.At(u, v) >= 0) {
+        if (!IsValid(d.value.At(u, v))) d.value.At(u, v) = s.value.At(u, v);
+        d.source.At(u, v) = 1;
+      }
+  for (uint8_t c : d.source.Vector()) { d.lidar_pixels += c == 1; d.interpolated_pixels += c == 2; }
+  return d;
+}
+
+}  // namespace dimkit::gt

@@ -1,0 +1,59 @@
+// Options of every GT stage. Each field: default + one line; Check() throws InputError naming
+// the option (as the command line spells it).
+#pragma once
+
+#include <set>
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+namespace dimkit::gt {
+
+struct ReprojectOptions {
+  double margin_px = 16;            // keep points this far outside the image: border points
+                                    // need whole neighbourhoods (K = 27 spans ~3 point spacings)
+  std::set<int> drop_classes = {7, 18};  // LAS classes removed first (7, 18 = noise)
+  bool remove_outliers = false;     // PCL statistical outlier removal before anything else
+  int outlier_neighbours = 16;      //   its k
+  double outlier_sigma = 3.0;       //   and its standard-deviation multiplier
+  void Check() const;
+};
+
+struct VisibilityOptions {
+  int k = 27;                       // image-plane neighbours (the point itself excluded)
+  double v_threshold = 0.76;        // Biasutti et al. 2019: keep when V >= V_th
+  int max_iterations = 10;          // passes on the survivors (stop early when none is removed)
+  // dimkit's guards (docs/gt.md): V is applied only when the neighbourhood's sorted ranges
+  // show a gap > gap_m in front of the point, and when the points in front of that gap surround
+  // it in the image plane (largest angular gap < surround_deg).
+  double gap_m = 0.2;
+  double surround_deg = 220;
+  bool guards = true;               // false = Biasutti's score alone (for comparisons)
+  void Check() const;
+};
+
+struct SelectionOptions {
+  int window_radius_px = 1;         // discontinuity window: (2 r + 1)^2 pixels
+  double front_tolerance_m = 0.3;   // a point this far behind the window's nearest is "behind"
+  double max_incidence_deg = 75;    // surfaces up to this tilt keep their depth slope
+  void Check() const;
+};
+
+struct DensifyOptions {
+  double max_edge_px = 0;           // longest triangle edge; 0 = 3 x mean point spacing
+  double max_incidence_deg = 80;    // steeper depth change along an edge = a discontinuity
+  double jump_tolerance_m = 0.15;   // plus this, for noise
+  double min_angle_deg = 3;         // smaller angle = sliver, rejected
+  void Check() const;
+};
+
+struct GtOptions {
+  ReprojectOptions reproject;
+  VisibilityOptions visibility;
+  SelectionOptions selection;
+  DensifyOptions densify;
+  void Check() const;
+  nlohmann::json ToJson() const;
+};
+
+}  // namespace dimkit::gt

@@ -1,0 +1,130 @@
+#include "gt/knn_grid.h"
+
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+
+#include "core/error.h"
+
+namespace dimkit::gt {
+
+ImageKnn::ImageKnn(const std::vector<float>& u, const std::vector<float>& v,
+                   const std::vector<uint32_t>& active_in, double cell)
+    : u_(u), v_(v) {
+  std::vector<uint32_t> all;
+  const std::vector<uint32_t>* active = &active_in;
+  if (active_in.empty()) {
+    all.resize(u.size());
+    std::iota(all.begin(), all.end(), 0u);
+    active = &all;
+  }
+  float umin = 1e30f, umax = -1e30f, vmin = 1e30f, vmax = -1e30f;
+  for (uint32_t i : *active) {
+    umin = std::min(umin, u[i]); umax = std::max(umax, u[i]);
+    vmin = std::min(vmin, v[i]); vmax = std::max(vmax, v[i]);
+  }
+  if (active->empty()) { umin = umax = vmin = vmax = 0; }
+  const double area = std::max(1.0, double(umax - umin) * double(vmax - vmin));
+  cell_ = cell > 0 ? cell : std::max(0.25, std::sqrt(4.0 * area / std::max<size_t>(1, active->size())));
+  u0_ = umin;
+  v0_ = vmin;
+  nx_ = std::max(1, static_cast<int>((umax - umin) / cell_) + 1);
+  ny_ = std::max(1, static_cast<int>((vmax - vmin) / cell_) + 1);
+  DIMKIT_CHECK_MSG(static_cast<double>(nx_) * ny_ < 4e9, "grid too large");
+  start_.assign(static_cast<size_t>(nx_) * ny_ + 1, 0);
+  auto cell_of = [&](uint32_t i) {
+    const int cx = std::min(nx_ - 1, static_cast<int>((u[i] - u0_) / cell_));
+    const int cy = std::min(ny_ - 1, static_cast<int>((v[i] - v0_) / cell_));
+    return static_cast<size_t>(cy) * nx_ + cx;
+  };
+  for (uint32_t i : *active) ++start_[cell_of(i) + 1];
+  for (size_t c = 1; c < start_.size(); ++c) start_[c] += start_[c - 1];
+  items_.resize(active->size());
+  std::vector<uint32_t> fill(start_.begin(), start_.end() - 1);
+  for (uint32_t i : *active) items_[fill[cell_of(i)]++] = i;
+}
+
+void ImageKnn::QueryPoint(float qu, float qv, int k, uint32_t exclude, std::vector<uint32_t>* out,
+                          std::vector<float>* dist2) const {
+  // Candidates kept as a max-heap of the best k (distance, index).
+  std::vector<std::pair<float, uint32_t>> heap;
+  heap.reserve(k + 1);
+  const int cx = std::clamp(static_cast<int>(std::floor((qu - u0_) / cell_)), 0, nx_ - 1);
+  const int cy = std::clamp(static_cast<int>(std::floor((qv - v0_) / cell_)), 0, ny_ - 1);
+  // Distance from the query to the outside of the searched block of rings 0..r is at least
+  // (r + margin) cells, margin = the query's distance to its own cell's nearest border.
+  const double fx = (qu - u0_) / cell_ - cx, fy = (qv - v0_) / cell_ - cy;
+  const double margin = std::max(0.0, std::min({fx, 1 - fx, fy, 1 - fy}));
+  const int max_r = std::max(nx_, ny_);
+  for (int r = 0; r <= max_r; ++r) {
+    for (int y = cy - r; y <= cy + r; ++y) {
+      if (y < 0 || y >= ny_) continue;
+      const bool edge_row = (y == cy - r || y == cy + r);
+      for (int x = cx - r; x <= cx + r; x += (edge_row || r == 0) ? 1 : 2 * r) {
+        if (x < 0 || x >= nx_) continue;
+        const size_t c = static_cast<size_t>(y) * nx_ + x;
+        for (uint32_t s = start_[c]; s < start_[c + 1]; ++s) {
+          const uint32_t j = items_[s];
+          if (j == exclude) continue;
+          const float du = u_[j] - qu, dv = v_[j] - qv;
+          const float d2 = du * du + dv * dv;
+          if (static_cast<int>(heap.size()) < k) {
+            heap.emplace_back(d2, j);
+            std::push_heap(heap.begin(), heap.end());
+          } else if (d2 < heap.front().first) {
+            std::pop_heap(heap.begin(), heap.end());
+            heap.back() = {d2, j};
+            std::push_heap(heap.begin(), heap.end());
+          }
+        }
+      }
+    }
+    if (static_cast<int>(heap.size()) == k) {
+      const double reach = (r + margin) * cell_;
+      if (heap.front().first <= reach * reach) break;
+    }
+  }
+  std::sort_heap(heap.begin(), heap.end());
+  out->clear();
+  dist2->clear();
+  for (const auto& [d2, j] : heap) {
+    out->push_back(j);
+    dist2->push_back(d2);
+  }
+}
+
+void ImageKnn::Query(uint32_t i, int k, std::vector<uint32_t>* out, std::vector<float>* dist2) const {
+  QueryPoint(u_[i], v_[i], k, i, out, dist2);
+}
+
+void ImageKnn::Radius(float qu, float qv, float radius, std::vector<uint32_t>* out) const {
+  out->clear();
+  const int x0 = std::max(0, static_cast<int>(std::floor((qu - radius - u0_) / cell_)));
+  const int x1 = std::min(nx_ - 1, static_cast<int>(std::floor((qu + radius - u0_) / cell_)));
+  const int y0 = std::max(0, static_cast<int>(std::floor((qv - radius - v0_) / cell_)));
+  const int y1 = std::min(ny_ - 1, static_cast<int>(std::floor((qv + radius - v0_) / cell_)));
+  const float r2 = radius * radius;
+  for (int y = y0; y <= y1; ++y)
+    for (int x = x0; x <= x1; ++x) {
+      const size_t c = static_cast<size_t>(y) * nx_ + x;
+      for (uint32_t s = start_[c]; s < start_[c + 1]; ++s) {
+        const uint32_t j = items_[s];
+        const float du = u_[j] - qu, dv = v_[j] - qv;
+        if (du * du + dv * dv <= r2) out->push_back(j);
+      }
+    }
+}
+
+void BruteKnn(const std::vector<float>& u, const std::vector<float>& v,
+              const std::vector<uint32_t>& active, uint32_t i, int k, std::vector<float>* dist2) {
+  dist2->clear();
+  for (uint32_t j : active) {
+    if (j == i) continue;
+    const float du = u[j] - u[i], dv = v[j] - v[i];
+    dist2->push_back(du * du + dv * dv);
+  }
+  std::sort(dist2->begin(), dist2->end());
+  if (static_cast<int>(dist2->size()) > k) dist2->resize(k);
+}
+
+}  // namespace dimkit::gt
