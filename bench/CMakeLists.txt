@@ -1,3 +1,4 @@
 # Benchmarks: run by hand (not by ctest); each prints medians, a peer's figure and peak memory.
 dimkit_add_bench(las_read_bench SRCS las_read_bench.cc DEPS dimkit_io)
 dimkit_add_bench(eval_bench SRCS eval_bench.cc DEPS dimkit_eval dimkit_io GDAL::GDAL)
+dimkit_add_bench(gt_bench SRCS gt_bench.cc DEPS dimkit_gt dimkit_sim)

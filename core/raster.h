@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "core/error.h"
+#include "core/memory.h"
 
 namespace dimkit {
 
@@ -32,9 +33,12 @@ class Raster {
   using value_type = T;
 
   Raster() = default;
-  Raster(int width, int height, T fill = T{})
-      : width_(width), height_(height),
-        data_(CheckedSize(width, height), fill) {}
+  Raster(int width, int height, T fill = T{}) : width_(width), height_(height) {
+    const size_t n = CheckedSize(width, height);
+    data_.reserve(n);  // not yet touched: huge pages can still be asked for
+    AdviseHugePages(data_.data(), n * sizeof(T));
+    data_.assign(n, fill);
+  }
 
   int Width() const { return width_; }
   int Height() const { return height_; }

@@ -11,6 +11,7 @@
 #include <tbb/parallel_for.h>
 
 #include "core/error.h"
+#include "core/memory.h"
 
 namespace dimkit::eval {
 namespace {
@@ -81,14 +82,6 @@ Metrics Finish(Accumulator& a, double bin_width) {
     std::vector<float>().swap(e);
   }
   return m;
-}
-
-// Large buffers fault in 2 MB pages instead of 4 KB ones where the kernel allows it.
-void AdviseHugePages(void* data, size_t bytes) {
-  constexpr uintptr_t kHuge = 2u << 20;
-  const uintptr_t begin = (reinterpret_cast<uintptr_t>(data) + kHuge - 1) & ~(kHuge - 1);
-  const uintptr_t end = (reinterpret_cast<uintptr_t>(data) + bytes) & ~(kHuge - 1);
-  if (end > begin) madvise(reinterpret_cast<void*>(begin), end - begin, MADV_HUGEPAGE);
 }
 
 size_t BinCount(const EvalOptions& o) {

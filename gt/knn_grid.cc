@@ -42,10 +42,13 @@ ImageKnn::ImageKnn(const std::vector<float>& u, const std::vector<float>& v,
   items_.resize(active->size());
   std::vector<uint32_t> fill(start_.begin(), start_.end() - 1);
   for (uint32_t i : *active) items_[fill[cell_of(i)]++] = i;
+  su_.resize(items_.size());
+  sv_.resize(items_.size());
+  for (size_t s = 0; s < items_.size(); ++s) { su_[s] = u[items_[s]]; sv_[s] = v[items_[s]]; }
 }
 
 void ImageKnn::QueryPoint(float qu, float qv, int k, uint32_t exclude, std::vector<uint32_t>* out,
-                          std::vector<float>* dist2) const {
+                          std::vector<float>* dist2, const std::vector<uint8_t>* removed) const {
   // Candidates kept as a max-heap of the best k (distance, index).
   std::vector<std::pair<float, uint32_t>> heap;
   heap.reserve(k + 1);
@@ -64,11 +67,13 @@ void ImageKnn::QueryPoint(float qu, float qv, int k, uint32_t exclude, std::vect
         if (x < 0 || x >= nx_) continue;
         const size_t c = static_cast<size_t>(y) * nx_ + x;
         for (uint32_t s = start_[c]; s < start_[c + 1]; ++s) {
-          const uint32_t j = items_[s];
-          if (j == exclude) continue;
-          const float du = u_[j] - qu, dv = v_[j] - qv;
+          const float du = su_[s] - qu, dv = sv_[s] - qv;
           const float d2 = du * du + dv * dv;
-          if (static_cast<int>(heap.size()) < k) {
+          const bool full = static_cast<int>(heap.size()) == k;
+          if (full && d2 >= heap.front().first) continue;
+          const uint32_t j = items_[s];
+          if (j == exclude || (removed && (*removed)[j])) continue;
+          if (!full) {
             heap.emplace_back(d2, j);
             std::push_heap(heap.begin(), heap.end());
           } else if (d2 < heap.front().first) {
@@ -93,8 +98,9 @@ void ImageKnn::QueryPoint(float qu, float qv, int k, uint32_t exclude, std::vect
   }
 }
 
-void ImageKnn::Query(uint32_t i, int k, std::vector<uint32_t>* out, std::vector<float>* dist2) const {
-  QueryPoint(u_[i], v_[i], k, i, out, dist2);
+void ImageKnn::Query(uint32_t i, int k, std::vector<uint32_t>* out, std::vector<float>* dist2,
+                     const std::vector<uint8_t>* removed) const {
+  QueryPoint(u_[i], v_[i], k, i, out, dist2, removed);
 }
 
 void ImageKnn::Radius(float qu, float qv, float radius, std::vector<uint32_t>* out) const {
@@ -108,9 +114,8 @@ void ImageKnn::Radius(float qu, float qv, float radius, std::vector<uint32_t>* o
     for (int x = x0; x <= x1; ++x) {
       const size_t c = static_cast<size_t>(y) * nx_ + x;
       for (uint32_t s = start_[c]; s < start_[c + 1]; ++s) {
-        const uint32_t j = items_[s];
-        const float du = u_[j] - qu, dv = v_[j] - qv;
-        if (du * du + dv * dv <= r2) out->push_back(j);
+        const float du = su_[s] - qu, dv = sv_[s] - qv;
+        if (du * du + dv * dv <= r2) out->push_back(items_[s]);
       }
     }
 }

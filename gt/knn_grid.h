@@ -15,16 +15,20 @@ class ImageKnn {
   ImageKnn(const std::vector<float>& u, const std::vector<float>& v,
            const std::vector<uint32_t>& active, double cell = 0);
 
-  // The k nearest active points to active point `i` (an index into u/v), excluding i.
-  // `out` receives indices, `dist2` their squared distances. Thread-safe.
-  void Query(uint32_t i, int k, std::vector<uint32_t>* out, std::vector<float>* dist2) const;
-  // The same for an arbitrary position (nothing excluded).
+  // The k nearest active points to active point `i` (an index into u/v), excluding i and, when
+  // `removed` is given, every point j with removed[j] != 0 (points dropped since the grid was
+  // built). `out` receives indices, `dist2` their squared distances. Thread-safe.
+  void Query(uint32_t i, int k, std::vector<uint32_t>* out, std::vector<float>* dist2,
+             const std::vector<uint8_t>* removed = nullptr) const;
+  // The same for an arbitrary position.
   void QueryPoint(float qu, float qv, int k, uint32_t exclude, std::vector<uint32_t>* out,
-                  std::vector<float>* dist2) const;
+                  std::vector<float>* dist2, const std::vector<uint8_t>* removed = nullptr) const;
   // Every active point within radius of (qu, qv).
   void Radius(float qu, float qv, float radius, std::vector<uint32_t>* out) const;
 
   double Cell() const { return cell_; }
+  // Active point indices in cell order: queries issued in this order touch memory in order.
+  const std::vector<uint32_t>& CellOrder() const { return items_; }
 
  private:
   const std::vector<float>& u_;
@@ -33,6 +37,7 @@ class ImageKnn {
   float u0_, v0_;
   int nx_, ny_;
   std::vector<uint32_t> start_, items_;
+  std::vector<float> su_, sv_;  // coordinates in cell order (cache-friendly candidate scans)
 };
 
 // Brute-force reference (tests).

@@ -15,6 +15,13 @@ namespace dimkit::gt {
 
 bool IsHidden(float d, const std::vector<float>& nr, const std::vector<float>& du,
               const std::vector<float>& dv, const VisibilityOptions& o) {
+  // Nothing nearer than d - gap_m: nothing can hide p. Most points of any surface end here, so
+  // this test comes first (it changes no decision: guard (a) below would fail too).
+  if (o.guards) {
+    bool front = false;
+    for (float r : nr) front |= r < d - static_cast<float>(o.gap_m);
+    if (!front) return false;
+  }
   // Biasutti's range interval over N_p and p. With the guards on, neighbours behind p by more
   // than gap_m are left out: they cannot hide p, and a third, farther layer (ground beyond a
   // building) stretches dmax - dmin until a hidden facade point scores as visible.
@@ -33,10 +40,10 @@ bool IsHidden(float d, const std::vector<float>& nr, const std::vector<float>& d
   // (a) Walking down the sorted ranges from d, the first step larger than gap_m ends p's own
   // surface: everything nearer than that step is "in front" of p. (The largest gap would often
   // fall between two front surfaces, roof and facade, and leave a one-sided front group.)
-  std::vector<float> below;
-  below.reserve(nr.size() + 1);
+  thread_local std::vector<float> below;
+  thread_local std::vector<double> angles;
+  below.clear();
   for (float r : nr) if (r < d) below.push_back(r);
-  if (below.empty()) return false;
   std::sort(below.begin(), below.end(), std::greater<float>());
   float prev = d, split = -std::numeric_limits<float>::infinity();
   for (float r : below) {
@@ -45,7 +52,7 @@ bool IsHidden(float d, const std::vector<float>& nr, const std::vector<float>& d
   }
   if (split == -std::numeric_limits<float>::infinity()) return false;
   // (b) The front group (ranges <= split) must surround p.
-  std::vector<double> angles;
+  angles.clear();
   for (size_t i = 0; i < nr.size(); ++i)
     if (nr[i] <= split && (du[i] != 0 || dv[i] != 0)) angles.push_back(std::atan2(dv[i], du[i]));
   if (angles.size() < 3) return false;
@@ -60,23 +67,20 @@ VisibilityResult FilterVisibility(const ProjectedPoints& pts, const VisibilityOp
   const size_t n = pts.Size();
   VisibilityResult res;
   res.keep.assign(n, 1);
-  std::vector<uint32_t> active(n);
-  std::iota(active.begin(), active.end(), 0u);
-  // Points to evaluate in this pass: all in the first, then only those that lost a neighbour.
-  std::vector<uint8_t> dirty(n, 1);
-  std::vector<float> kth(n, 0);  // squared distance to the k-th neighbour in the last pass
-  for (int pass = 0; pass < std::max(1, o.max_iterations) && !active.empty(); ++pass) {
+  // One grid for all passes: removed points are skipped by the queries.
+  const ImageKnn knn(pts.u, pts.v, {});
+  std::vector<uint8_t> gone(n, 0);
+  std::vector<uint32_t> todo = knn.CellOrder();  // first pass: every point, in grid order
+  std::vector<float> kth(n, 0);  // squared distance to the k-th neighbour when last evaluated
+  std::vector<uint8_t> removed_now(n, 0), dirty(n, 0);
+  for (int pass = 0; pass < std::max(1, o.max_iterations) && !todo.empty(); ++pass) {
     const auto t0 = std::chrono::steady_clock::now();
-    const ImageKnn knn(pts.u, pts.v, active);
-    std::vector<uint8_t> removed(n, 0);
-    std::vector<uint32_t> todo;
-    for (uint32_t i : active) if (dirty[i]) todo.push_back(i);
     tbb::parallel_for(tbb::blocked_range<size_t>(0, todo.size(), 2048), [&](const tbb::blocked_range<size_t>& r) {
       std::vector<uint32_t> nb;
       std::vector<float> d2, nr, du, dv;
       for (size_t t = r.begin(); t < r.end(); ++t) {
         const uint32_t i = todo[t];
-        knn.Query(i, o.k, &nb, &d2);
+        knn.Query(i, o.k, &nb, &d2, &gone);
         kth[i] = d2.empty() ? 0 : d2.back();
         nr.resize(nb.size()); du.resize(nb.size()); dv.resize(nb.size());
         for (size_t j = 0; j < nb.size(); ++j) {
@@ -84,30 +88,38 @@ VisibilityResult FilterVisibility(const ProjectedPoints& pts, const VisibilityOp
           du[j] = pts.u[nb[j]] - pts.u[i];
           dv[j] = pts.v[nb[j]] - pts.v[i];
         }
-        if (IsHidden(pts.range[i], nr, du, dv, o)) removed[i] = 1;
+        removed_now[i] = IsHidden(pts.range[i], nr, du, dv, o);
       }
     });
     VisibilityPass p;
     p.evaluated = todo.size();
-    std::vector<uint32_t> gone, next;
-    for (uint32_t i : active) (removed[i] ? gone : next).push_back(i);
-    p.removed = gone.size();
-    for (uint32_t i : gone) res.keep[i] = 0;
+    std::vector<uint32_t> newly;
+    for (uint32_t i : todo)
+      if (removed_now[i]) newly.push_back(i);
+    p.removed = newly.size();
+    // Removals take effect together, after the pass (every point of a pass saw the same set).
+    for (uint32_t i : newly) { gone[i] = 1; res.keep[i] = 0; removed_now[i] = 0; }
+    todo.clear();
+    if (!newly.empty() && o.max_iterations > 0) {
+      // Points whose neighbourhood lost a member are evaluated again: the survivors within the
+      // removed point's k-th distance (neighbouring points see similar densities, so this is
+      // the set whose K-NN held it, up to density changes). It only chooses what to re-evaluate;
+      // every evaluation uses exact K-NN.
+      tbb::parallel_for(tbb::blocked_range<size_t>(0, newly.size(), 256), [&](const tbb::blocked_range<size_t>& r) {
+        std::vector<uint32_t> hits;
+        for (size_t t = r.begin(); t < r.end(); ++t) {
+          const uint32_t q = newly[t];
+          knn.Radius(pts.u[q], pts.v[q], std::sqrt(kth[q]) * 1.0001f + 1e-6f, &hits);
+          for (uint32_t j : hits)
+            if (!gone[j]) dirty[j] = 1;  // benign race: every writer stores 1
+        }
+      });
+      for (uint32_t i : knn.CellOrder())
+        if (dirty[i]) { todo.push_back(i); dirty[i] = 0; }
+    }
     p.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     res.passes.push_back(p);
-    if (gone.empty() || o.max_iterations == 0) break;
-    // A survivor's neighbourhood changed iff a removed point lay within its k-th distance.
-    std::fill(dirty.begin(), dirty.end(), 0);
-    const ImageKnn removed_grid(pts.u, pts.v, gone);
-    tbb::parallel_for(tbb::blocked_range<size_t>(0, next.size(), 4096), [&](const tbb::blocked_range<size_t>& r) {
-      std::vector<uint32_t> hits;
-      for (size_t t = r.begin(); t < r.end(); ++t) {
-        const uint32_t i = next[t];
-        removed_grid.Radius(pts.u[i], pts.v[i], std::sqrt(kth[i]) * 1.0001f + 1e-6f, &hits);
-        dirty[i] = !hits.empty();
-      }
-    });
-    active.swap(next);
+    if (newly.empty()) break;
   }
   for (uint8_t k : res.keep) (k ? res.kept : res.removed)++;
   return res;

@@ -13,3 +13,7 @@ dimkit_add_test(sim_synthetic_scene_test SRCS sim/synthetic_scene_test.cc DEPS d
 dimkit_add_test(eval_metrics_test SRCS eval/metrics_test.cc DEPS dimkit_eval)
 dimkit_add_test(eval_masks_test SRCS eval/masks_test.cc DEPS dimkit_eval)
 dimkit_add_test(apps_eval_command_test SRCS apps/eval_command_test.cc DEPS dimkit_apps)
+dimkit_add_test(gt_knn_grid_test SRCS gt/knn_grid_test.cc DEPS dimkit_gt)
+dimkit_add_test(gt_visibility_test SRCS gt/visibility_test.cc DEPS dimkit_gt)
+dimkit_add_test(gt_densify_test SRCS gt/densify_test.cc DEPS dimkit_gt)
+dimkit_add_test(apps_gt_command_test SRCS apps/gt_command_test.cc DEPS dimkit_apps)

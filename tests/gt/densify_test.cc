@@ -1,0 +1,78 @@
+#include "gt/densify.h"
+
+#include <cmath>
+#include <random>
+
+#include <gtest/gtest.h>
+
+#include "gt/selection.h"
+
+namespace dimkit::gt {
+namespace {
+
+// Pinhole f = 1000, camera at the origin looking down +z. A tilted plane z = 50 + 0.02 x_world
+// has 1/z affine in (u, v): inverse-depth interpolation must reproduce it exactly.
+TEST(Densify, TiltedPlaneIsExactWithInverseDepth) {
+  const double f = 1000, cx = 99.5;
+  std::mt19937 rng(2);
+  std::uniform_real_distribution<float> pu(0, 199), pv(0, 159);
+  ProjectedPoints p;
+  auto depth_at = [&](double u, double /*v*/) {
+    // x_world = z (u - cx) / f; z = 50 + 0.02 x  ->  z = 50 / (1 - 0.02 (u - cx) / f)
+    return 50.0 / (1 - 0.02 * (u - cx) / f);
+  };
+  for (int i = 0; i < 3000; ++i) {
+    const float u = pu(rng), v = pv(rng);
+    const double z = depth_at(u, v);
+    p.Push(u, v, static_cast<float>(z), static_cast<float>(z), 2);
+  }
+  const std::vector<uint8_t> keep(p.Size(), 1);
+  const SparseDepth s = SelectClosest(p, keep, 200, 160, 1 / f, SelectionOptions());
+  const DenseDepth d = Densify(p, s, 1 / f, false, DensifyOptions());
+  int checked = 0;
+  for (int v = 0; v < 160; ++v)
+    for (int u = 0; u < 200; ++u) {
+      if (d.source.At(u, v) != 2) continue;
+      EXPECT_NEAR(d.value.At(u, v), depth_at(u, v), 2e-5) << u << "," << v;
+      ++checked;
+    }
+  EXPECT_GT(checked, 20000);
+}
+
+// Two surfaces side by side, 10 m apart in depth: no pixel may take a value in between.
+TEST(Densify, NoTriangleBridgesADiscontinuity) {
+  std::mt19937 rng(4);
+  std::uniform_real_distribution<float> pu(0, 199), pv(0, 99);
+  ProjectedPoints p;
+  for (int i = 0; i < 2500; ++i) {
+    const float u = pu(rng), v = pv(rng);
+    const float z = u < 100 ? 40.0f : 50.0f;
+    p.Push(u, v, z, z, 2);
+  }
+  const std::vector<uint8_t> keep(p.Size(), 1);
+  const SparseDepth s = SelectClosest(p, keep, 200, 100, 1e-3, SelectionOptions());
+  const DenseDepth d = Densify(p, s, 1e-3, false, DensifyOptions());
+  EXPECT_GT(d.rejected_jump, 0u);
+  for (float z : d.value.Vector())
+    if (IsValid(z)) {
+      EXPECT_TRUE(std::abs(z - 40) < 1e-4 || std::abs(z - 50) < 1e-4) << z;
+    }
+}
+
+TEST(Selection, NearestPerPixelAndFrontSurface) {
+  ProjectedPoints p;
+  p.Push(5.1f, 5.0f, 30, 30, 2);   // pixel (5, 5): two points, the nearer wins
+  p.Push(4.9f, 5.1f, 20, 20, 2);
+  p.Push(6.0f, 5.0f, 20.05f, 20.05f, 2);  // same surface next door
+  p.Push(8.0f, 8.0f, 35, 35, 2);   // behind a nearer neighbour in its window
+  p.Push(9.0f, 8.0f, 20, 20, 2);
+  const std::vector<uint8_t> keep(p.Size(), 1);
+  const SparseDepth s = SelectClosest(p, keep, 12, 12, 1e-3, SelectionOptions());
+  EXPECT_EQ(s.value.At(5, 5), 20);
+  EXPECT_EQ(s.value.At(6, 5), 20.05f);
+  EXPECT_FALSE(IsValid(s.value.At(8, 8)));
+  EXPECT_EQ(s.behind_front, 1u);
+}
+
+}  // namespace
+}  // namespace dimkit::gt
