@@ -4,6 +4,8 @@
 #include <cmath>
 #include <vector>
 
+#include <tbb/parallel_for.h>
+
 #include <CGAL/Delaunay_triangulation_2.h>
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
 #include <CGAL/Triangulation_vertex_base_with_info_2.h>
@@ -36,8 +38,6 @@ DenseDepth Densify(const ProjectedPoints& p, const SparseDepth& s, double pixel_
         if (s.index.At(u, v) >= 0) { d.value.At(u, v) = s.value.At(u, v); d.source.At(u, v) = 1; ++d.lidar_pixels; }
     return d;
   }
-  // Range insertion (spatially sorted by CGAL) of (point, index) pairs.
-  Delaunay dt(sites.begin(), sites.end());
 
   // Edge limit from the mean point spacing sqrt(area / points): nearest-neighbour distances
   // would understate it (scan lines and overlapping strips put points close in pairs).
@@ -50,50 +50,77 @@ DenseDepth Densify(const ProjectedPoints& p, const SparseDepth& s, double pixel_
   const double slope = std::tan(o.max_incidence_deg * M_PI / 180.0);
   const double min_sin = std::sin(o.min_angle_deg * M_PI / 180.0);
 
-  for (auto f = dt.finite_faces_begin(); f != dt.finite_faces_end(); ++f) {
-    ++d.triangles;
-    uint32_t id[3];
-    double x[3], y[3], r[3], val[3];
-    for (int k = 0; k < 3; ++k) {
-      id[k] = f->vertex(k)->info();
-      x[k] = p.u[id[k]]; y[k] = p.v[id[k]];
-      r[k] = p.range[id[k]]; val[k] = p.value[id[k]];
-    }
-    double len[3];
-    bool jump = false;
-    for (int k = 0; k < 3; ++k) {
-      const int a = k, b = (k + 1) % 3;
-      len[k] = std::hypot(x[a] - x[b], y[a] - y[b]);
-      // A surface tilted by up to max_incidence changes range by at most slope x footprint.
-      const double footprint = std::min(r[a], r[b]) * pixel_angle * len[k];
-      if (std::abs(r[a] - r[b]) > slope * footprint + o.jump_tolerance_m) jump = true;
-    }
-    const double longest = std::max({len[0], len[1], len[2]});
-    if (longest > limit) { ++d.rejected_long; continue; }
-    if (jump) { ++d.rejected_jump; continue; }
-    const double area2 = std::abs((x[1] - x[0]) * (y[2] - y[0]) - (x[2] - x[0]) * (y[1] - y[0]));
-    // Smallest angle's sine = 2 area / (product of the two longest edges).
-    std::sort(len, len + 3);
-    if (area2 / (len[1] * len[2]) < min_sin) { ++d.rejected_sliver; continue; }
-    ++d.kept_triangles;
-    // Rasterise: pixel centres inside the triangle (barycentric), inverse depth for pinhole.
-    const int u0 = std::max(0, static_cast<int>(std::ceil(std::min({x[0], x[1], x[2]}))));
-    const int u1 = std::min(w - 1, static_cast<int>(std::floor(std::max({x[0], x[1], x[2]}))));
-    const int v0 = std::max(0, static_cast<int>(std::ceil(std::min({y[0], y[1], y[2]}))));
-    const int v1 = std::min(h - 1, static_cast<int>(std::floor(std::max({y[0], y[1], y[2]}))));
-    const double det = (y[1] - y[2]) * (x[0] - x[2]) + (x[2] - x[1]) * (y[0] - y[2]);
-    for (int v = v0; v <= v1; ++v)
-      for (int u = u0; u <= u1; ++u) {
-        const double l0 = ((y[1] - y[2]) * (u - x[2]) + (x[2] - x[1]) * (v - y[2])) / det;
-        const double l1 = ((y[2] - y[0]) * (u - x[2]) + (x[0] - x[2]) * (v - y[2])) / det;
-        const double l2 = 1 - l0 - l1;
-        if (l0 < -1e-9 || l1 < -1e-9 || l2 < -1e-9) continue;
-        double value;
-        if (value_is_height) value = l0 * val[0] + l1 * val[1] + l2 * val[2];
-        else value = 1.0 / (l0 / val[0] + l1 / val[1] + l2 / val[2]);
-        d.value.At(u, v) = static_cast<float>(value);
-        d.source.At(u, v) = 2;
+  // The image is cut into vertical strips triangulated in parallel. Each strip takes the points
+  // of its core plus an overlap of 3 edge limits; a triangle touching the core is rasterised
+  // only over the core's pixels. Delaunay is local: kept triangles (edges <= limit) of the core
+  // are those of the whole triangulation away from density jumps. The strip count is fixed, so
+  // the result does not depend on the number of cores.
+  const int strips = std::clamp(w / 256, 1, 4);
+  struct Counts { uint64_t triangles = 0, kept = 0, lng = 0, jump = 0, sliver = 0; };
+  std::vector<Counts> counts(strips);
+  tbb::parallel_for(0, strips, [&](int t) {
+    const double x0 = static_cast<double>(w) * t / strips - 0.5, x1 = static_cast<double>(w) * (t + 1) / strips - 0.5;
+    const double margin = 3 * limit;
+    std::vector<std::pair<Kernel::Point_2, uint32_t>> mine;
+    for (const auto& site : sites)
+      if (site.first.x() >= x0 - margin && site.first.x() < x1 + margin) mine.push_back(site);
+    if (mine.size() < 3) return;
+    // Range insertion (spatially sorted by CGAL) of (point, index) pairs.
+    Delaunay dt(mine.begin(), mine.end());
+    Counts& c = counts[t];
+    const int core_u0 = static_cast<int>(std::ceil(x0)), core_u1 = static_cast<int>(std::ceil(x1)) - 1;
+    for (auto f = dt.finite_faces_begin(); f != dt.finite_faces_end(); ++f) {
+      uint32_t id[3];
+      double x[3], y[3], r[3], val[3];
+      for (int k = 0; k < 3; ++k) {
+        id[k] = f->vertex(k)->info();
+        x[k] = p.u[id[k]]; y[k] = p.v[id[k]];
+        r[k] = p.range[id[k]]; val[k] = p.value[id[k]];
       }
+      const int u0 = std::max({0, core_u0, static_cast<int>(std::ceil(std::min({x[0], x[1], x[2]})))});
+      const int u1 = std::min({w - 1, core_u1, static_cast<int>(std::floor(std::max({x[0], x[1], x[2]})))});
+      const double cx = (x[0] + x[1] + x[2]) / 3;
+      const bool counted = cx >= x0 && cx < x1;  // each triangle counted by one strip
+      if (counted) ++c.triangles;
+      if (u0 > u1) continue;  // covers no pixel of this core
+      double len[3];
+      bool jump = false;
+      for (int k = 0; k < 3; ++k) {
+        const int a = k, b = (k + 1) % 3;
+        len[k] = std::hypot(x[a] - x[b], y[a] - y[b]);
+        // A surface tilted by up to max_incidence changes range by at most slope x footprint.
+        const double footprint = std::min(r[a], r[b]) * pixel_angle * len[k];
+        if (std::abs(r[a] - r[b]) > slope * footprint + o.jump_tolerance_m) jump = true;
+      }
+      const double longest = std::max({len[0], len[1], len[2]});
+      if (longest > limit) { c.lng += counted; continue; }
+      if (jump) { c.jump += counted; continue; }
+      const double area2 = std::abs((x[1] - x[0]) * (y[2] - y[0]) - (x[2] - x[0]) * (y[1] - y[0]));
+      // Smallest angle's sine = 2 area / (product of the two longest edges).
+      std::sort(len, len + 3);
+      if (area2 / (len[1] * len[2]) < min_sin) { c.sliver += counted; continue; }
+      c.kept += counted;
+      // Rasterise: pixel centres inside the triangle (barycentric), inverse depth for pinhole.
+      const int v0 = std::max(0, static_cast<int>(std::ceil(std::min({y[0], y[1], y[2]}))));
+      const int v1 = std::min(h - 1, static_cast<int>(std::floor(std::max({y[0], y[1], y[2]}))));
+      const double det = (y[1] - y[2]) * (x[0] - x[2]) + (x[2] - x[1]) * (y[0] - y[2]);
+      for (int v = v0; v <= v1; ++v)
+        for (int u = u0; u <= u1; ++u) {
+          const double l0 = ((y[1] - y[2]) * (u - x[2]) + (x[2] - x[1]) * (v - y[2])) / det;
+          const double l1 = ((y[2] - y[0]) * (u - x[2]) + (x[0] - x[2]) * (v - y[2])) / det;
+          const double l2 = 1 - l0 - l1;
+          if (l0 < -1e-9 || l1 < -1e-9 || l2 < -1e-9) continue;
+          double value;
+          if (value_is_height) value = l0 * val[0] + l1 * val[1] + l2 * val[2];
+          else value = 1.0 / (l0 / val[0] + l1 / val[1] + l2 / val[2]);
+          d.value.At(u, v) = static_cast<float>(value);
+          d.source.At(u, v) = 2;
+        }
+    }
+  });
+  for (const Counts& c : counts) {
+    d.triangles += c.triangles; d.kept_triangles += c.kept; d.rejected_long += c.lng;
+    d.rejected_jump += c.jump; d.rejected_sliver += c.sliver;
   }
   // Pixels holding a Lidar point are marked as such. Their value stays the interpolated one at
   // the pixel centre when a triangle covers it (the point itself sits up to half a pixel away,

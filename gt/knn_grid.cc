@@ -50,7 +50,8 @@ ImageKnn::ImageKnn(const std::vector<float>& u, const std::vector<float>& v,
 void ImageKnn::QueryPoint(float qu, float qv, int k, uint32_t exclude, std::vector<uint32_t>* out,
                           std::vector<float>* dist2, const std::vector<uint8_t>* removed) const {
   // Candidates kept as a max-heap of the best k (distance, index).
-  std::vector<std::pair<float, uint32_t>> heap;
+  thread_local std::vector<std::pair<float, uint32_t>> heap;  // no allocation per query
+  heap.clear();
   heap.reserve(k + 1);
   const int cx = std::clamp(static_cast<int>(std::floor((qu - u0_) / cell_)), 0, nx_ - 1);
   const int cy = std::clamp(static_cast<int>(std::floor((qv - v0_) / cell_)), 0, ny_ - 1);

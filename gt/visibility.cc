@@ -67,8 +67,18 @@ VisibilityResult FilterVisibility(const ProjectedPoints& pts, const VisibilityOp
   const size_t n = pts.Size();
   VisibilityResult res;
   res.keep.assign(n, 1);
+  // Work on the points permuted into grid-cell order: image-plane neighbours are then also
+  // neighbours in memory (in input order every neighbour's u, v, range would be a cache miss).
+  std::vector<uint32_t> order;
+  {
+    const ImageKnn sorter(pts.u, pts.v, {});
+    order = sorter.CellOrder();
+  }
+  std::vector<float> pu(n), pv(n), prange(n);
+  for (size_t k = 0; k < n; ++k) { pu[k] = pts.u[order[k]]; pv[k] = pts.v[order[k]]; prange[k] = pts.range[order[k]]; }
+  std::vector<uint8_t> keep(n, 1);
   // One grid for all passes: removed points are skipped by the queries.
-  const ImageKnn knn(pts.u, pts.v, {});
+  const ImageKnn knn(pu, pv, {});
   std::vector<uint8_t> gone(n, 0);
   std::vector<uint32_t> todo = knn.CellOrder();  // first pass: every point, in grid order
   std::vector<float> kth(n, 0);  // squared distance to the k-th neighbour when last evaluated
@@ -84,11 +94,11 @@ VisibilityResult FilterVisibility(const ProjectedPoints& pts, const VisibilityOp
         kth[i] = d2.empty() ? 0 : d2.back();
         nr.resize(nb.size()); du.resize(nb.size()); dv.resize(nb.size());
         for (size_t j = 0; j < nb.size(); ++j) {
-          nr[j] = pts.range[nb[j]];
-          du[j] = pts.u[nb[j]] - pts.u[i];
-          dv[j] = pts.v[nb[j]] - pts.v[i];
+          nr[j] = prange[nb[j]];
+          du[j] = pu[nb[j]] - pu[i];
+          dv[j] = pv[nb[j]] - pv[i];
         }
-        removed_now[i] = IsHidden(pts.range[i], nr, du, dv, o);
+        removed_now[i] = IsHidden(prange[i], nr, du, dv, o);
       }
     });
     VisibilityPass p;
@@ -98,7 +108,7 @@ VisibilityResult FilterVisibility(const ProjectedPoints& pts, const VisibilityOp
       if (removed_now[i]) newly.push_back(i);
     p.removed = newly.size();
     // Removals take effect together, after the pass (every point of a pass saw the same set).
-    for (uint32_t i : newly) { gone[i] = 1; res.keep[i] = 0; removed_now[i] = 0; }
+    for (uint32_t i : newly) { gone[i] = 1; keep[i] = 0; removed_now[i] = 0; }
     todo.clear();
     if (!newly.empty() && o.max_iterations > 0) {
       // Points whose neighbourhood lost a member are evaluated again: the survivors within the
@@ -109,7 +119,7 @@ VisibilityResult FilterVisibility(const ProjectedPoints& pts, const VisibilityOp
         std::vector<uint32_t> hits;
         for (size_t t = r.begin(); t < r.end(); ++t) {
           const uint32_t q = newly[t];
-          knn.Radius(pts.u[q], pts.v[q], std::sqrt(kth[q]) * 1.0001f + 1e-6f, &hits);
+          knn.Radius(pu[q], pv[q], std::sqrt(kth[q]) * 1.0001f + 1e-6f, &hits);
           for (uint32_t j : hits)
             if (!gone[j]) dirty[j] = 1;  // benign race: every writer stores 1
         }
@@ -121,6 +131,7 @@ VisibilityResult FilterVisibility(const ProjectedPoints& pts, const VisibilityOp
     res.passes.push_back(p);
     if (newly.empty()) break;
   }
+  for (size_t k = 0; k < n; ++k) res.keep[order[k]] = keep[k];
   for (uint8_t k : res.keep) (k ? res.kept : res.removed)++;
   return res;
 }
