@@ -2,6 +2,7 @@
 dimkit_add_library(dimkit_apps
   SRCS
     commands.cc
+    coregister_command.cc
     demo_command.cc
     eval_command.cc
     gt_command.cc

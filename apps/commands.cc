@@ -13,6 +13,7 @@ namespace dimkit::apps {
 const std::vector<CommandSpec>& Commands() {
   static const std::vector<CommandSpec> kCommands = {
       {"synth", "generate a synthetic scene with exact truth", SetupSynth},
+      {"coregister", "GCP bundle co-registration of images to the Lidar", SetupCoregister},
       {"gt", "ground-truth depth maps from Lidar", SetupGt},
       {"eval", "metrics of one prediction against ground truth", SetupEval},
       {"report", "compare many eval runs in one report (HTML, Markdown, CSV)", SetupReport},

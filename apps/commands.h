@@ -39,6 +39,7 @@ void SetupSynth(CLI::App* sub, std::ostream* out);
 void SetupDemo(CLI::App* sub, std::ostream* out);
 void SetupEval(CLI::App* sub, std::ostream* out);
 void SetupGt(CLI::App* sub, std::ostream* out);
+void SetupCoregister(CLI::App* sub, std::ostream* out);
 void SetupReport(CLI::App* sub, std::ostream* out);
 
 }  // namespace dimkit::apps

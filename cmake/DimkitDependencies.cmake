@@ -7,6 +7,7 @@ find_package(TBB REQUIRED)
 find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc calib3d features2d)
 find_package(Threads REQUIRED)
 find_package(CGAL REQUIRED)
+find_package(Ceres 2.1 REQUIRED)
 # PCL's config pulls VTK, and VTK asks for MPI: find MPI's C part first.
 find_package(MPI COMPONENTS C)
 find_package(PCL 1.12 REQUIRED COMPONENTS common io filters)

@@ -1,5 +1,6 @@
 dimkit_add_library(dimkit_gt
   SRCS
+    coregister.cc
     densify.cc
     gt_options.cc
     knn_grid.cc
@@ -14,6 +15,9 @@ dimkit_add_library(dimkit_gt
   PRIVATE_DEPS
     TBB::tbb
     CGAL::CGAL
+    Ceres::ceres
+    opencv_core
+    opencv_calib3d
     dimkit_pcl
 )
 # CGAL is header-only here; its exact predicates need frounding-math to be safe.

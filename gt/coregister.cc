@@ -1,0 +1,457 @@
+#include "gt/coregister.h"
+
+#include <cmath>
+#include <sstream>
+
+#include <ceres/ceres.h>
+#include <ceres/rotation.h>
+#include <Eigen/Dense>
+#include <opencv2/calib3d.hpp>
+#include <opencv2/core/eigen.hpp>
+
+#include "core/error.h"
+
+namespace dimkit::gt {
+namespace {
+
+constexpr double kDeg = M_PI / 180.0;
+
+// Intrinsics block: fx, fy, cx, cy, k1, k2, p1, p2, k3.
+enum { kFx, kFy, kCx, kCy, kK1, kK2, kP1, kP2, kK3, kIntrinsics };
+
+// Reprojection residual / su of a ground point (local coordinates: world - origin).
+struct ReprojectionError {
+  ReprojectionError(double u, double v, double su) : u_(u), v_(v), su_(su) {}
+  template <typename T>
+  bool operator()(const T* aa, const T* centre, const T* K, const T* X, T* r) const {
+    T d[3] = {X[0] - centre[0], X[1] - centre[1], X[2] - centre[2]};
+    T x[3];
+    ceres::AngleAxisRotatePoint(aa, d, x);
+    const T a = x[0] / x[2], b = x[1] / x[2];
+    const T r2 = a * a + b * b;
+    const T radial = T(1) + r2 * (K[kK1] + r2 * (K[kK2] + r2 * K[kK3]));
+    const T ad = a * radial + T(2) * K[kP1] * a * b + K[kP2] * (r2 + T(2) * a * a);
+    const T bd = b * radial + K[kP1] * (r2 + T(2) * b * b) + T(2) * K[kP2] * a * b;
+    r[0] = (K[kFx] * ad + K[kCx] - T(u_)) / T(su_);
+    r[1] = (K[kFy] * bd + K[kCy] - T(v_)) / T(su_);
+    return true;
+  }
+  double u_, v_, su_;
+};
+
+// Prior on a parameter block: (p - p0) / sigma.
+struct Prior {
+  Prior(const double* p0, int n, double sigma) : p0_(p0, p0 + n), sigma_(sigma) {}
+  template <typename T>
+  bool operator()(const T* p, T* r) const {
+    for (size_t i = 0; i < p0_.size(); ++i) r[i] = (p[i] - T(p0_[i])) / T(sigma_);
+    return true;
+  }
+  std::vector<double> p0_;
+  double sigma_;
+};
+
+struct SoftGround {
+  SoftGround(const Eigen::Vector3d& x0, const Eigen::Vector3d& s) : x0_(x0), s_(s) {}
+  template <typename T>
+  bool operator()(const T* X, T* r) const {
+    for (int k = 0; k < 3; ++k) r[k] = (X[k] - T(x0_[k])) / T(s_[k]);
+    return true;
+  }
+  Eigen::Vector3d x0_, s_;
+};
+
+struct PoseBlock {
+  double aa[3];
+  double centre[3];
+};
+
+void Project(const PoseBlock& p, const double* K, const Eigen::Vector3d& X, double* u, double* v) {
+  ReprojectionError f(0, 0, 1);
+  double r[2];
+  f(p.aa, p.centre, K, X.data(), r);
+  *u = r[0];
+  *v = r[1];
+}
+
+PinholeCamera ToCamera(const PinholeCamera& like, const PoseBlock& p, const double* K,
+                       const Eigen::Vector3d& origin) {
+  Eigen::Matrix3d R;
+  double Rm[9];
+  ceres::AngleAxisToRotationMatrix(p.aa, Rm);  // column-major
+  for (int c = 0; c < 3; ++c)
+    for (int r = 0; r < 3; ++r) R(r, c) = Rm[c * 3 + r];
+  Distortion d{K[kK1], K[kK2], K[kP1], K[kP2], K[kK3]};
+  return PinholeCamera(like.Width(), like.Height(), K[kFx], K[kFy], K[kCx], K[kCy], d, R,
+                       Eigen::Vector3d(p.centre[0], p.centre[1], p.centre[2]) + origin);
+}
+
+PoseBlock FromCamera(const PinholeCamera& c, const Eigen::Vector3d& origin) {
+  PoseBlock p;
+  double Rm[9];
+  for (int col = 0; col < 3; ++col)
+    for (int row = 0; row < 3; ++row) Rm[col * 3 + row] = c.rotation()(row, col);
+  ceres::RotationMatrixToAngleAxis(Rm, p.aa);
+  const Eigen::Vector3d C = c.center() - origin;
+  p.centre[0] = C.x(); p.centre[1] = C.y(); p.centre[2] = C.z();
+  return p;
+}
+
+// Linear multi-view triangulation (DLT) in local coordinates.
+bool Triangulate(const std::vector<std::pair<const PinholeCamera*, Eigen::Vector2d>>& obs,
+                 const Eigen::Vector3d& origin, Eigen::Vector3d* X) {
+  if (obs.size() < 2) return false;
+  Eigen::MatrixXd A(2 * obs.size(), 4);
+  for (size_t i = 0; i < obs.size(); ++i) {
+    const PinholeCamera& c = *obs[i].first;
+    const Eigen::Vector2d ab = c.Undistort({(obs[i].second.x() - c.cx()) / c.fx(), (obs[i].second.y() - c.cy()) / c.fy()});
+    Eigen::Matrix<double, 3, 4> P;
+    P.leftCols<3>() = c.rotation();
+    P.col(3) = -c.rotation() * (c.center() - origin);
+    A.row(2 * i) = ab.x() * P.row(2) - P.row(0);
+    A.row(2 * i + 1) = ab.y() * P.row(2) - P.row(1);
+  }
+  Eigen::JacobiSVD<Eigen::MatrixXd> svd(A, Eigen::ComputeFullV);
+  const Eigen::Vector4d h = svd.matrixV().col(3);
+  if (std::abs(h[3]) < 1e-12) return false;
+  *X = h.head<3>() / h[3] + origin;
+  return true;
+}
+
+}  // namespace
+
+void CoregisterOptions::Check() const {
+  static const std::set<std::string> kNames = {"f", "cx", "cy", "k1", "k2", "k3", "p1", "p2"};
+  for (const auto& n : frozen_intrinsics)
+    DIMKIT_REQUIRE(kNames.count(n), "--freeze: unknown intrinsic '", n, "' (expected f, cx, cy, k1, k2, k3, p1, p2)");
+  DIMKIT_REQUIRE(default_ground_sigma_m > 0, "--ground-sigma: expected a positive number");
+  DIMKIT_REQUIRE(prior_rotation_deg > 0 && prior_position_m > 0, "--prior-rotation/--prior-position: expected positive numbers");
+  DIMKIT_REQUIRE(flag_sigma > 0, "--flag-sigma: expected a positive number");
+  DIMKIT_REQUIRE(min_observations >= 3, "--min-observations: at least 3 GCP observations fix a pose");
+  DIMKIT_REQUIRE(max_iterations > 0, "--max-iterations: expected a positive number");
+}
+
+double ObservationResidual::Before() const { return std::hypot(du_before, dv_before); }
+double ObservationResidual::After() const { return std::hypot(du_after, dv_after); }
+
+std::vector<std::unique_ptr<Camera>> Coregister(
+    const Scene& scene, const std::vector<const Camera*>& cams, const std::vector<GroundPoint>& ground,
+    const std::vector<GcpObservation>& observations, const CoregisterOptions& o, CoregisterReport* rep) {
+  o.Check();
+  DIMKIT_CHECK(cams.size() == scene.images.size());
+  std::map<std::string, const GroundPoint*> by_id;
+  for (const auto& g : ground) by_id[g.id] = &g;
+  for (const auto& ob : observations) {
+    DIMKIT_REQUIRE(by_id.count(ob.id), scene.gcp_observations, ": observation of GCP '", ob.id,
+                   "' (image ", ob.image, ") has no ground coordinates in ", scene.gcp_ground);
+    DIMKIT_REQUIRE(scene.FindImage(ob.image) >= 0, scene.gcp_observations, ": observation of GCP '",
+                   ob.id, "' names image '", ob.image, "', which the scene does not have");
+  }
+  CoregisterReport report;
+  // Local origin: the centroid of the ground points (large projected coordinates otherwise cost
+  // the solver digits).
+  Eigen::Vector3d origin = Eigen::Vector3d::Zero();
+  for (const auto& g : ground) origin += Eigen::Vector3d(g.x, g.y, g.z) / static_cast<double>(ground.size());
+  const size_t n = scene.images.size();
+  std::vector<std::unique_ptr<Camera>> out(n);
+
+  // Pinhole images with enough GCP observations are adjusted; RPC images get a bias.
+  std::vector<PoseBlock> poses(n), poses0(n);
+  std::vector<std::array<double, kIntrinsics>> intr(n);
+  std::vector<int> group(n, -1);
+  std::vector<std::array<double, kIntrinsics>> groups;
+  std::vector<bool> adjust(n, false);
+  std::vector<ImageReport> images(n);
+  for (size_t i = 0; i < n; ++i) {
+    images[i].id = scene.images[i].id;
+    for (const auto& ob : observations)
+      if (ob.image == images[i].id && by_id[ob.id]->role == GroundPoint::Role::kGcp) ++images[i].observations;
+    const auto* p = dynamic_cast<const PinholeCamera*>(cams[i]);
+    if (!p) continue;
+    const Distortion& d = p->distortion();
+    intr[i] = {p->fx(), p->fy(), p->cx(), p->cy(), d.k1, d.k2, d.p1, d.p2, d.k3};
+    for (size_t gi = 0; gi < groups.size() && group[i] < 0; ++gi)
+      if (groups[gi] == intr[i]) group[i] = static_cast<int>(gi);
+    if (group[i] < 0) { group[i] = static_cast<int>(groups.size()); groups.push_back(intr[i]); }
+    poses[i] = poses0[i] = FromCamera(*p, origin);
+    if (images[i].observations < o.min_observations) {
+      images[i].note = StrCat("left unadjusted: ", images[i].observations, " GCP observation(s), at least ",
+                              o.min_observations, " needed and no tie points");
+      continue;
+    }
+    adjust[i] = true;
+  }
+
+  // Residuals before, and solvePnP initialisation for poses far off.
+  auto residual = [&](size_t i, const GcpObservation& ob, const std::vector<PoseBlock>& ps,
+                      const double* K, const Eigen::Vector3d& X, double* du, double* dv) {
+    double u, v;
+    Project(ps[i], K, X - origin, &u, &v);
+    *du = u - ob.u;
+    *dv = v - ob.v;
+  };
+  for (size_t i = 0; i < n; ++i) {
+    if (!adjust[i]) continue;
+    std::vector<cv::Point3d> obj;
+    std::vector<cv::Point2d> img;
+    double sum2 = 0;
+    int m = 0;
+    for (const auto& ob : observations) {
+      if (ob.image != images[i].id || by_id[ob.id]->role != GroundPoint::Role::kGcp) continue;
+      const GroundPoint& g = *by_id[ob.id];
+      double du, dv;
+      residual(i, ob, poses, intr[i].data(), {g.x, g.y, g.z}, &du, &dv);
+      sum2 += du * du + dv * dv;
+      ++m;
+      obj.emplace_back(g.x - origin.x(), g.y - origin.y(), g.z - origin.z());
+      img.emplace_back(ob.u, ob.v);
+    }
+    if (std::sqrt(sum2 / m) > o.pnp_init_px && obj.size() >= 4) {
+      cv::Mat K = (cv::Mat_<double>(3, 3) << intr[i][kFx], 0, intr[i][kCx], 0, intr[i][kFy], intr[i][kCy], 0, 0, 1);
+      cv::Mat dist = (cv::Mat_<double>(1, 5) << intr[i][kK1], intr[i][kK2], intr[i][kP1], intr[i][kP2], intr[i][kK3]);
+      cv::Mat rvec, tvec;
+      if (cv::solvePnP(obj, img, K, dist, rvec, tvec, false, cv::SOLVEPNP_SQPNP)) {
+        cv::Mat Rcv;
+        cv::Rodrigues(rvec, Rcv);
+        Eigen::Matrix3d R;
+        cv::cv2eigen(Rcv, R);
+        Eigen::Vector3d t(tvec.at<double>(0), tvec.at<double>(1), tvec.at<double>(2));
+        const Eigen::Vector3d C = -R.transpose() * t;
+        for (int k = 0; k < 3; ++k) { poses[i].aa[k] = rvec.at<double>(k); poses[i].centre[k] = C[k]; }
+        images[i].note = "pose initialised by solvePnP (the given one was far off)";
+      }
+    }
+  }
+
+  std::vector<Eigen::Vector3d> ground_local(ground.size());
+  std::map<std::string, size_t> ground_index;
+  for (size_t k = 0; k < ground.size(); ++k) {
+    ground_local[k] = Eigen::Vector3d(ground[k].x, ground[k].y, ground[k].z) - origin;
+    ground_index[ground[k].id] = k;
+  }
+  std::vector<bool> flagged(observations.size(), false);
+  ceres::Solver::Summary summary;
+  for (int pass = 0; pass < (o.reject_flagged ? 2 : 1); ++pass) {
+    ceres::Problem problem;
+    std::vector<std::array<double, kIntrinsics>> gblocks = groups;
+    std::vector<Eigen::Vector3d> X = ground_local;
+    std::vector<bool> used_group(groups.size(), false);
+    std::vector<bool> used_point(ground.size(), false);
+    int residuals = 0;
+    for (size_t k = 0; k < observations.size(); ++k) {
+      const GcpObservation& ob = observations[k];
+      const GroundPoint& g = *by_id[ob.id];
+      if (g.role == GroundPoint::Role::kCheck || flagged[k]) continue;
+      const size_t i = static_cast<size_t>(scene.FindImage(ob.image));
+      if (!adjust[i]) continue;
+      const size_t gi = ground_index[ob.id];
+      problem.AddResidualBlock(
+          new ceres::AutoDiffCostFunction<ReprojectionError, 2, 3, 3, kIntrinsics, 3>(new ReprojectionError(ob.u, ob.v, ob.su)),
+          nullptr, poses[i].aa, poses[i].centre, gblocks[group[i]].data(), X[gi].data());
+      used_group[group[i]] = true;
+      used_point[gi] = true;
+      ++residuals;
+    }
+    if (residuals == 0) break;
+    for (size_t i = 0; i < n; ++i) {
+      if (!adjust[i]) continue;
+      problem.AddResidualBlock(new ceres::AutoDiffCostFunction<Prior, 3, 3>(new Prior(poses0[i].aa, 3, o.prior_rotation_deg * kDeg)),
+                               nullptr, poses[i].aa);
+      problem.AddResidualBlock(new ceres::AutoDiffCostFunction<Prior, 3, 3>(new Prior(poses0[i].centre, 3, o.prior_position_m)),
+                               nullptr, poses[i].centre);
+    }
+    for (size_t gi = 0; gi < groups.size(); ++gi) {
+      if (!used_group[gi]) continue;
+      if (!o.refine_intrinsics) {
+        problem.SetParameterBlockConstant(gblocks[gi].data());
+        continue;
+      }
+      std::vector<int> frozen;
+      const std::pair<const char*, std::vector<int>> names[] = {
+          {"f", {kFx, kFy}}, {"cx", {kCx}}, {"cy", {kCy}}, {"k1", {kK1}}, {"k2", {kK2}},
+          {"k3", {kK3}}, {"p1", {kP1}}, {"p2", {kP2}}};
+      for (const auto& [name, idx] : names)
+        if (o.frozen_intrinsics.count(name)) frozen.insert(frozen.end(), idx.begin(), idx.end());
+      if (static_cast<int>(frozen.size()) == kIntrinsics) problem.SetParameterBlockConstant(gblocks[gi].data());
+      else if (!frozen.empty()) problem.SetManifold(gblocks[gi].data(), new ceres::SubsetManifold(kIntrinsics, frozen));
+    }
+    for (size_t gk = 0; gk < ground.size(); ++gk) {
+      if (!used_point[gk]) continue;
+      if (o.fixed_ground) {
+        problem.SetParameterBlockConstant(X[gk].data());
+        continue;
+      }
+      const GroundPoint& g = ground[gk];
+      const Eigen::Vector3d s(g.sx.value_or(o.default_ground_sigma_m), g.sy.value_or(o.default_ground_sigma_m),
+                              g.sz.value_or(o.default_ground_sigma_m));
+      problem.AddResidualBlock(new ceres::AutoDiffCostFunction<SoftGround, 3, 3>(new SoftGround(ground_local[gk], s)),
+                               nullptr, X[gk].data());
+    }
+    ceres::Solver::Options so;
+    so.linear_solver_type = o.fixed_ground ? ceres::DENSE_QR : ceres::DENSE_SCHUR;
+    so.max_num_iterations = o.max_iterations;
+    so.function_tolerance = 1e-12;
+    so.gradient_tolerance = 1e-12;
+    so.parameter_tolerance = 1e-12;
+    so.num_threads = 2;
+    ceres::Solve(so, &problem, &summary);
+    if (!summary.IsSolutionUsable() || summary.termination_type == ceres::FAILURE)
+      throw Error(StrCat("coregister: the adjustment did not converge; cameras not written.\n", summary.FullReport()));
+    groups = gblocks;
+    // Flag after this pass: |d| > flag_sigma x su, over the observations of adjusted images.
+    for (size_t k = 0; k < observations.size(); ++k) {
+      const GcpObservation& ob = observations[k];
+      const size_t i = static_cast<size_t>(scene.FindImage(ob.image));
+      if (!adjust[i] || by_id[ob.id]->role == GroundPoint::Role::kCheck) continue;
+      double du, dv;
+      const GroundPoint& g = *by_id[ob.id];
+      residual(i, ob, poses, groups[group[i]].data(), {g.x, g.y, g.z}, &du, &dv);
+      if (pass == 0) flagged[k] = std::hypot(du, dv) > o.flag_sigma * std::sqrt(2.0) * ob.su;
+    }
+  }
+  report.converged = summary.IsSolutionUsable();
+  report.solver_brief = summary.BriefReport();
+
+  // Corrected cameras.
+  for (size_t i = 0; i < n; ++i) {
+    const auto* p = dynamic_cast<const PinholeCamera*>(cams[i]);
+    if (p) {
+      out[i] = std::make_unique<PinholeCamera>(adjust[i] ? ToCamera(*p, poses[i], groups[group[i]].data(), origin) : *p);
+      images[i].adjusted = adjust[i];
+      continue;
+    }
+    // RPC: bias from the observations by linear least squares.
+    const auto* rpc = dynamic_cast<const RpcCamera*>(cams[i]);
+    DIMKIT_CHECK(rpc != nullptr);
+    std::vector<Eigen::Vector4d> rows;  // u0, v0, u_obs, v_obs
+    for (const auto& ob : observations) {
+      if (ob.image != images[i].id || by_id[ob.id]->role != GroundPoint::Role::kGcp) continue;
+      const GroundPoint& g = *by_id[ob.id];
+      RpcCamera plain(rpc->Width(), rpc->Height(), rpc->coefficients(), rpc->world_crs());
+      Eigen::Vector3d uvh;
+      if (plain.Project({g.x, g.y, g.z}, &uvh)) rows.emplace_back(uvh.x(), uvh.y(), ob.u, ob.v);
+    }
+    std::array<double, 6> c{0, 0, 0, 0, 0, 0};
+    const size_t need = o.rpc_affine ? 3 : 1;
+    if (rows.size() >= std::max<size_t>(need, 1) && static_cast<int>(rows.size()) >= (o.rpc_affine ? 3 : 1)) {
+      if (o.rpc_affine) {
+        Eigen::MatrixXd A(rows.size(), 3);
+        Eigen::VectorXd bu(rows.size()), bv(rows.size());
+        for (size_t k = 0; k < rows.size(); ++k) {
+          A.row(k) << 1, rows[k][0], rows[k][1];
+          bu[k] = rows[k][2] - rows[k][0];
+          bv[k] = rows[k][3] - rows[k][1];
+        }
+        const Eigen::Vector3d xu = A.colPivHouseholderQr().solve(bu), xv = A.colPivHouseholderQr().solve(bv);
+        c = {xu[0], xu[1], xu[2], xv[0], xv[1], xv[2]};
+      } else {
+        for (const auto& r : rows) { c[0] += (r[2] - r[0]) / rows.size(); c[3] += (r[3] - r[1]) / rows.size(); }
+      }
+      images[i].adjusted = true;
+    } else {
+      images[i].note = "left unadjusted: not enough GCP observations for the RPC bias";
+      c = rpc->correction();
+    }
+    out[i] = std::make_unique<RpcCamera>(rpc->Width(), rpc->Height(), rpc->coefficients(), rpc->world_crs(), c);
+  }
+
+  // Residuals before / after, per observation, image, and overall.
+  double s2b = 0, s2a = 0;
+  int m = 0;
+  std::vector<double> img_b(n, 0), img_a(n, 0);
+  std::vector<int> img_n(n, 0);
+  for (size_t k = 0; k < observations.size(); ++k) {
+    const GcpObservation& ob = observations[k];
+    const GroundPoint& g = *by_id[ob.id];
+    const size_t i = static_cast<size_t>(scene.FindImage(ob.image));
+    ObservationResidual r;
+    r.gcp = ob.id;
+    r.image = ob.image;
+    r.check = g.role == GroundPoint::Role::kCheck;
+    r.su = ob.su;
+    Eigen::Vector3d before, after;
+    if (cams[i]->Project({g.x, g.y, g.z}, &before)) { r.du_before = before.x() - ob.u; r.dv_before = before.y() - ob.v; }
+    if (out[i]->Project({g.x, g.y, g.z}, &after)) { r.du_after = after.x() - ob.u; r.dv_after = after.y() - ob.v; }
+    r.used = images[i].adjusted && !r.check && !flagged[k];
+    r.flagged = images[i].adjusted && !r.check && r.After() > o.flag_sigma * std::sqrt(2.0) * ob.su;
+    if (!r.check) {
+      s2b += r.Before() * r.Before();
+      s2a += r.After() * r.After();
+      ++m;
+      img_b[i] += r.Before() * r.Before();
+      img_a[i] += r.After() * r.After();
+      ++img_n[i];
+    }
+    report.observations.push_back(r);
+  }
+  report.rmse_before = m ? std::sqrt(s2b / m) : 0;
+  report.rmse_after = m ? std::sqrt(s2a / m) : 0;
+  for (size_t i = 0; i < n; ++i) {
+    images[i].rmse_before = img_n[i] ? std::sqrt(img_b[i] / img_n[i]) : 0;
+    images[i].rmse_after = img_n[i] ? std::sqrt(img_a[i] / img_n[i]) : 0;
+  }
+  report.images = images;
+  // Check points: triangulated from the corrected (pinhole) cameras.
+  for (const auto& g : ground) {
+    if (g.role != GroundPoint::Role::kCheck) continue;
+    std::vector<std::pair<const PinholeCamera*, Eigen::Vector2d>> obs;
+    for (const auto& ob : observations) {
+      if (ob.id != g.id) continue;
+      const auto* p = dynamic_cast<const PinholeCamera*>(out[scene.FindImage(ob.image)].get());
+      if (p) obs.emplace_back(p, Eigen::Vector2d(ob.u, ob.v));
+    }
+    Eigen::Vector3d X;
+    if (!Triangulate(obs, origin, &X)) continue;
+    report.check_points.push_back({g.id, static_cast<int>(obs.size()), X.x() - g.x, X.y() - g.y, X.z() - g.z});
+  }
+  if (rep) *rep = report;
+  return out;
+}
+
+nlohmann::json CoregisterReport::ToJson() const {
+  using nlohmann::json;
+  json obs = json::array();
+  for (const auto& r : observations)
+    obs.push_back({{"gcp", r.gcp}, {"image", r.image}, {"check", r.check}, {"used", r.used},
+                   {"flagged", r.flagged}, {"su", r.su},
+                   {"before", {{"du", r.du_before}, {"dv", r.dv_before}, {"d", r.Before()}}},
+                   {"after", {{"du", r.du_after}, {"dv", r.dv_after}, {"d", r.After()}}}});
+  json imgs = json::array();
+  for (const auto& i : images)
+    imgs.push_back({{"id", i.id}, {"adjusted", i.adjusted}, {"note", i.note}, {"observations", i.observations},
+                    {"rmse_before_px", i.rmse_before}, {"rmse_after_px", i.rmse_after}});
+  json checks = json::array();
+  for (const auto& c : check_points)
+    checks.push_back({{"id", c.id}, {"views", c.views}, {"dx", c.dx}, {"dy", c.dy}, {"dz", c.dz},
+                      {"d", std::sqrt(c.dx * c.dx + c.dy * c.dy + c.dz * c.dz)}});
+  int flagged = 0;
+  for (const auto& r : observations) flagged += r.flagged;
+  return {{"dimkit", "coregister"}, {"rmse_before_px", rmse_before}, {"rmse_after_px", rmse_after},
+          {"flagged", flagged}, {"converged", converged}, {"solver", solver_brief},
+          {"images", imgs}, {"check_points", checks}, {"observations", obs}};
+}
+
+std::string CoregisterReport::Markdown() const {
+  std::ostringstream s;
+  s.setf(std::ios::fixed);
+  s.precision(3);
+  s << "# Co-registration report\n\nRMSE over GCP observations: " << rmse_before << " px before, "
+    << rmse_after << " px after.\n\n| image | adjusted | GCP obs | RMSE before px | RMSE after px | note |\n|---|---|---:|---:|---:|---|\n";
+  for (const auto& i : images)
+    s << "| " << i.id << " | " << (i.adjusted ? "yes" : "no") << " | " << i.observations << " | "
+      << i.rmse_before << " | " << i.rmse_after << " | " << i.note << " |\n";
+  s << "\n## Check points (triangulated from the corrected cameras)\n\n| id | views | dx m | dy m | dz m |\n|---|---:|---:|---:|---:|\n";
+  for (const auto& c : check_points) s << "| " << c.id << " | " << c.views << " | " << c.dx << " | " << c.dy << " | " << c.dz << " |\n";
+  s << "\n## Flagged observations (|d| > the flag threshold after adjustment)\n\n";
+  int flagged = 0;
+  for (const auto& r : observations)
+    if (r.flagged) {
+      s << "- " << r.gcp << " in " << r.image << ": " << r.After() << " px (du " << r.du_after << ", dv " << r.dv_after << ")\n";
+      ++flagged;
+    }
+  if (!flagged) s << "none\n";
+  s << "\n## Solver\n\n" << solver_brief << "\n";
+  return s.str();
+}
+
+}  // namespace dimkit::gt

@@ -1,0 +1,89 @@
+// Co-registration of images to the Lidar by bundle adjustment on ground control points.
+//
+// Pinhole images: per-image pose (angle-axis of R and the centre C) with Ceres, optionally the
+// intrinsics of each camera group (images with identical intrinsics), each parameter freezable.
+// Ground points are fixed (the Lidar is the reference) or softly weighted by their standard
+// deviations; observations are weighted by theirs. No robust loss on GCPs: a bad click must show
+// in the report, not be hidden. Two passes: the second leaves out the observations the first
+// flagged (|residual| > flag_sigma standard deviations), and every observation is reported with
+// its residual before and after.
+// With 0.3 px noise a radial 3 su test would flag ~1% of clean observations; the flag uses the
+// RMS of the residual's length, sqrt(2) su, instead. Check points never enter the adjustment; they are triangulated
+// from the corrected cameras and compared with their ground coordinates in metres.
+// RPC images: an image-space bias (shift, or the 6-parameter affine) by linear least squares.
+#pragma once
+
+#include <map>
+#include <memory>
+#include <set>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "core/camera.h"
+#include "core/scene.h"
+
+namespace dimkit::gt {
+
+struct CoregisterOptions {
+  bool refine_intrinsics = false;     // adjust f, cx, cy, k1, k2, k3, p1, p2 per camera group
+  std::set<std::string> frozen_intrinsics = {"k3", "p1", "p2"};  // kept fixed when refining
+  bool fixed_ground = true;           // false: ground points move within their sx, sy, sz
+  double default_ground_sigma_m = 0.05;  // when a ground point has no sx/sy/sz
+  double prior_rotation_deg = 0.05;   // pose priors at GNSS/INS quality: keep images with few or
+                                      // clustered GCPs from trading rotation for position
+  double prior_position_m = 0.5;
+  double flag_sigma = 3.0;            // flag observations with |d| > flag_sigma x sigma_d, where
+                                      // sigma_d = sqrt(2) su is the RMS of a 2-D residual's length
+  bool reject_flagged = true;         // second pass without the flagged observations
+  int min_observations = 3;           // fewer GCP observations: the image is left unadjusted
+  double pnp_init_px = 50;            // initial RMSE above this: initialise the pose by solvePnP
+  bool rpc_affine = false;            // RPC: 6-parameter affine instead of a shift
+  int max_iterations = 100;
+  void Check() const;
+};
+
+struct ObservationResidual {
+  std::string gcp, image;
+  bool check = false;                 // a check point: not in the adjustment
+  double du_before = 0, dv_before = 0, du_after = 0, dv_after = 0, su = 0.5;
+  bool flagged = false, used = false;
+  double Before() const;
+  double After() const;
+};
+
+struct ImageReport {
+  std::string id;
+  bool adjusted = false;
+  std::string note;                   // why not, when not
+  int observations = 0;
+  double rmse_before = 0, rmse_after = 0;  // over its GCP (not check) observations, px
+};
+
+struct CheckPointError {
+  std::string id;
+  int views = 0;
+  double dx = 0, dy = 0, dz = 0;      // triangulated - ground, metres
+};
+
+struct CoregisterReport {
+  std::vector<ObservationResidual> observations;
+  std::vector<ImageReport> images;
+  std::vector<CheckPointError> check_points;
+  double rmse_before = 0, rmse_after = 0;
+  std::string solver_brief;
+  bool converged = false;
+  nlohmann::json ToJson() const;
+  std::string Markdown() const;
+};
+
+// cameras[i] corresponds to scene.images[i]; the corrected cameras are returned in the same
+// order (unadjusted images keep theirs). Throws InputError for inconsistent GCPs (an observation
+// of an unknown image or GCP) and Error when the solve does not converge.
+std::vector<std::unique_ptr<Camera>> Coregister(
+    const Scene& scene, const std::vector<const Camera*>& cameras,
+    const std::vector<GroundPoint>& ground, const std::vector<GcpObservation>& observations,
+    const CoregisterOptions& options, CoregisterReport* report);
+
+}  // namespace dimkit::gt
