@@ -44,23 +44,53 @@ void SetupDemo(CLI::App* sub, std::ostream* out) {
                   "scene manifest to run on (default: the embedded sample data-samples/default, "
                   "or a freshly generated default scene when that is absent)");
   sub->callback([a, out] {
-    fs::create_directories(a->out);
+    const fs::path o = fs::absolute(a->out);
+    fs::create_directories(o);
     std::string scene = a->scene;
     if (scene.empty()) {
       const fs::path embedded = fs::path(DIMKIT_SOURCE_DIR) / "data-samples" / "default" / "scene.json";
       if (fs::exists(embedded)) {
         scene = embedded.string();
+        *out << "demo: using the embedded sample " << scene << "\n";
       } else {
-        Stage("synthetic scene", {"synth", "--out", (fs::path(a->out) / "scene").string()}, *out);
-        scene = (fs::path(a->out) / "scene" / "scene.json").string();
+        Stage("1/7 synthetic scene", {"synth", "--out", (o / "scene").string()}, *out);
+        scene = (o / "scene" / "scene.json").string();
       }
     }
     const Scene s = io::ReadScene(scene);
-    Stage("scene", {"info", scene}, *out);
-    if (!s.lidar.empty())
-      Stage("lidar", {"info", s.lidar[0], "--json"}, *out,
-            (fs::path(a->out) / "lidar_info.json").string());
-    *out << "demo: done; outputs in " << fs::absolute(a->out).string() << "\n";
+    const std::string truth = (fs::path(scene).parent_path() / "truth").string();
+    DIMKIT_REQUIRE(fs::exists(truth), scene, ": the demo needs a synthetic scene with its truth/ folder");
+    const std::string gsd = StrCat(s.gsd.value_or(0.08));
+    Stage("2/7 GT on the given (perturbed) cameras",
+          {"gt", scene, "--out", (o / "gt-given").string(), "--report", "--truth", truth}, *out);
+    Stage("3/7 co-registration on the GCPs",
+          {"coregister", scene, "--out", (o / "corrected" / "scene.json").string(), "--report", (o / "corrected").string()}, *out);
+    Stage("4/7 GT on the corrected cameras",
+          {"gt", (o / "corrected" / "scene.json").string(), "--out", (o / "gt-corrected").string(), "--report",
+           "--truth", truth}, *out);
+    std::vector<std::string> runs;
+    for (const char* run : {"given", "corrected"})
+      for (const auto& im : s.images) {
+        const std::string name = StrCat(run, "_", im.id);
+        const std::string json = (o / "eval" / (name + ".json")).string();
+        Stage(StrCat("5/7 eval ", name),
+              {"eval", "--pred", (o / (std::string("gt-") + run) / im.id / "depth.tif").string(),
+               "--gt", (fs::path(truth) / "depth" / (im.id + ".tif")).string(), "--gsd", gsd,
+               "--mask", "lidar_seen=" + (fs::path(truth) / "masks" / (im.id + "_lidar_seen.png")).string(),
+               "--label", StrCat("GT ", run, " cameras"), "--tag", StrCat("cameras=", run), "--tag", "image=" + im.id,
+               "--error-map", (o / "eval" / (name + "_error.png")).string(), "--error-range", "0.5",
+               "--json", json},
+              *out, (o / "eval" / (name + ".txt")).string());
+        runs.push_back(json);
+      }
+    std::vector<std::string> rep = {"report", "--out", (o / "report").string(), "--group-by", "image",
+                                    "--title", "dimkit demo: Lidar GT against exact truth, before and after co-registration"};
+    rep.insert(rep.end(), runs.begin(), runs.end());
+    Stage("6/7 report", rep, *out, (o / "report" / "stdout.txt").string());
+    *out << "demo: 7/7 done. Report: " << (o / "report" / "report.html").string() << "\n"
+         << "      GT quality tables: " << (o / "gt-given" / "report.md").string() << ", "
+         << (o / "gt-corrected" / "report.md").string() << "\n"
+         << "      co-registration: " << (o / "corrected" / "coregister.md").string() << "\n";
   });
 }
 

@@ -130,29 +130,16 @@ void RunEval(const EvalArgs& a, std::ostream& out) {
   eval::EvalResult result = eval::Evaluate(*pred, *gt, masks, o);
 
   // Everything is computed: now write the outputs.
-  json j;
+  json j = result.ToJson(o, !masks.empty());
   j["dimkit"] = "eval";
   j["version"] = "0.1.0";
   j["label"] = a.label.empty() ? fs::path(a.pred).stem().string() : a.label;
   j["tags"] = tags;
-  j["gsd"] = o.gsd;
-  j["inlier_threshold"] = o.threshold;
-  j["multipliers"] = o.multipliers;
   j["inputs"] = {{"pred", fs::absolute(a.pred).string()}, {"gt", fs::absolute(a.gt).string()},
                  {"masks", mask_paths}, {"gt_scale", o.gt_scale}, {"pred_scale", o.pred_scale},
                  {"zero_invalid", o.zero_invalid}, {"mask_min", o.mask_min},
                  {"pred_resampled_to_gt_grid", resampled}};
   const eval::Metrics& head = result.Headline();
-  j["metrics"] = head.ToJson(o);
-  j["mask"] = result.by_mask.front().first;
-  if (result.by_mask.size() > 1 || !masks.empty()) {
-    json by = json::object();
-    for (const auto& [name, m] : result.by_mask) by[name] = m.ToJson(o);
-    j["by_mask"] = by;
-  }
-  json counts = json::array();
-  for (int64_t c : head.histogram) counts.push_back(c);
-  j["histogram"] = {{"bin_width", head.bin_width}, {"counts", counts}, {"cumulative", head.cumulative}};
   json outputs = json::object();
 
   if (!a.error_map.empty() || !a.hillshade.empty()) {
@@ -189,10 +176,8 @@ void RunEval(const EvalArgs& a, std::ostream& out) {
   j["outputs"] = outputs;
   if (!a.json_out.empty()) io::WriteJsonFile(a.json_out, j);
 
-  out << "eval " << j["label"].get<std::string>() << " (" << a.pred << " vs " << a.gt << ")\n";
-  for (const auto& [name, m] : result.by_mask) {
-    out << "[" << name << "] " << m.Brief(o);
-  }
+  out << "eval " << j["label"].get<std::string>() << " (" << a.pred << " vs " << a.gt << ")\n"
+      << result.Brief(o);
 }
 
 }  // namespace

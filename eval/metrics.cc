@@ -285,6 +285,31 @@ nlohmann::json Metrics::ToJson(const EvalOptions& o) const {
   return j;
 }
 
+nlohmann::json EvalResult::ToJson(const EvalOptions& o, bool named_masks) const {
+  nlohmann::json j;
+  j["gsd"] = o.gsd;
+  j["inlier_threshold"] = o.threshold;
+  j["multipliers"] = o.multipliers;
+  const Metrics& head = Headline();
+  j["metrics"] = head.ToJson(o);
+  j["mask"] = by_mask.front().first;
+  if (by_mask.size() > 1 || named_masks) {
+    nlohmann::json by = nlohmann::json::object();
+    for (const auto& [name, m] : by_mask) by[name] = m.ToJson(o);
+    j["by_mask"] = by;
+  }
+  nlohmann::json counts = nlohmann::json::array();
+  for (int64_t c : head.histogram) counts.push_back(c);
+  j["histogram"] = {{"bin_width", head.bin_width}, {"counts", counts}, {"cumulative", head.cumulative}};
+  return j;
+}
+
+std::string EvalResult::Brief(const EvalOptions& o) const {
+  std::string s;
+  for (const auto& [name, m] : by_mask) s += "[" + name + "] " + m.Brief(o);
+  return s;
+}
+
 std::string Metrics::Brief(const EvalOptions& o) const {
   std::ostringstream s;
   s << std::fixed << std::setprecision(4);

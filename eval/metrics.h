@@ -58,6 +58,11 @@ struct EvalResult {
   // In the order given; the first is the headline ("metrics" in the JSON).
   std::vector<std::pair<std::string, Metrics>> by_mask;
   const Metrics& Headline() const { return by_mask.front().second; }
+  // The metrics part of an eval JSON (docs/metrics.md): gsd, inlier_threshold, multipliers,
+  // metrics, mask, by_mask (when masks were named), histogram.
+  nlohmann::json ToJson(const EvalOptions& options, bool named_masks) const;
+  // One screen of text: a line block per mask.
+  std::string Brief(const EvalOptions& options) const;
 };
 
 // Evaluates pred against gt over each mask in one pass. Sizes must match (InputError naming

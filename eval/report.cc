@@ -70,7 +70,7 @@ std::optional<double> Value(const ReportRun& r, const std::string& key) {
 std::string SvgPlot(const std::string& title, const std::string& xlabel, const std::string& ylabel,
                     double xmax, double ymax,
                     const std::vector<std::tuple<std::string, std::string, std::vector<std::pair<double, double>>>>& series) {
-  const int W = 640, H = 360, L = 60, R = 170, T = 30, B = 45;
+  const int W = 720, H = 360, L = 60, R = 230, T = 30, B = 45;
   const double pw = W - L - R, ph = H - T - B;
   std::ostringstream s;
   s << "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"" << W << "\" height=\"" << H
@@ -101,7 +101,7 @@ std::string SvgPlot(const std::string& title, const std::string& xlabel, const s
     const double ly = T + 12 + 15 * row++;
     s << "<line x1=\"" << L + pw + 10 << "\" y1=\"" << ly << "\" x2=\"" << L + pw + 28 << "\" y2=\"" << ly
       << "\" stroke=\"" << colour << "\" stroke-width=\"2\"/>\n";
-    s << "<text x=\"" << L + pw + 32 << "\" y=\"" << ly + 4 << "\">" << Escape(label.substr(0, 22)) << "</text>\n";
+    s << "<text x=\"" << L + pw + 32 << "\" y=\"" << ly + 4 << "\">" << Escape(label.substr(0, 30)) << "</text>\n";
   }
   s << "</svg>\n";
   return s.str();
@@ -301,9 +301,15 @@ ReportFiles BuildReport(const std::vector<ReportRun>& runs, const ReportOptions&
     }
     xmax = std::max(xmax, cv.size() * bw / gsd);
     const std::string colour = kColors[k % (sizeof(kColors) / sizeof(kColors[0]))];
-    cum.emplace_back(Label(r), colour, c);
-    hist.emplace_back(Label(r), colour, hh);
+    // Runs of different groups often share a label: the legend names the group too.
+    const std::string legend = group.empty() ? Label(r) : Label(r) + " / " + Tag(r, group);
+    cum.emplace_back(legend, colour, c);
+    hist.emplace_back(legend, colour, hh);
   }
+  // The curves are flat beyond a few GSD: show up to twice the largest D_x multiplier.
+  double max_multiplier = 0;
+  for (const auto& [x, key] : dkeys) max_multiplier = std::max(max_multiplier, x);
+  if (max_multiplier > 0) xmax = std::min(xmax, 2 * max_multiplier);
   h << "<h2>Cumulative error</h2>\n"
     << SvgPlot("share of evaluated pixels with |e| below x", "|e| in multiples of GSD",
                "% of evaluated pixels", std::max(xmax, 1e-9), 100, cum);
