@@ -70,6 +70,7 @@ GtQuality EvaluateGtAgainstTruth(const gt::ImageGt& g, const Camera& camera, con
     // Nadir = looking within 10 degrees of straight down.
     q.oblique = p->ViewDirection().z() > -std::cos(10 * M_PI / 180);
   }
+  q.rpc = true_cam->ValueIsHeight();
   // Classify each projected point through the true camera.
   const size_t n = g.points.Size();
   std::vector<int8_t> kind(n, 0);  // 1 hidden, 2 visible, 0 ambiguous / outside
@@ -90,7 +91,9 @@ GtQuality EvaluateGtAgainstTruth(const gt::ImageGt& g, const Camera& camera, con
         near |= std::abs(uvd.z() - z) <= 0.1;
       }
     if (!any) continue;
-    if (uvd.z() > tmax + 0.2) kind[i] = 1;
+    // Behind the surface: farther in depth, or lower in height (RPC images).
+    const bool behind = camera.ValueIsHeight() ? uvd.z() < tmin - 0.2 : uvd.z() > tmax + 0.2;
+    if (behind) kind[i] = 1;
     else if (near) kind[i] = 2;
   }
   for (size_t i = 0; i < n; ++i) {
@@ -116,7 +119,7 @@ json GtQuality::ToJson() const {
     return json{{"nmad_m", d.nmad_m}, {"over_0.5m_pct", d.over_half_m_pct},
                 {"coverage_of_lidar_seen_pct", d.coverage_pct}, {"valid_pixels", d.valid}};
   };
-  return {{"view", oblique ? "oblique" : "nadir"},
+  return {{"view", View()},
           {"hidden_points", hidden}, {"hidden_removed_pct", HiddenRemovedPct()},
           {"visible_points", visible}, {"visible_kept_pct", VisibleKeptPct()},
           {"sparse_hidden_pct", sparse_selected ? 100.0 * sparse_hidden / sparse_selected : 0},
@@ -140,7 +143,7 @@ std::string QualityReportMarkdown(const std::vector<std::pair<std::string, GtQua
   for (const auto& [id, g] : q) {
     const double sh = g.sparse_selected ? 100.0 * g.sparse_hidden / g.sparse_selected : 0;
     const double zh = g.zbuffer_selected ? 100.0 * g.zbuffer_hidden / g.zbuffer_selected : 0;
-    s << "| " << id << " | " << (g.oblique ? "oblique" : "nadir") << " | " << g.HiddenRemovedPct()
+    s << "| " << id << " | " << g.View() << " | " << g.HiddenRemovedPct()
       << " | " << g.VisibleKeptPct() << " | " << sh << " | " << zh << " | " << 100 * g.dense.nmad_m
       << " | " << g.dense.over_half_m_pct << " | " << g.dense.coverage_pct << " | "
       << 100 * g.zbuffer_dense.nmad_m << " | " << g.zbuffer_dense.over_half_m_pct << " | "

@@ -35,6 +35,8 @@ struct GtQuality {
   int64_t zbuffer_selected = 0, zbuffer_hidden = 0;    // naive z-buffer (no visibility filter)
   DenseFigures dense, zbuffer_dense;
   bool oblique = false;
+  bool rpc = false;
+  std::string View() const { return rpc ? "rpc" : oblique ? "oblique" : "nadir"; }
   double HiddenRemovedPct() const { return hidden ? 100.0 * hidden_removed / hidden : 100; }
   double VisibleKeptPct() const { return visible ? 100.0 * visible_kept / visible : 100; }
   nlohmann::json ToJson() const;

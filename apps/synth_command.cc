@@ -30,8 +30,19 @@ void WriteScene(const sim::SyntheticScene& s, const fs::path& dir, double second
     const std::string image = (dir / "images" / (v.id + ".tif")).string();
     const std::string camera = (dir / "cameras" / (v.id + ".json")).string();
     io::WriteImage8(image, v.image);
-    io::WritePinholeCamera(camera, *v.given_camera);
-    io::WritePinholeCamera((dir / "truth" / "cameras" / (v.id + ".json")).string(), *v.true_camera);
+    const std::string truth_camera = (dir / "truth" / "cameras" / (v.id + ".json")).string();
+    if (v.true_rpc) {
+      // RPC00B beside each camera JSON, in the _RPC.TXT form GDAL reads.
+      const std::string given_rpc = (dir / "cameras" / (v.id + "_RPC.TXT")).string();
+      const std::string true_rpc = (dir / "truth" / "cameras" / (v.id + "_RPC.TXT")).string();
+      io::WriteRpcTxt(given_rpc, *v.given_rpc);
+      io::WriteRpcTxt(true_rpc, *v.true_rpc);
+      io::WriteRpcCamera(camera, v.image.Width(), v.image.Height(), given_rpc, {0, 0, 0, 0, 0, 0});
+      io::WriteRpcCamera(truth_camera, v.image.Width(), v.image.Height(), true_rpc, {0, 0, 0, 0, 0, 0});
+    } else {
+      io::WritePinholeCamera(camera, dynamic_cast<const PinholeCamera&>(*v.given_camera));
+      io::WritePinholeCamera(truth_camera, dynamic_cast<const PinholeCamera&>(*v.true_camera));
+    }
     io::WriteFloatGeoTiff((dir / "truth" / "depth" / (v.id + ".tif")).string(), v.depth);
     io::WriteImage8((dir / "truth" / "masks" / (v.id + "_lidar_seen.png")).string(), v.lidar_seen);
     manifest.images.push_back({v.id, image, camera});
@@ -67,8 +78,13 @@ void WriteScene(const sim::SyntheticScene& s, const fs::path& dir, double second
                    {"lidar_seen_radius_m", s.lidar_seen_radius_m},
                    {"gcps", s.ground_points.size()}, {"gcp_observations", s.observations.size()},
                    {"occlusion_pairs", s.occlusions.size()}, {"seconds", seconds}};
+  if (!s.views.empty() && s.views.front().true_rpc) {
+    double worst = 0;
+    for (const auto& v : s.views) worst = std::max(worst, v.rpc_fit_residual_px);
+    meta["stats"]["rpc_fit_max_residual_px"] = worst;
+  }
   meta["truth"] = {
-      {"depth", "truth/depth/<id>.tif: z-depth in metres through truth/cameras/<id>.json, NaN = no surface"},
+      {"depth", "truth/depth/<id>.tif: z-depth (pinhole) or ellipsoidal height (rpc) in metres through truth/cameras/<id>.json, NaN = no surface"},
       {"lidar_seen", "truth/masks/<id>_lidar_seen.png: 255 where a Lidar point lies on the same face within lidar_seen_radius_m"},
       {"occlusion", "truth/masks/occlusion_<a>_<b>.png: 255 where the surface at a pixel of a is hidden in b or outside it"},
       {"cameras", "cameras/<id>.json are the true cameras perturbed by 'misregistration'"}};

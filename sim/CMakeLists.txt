@@ -3,6 +3,7 @@ dimkit_add_library(dimkit_sim
     city.cc
     geometry.cc
     lidar_sim.cc
+    pushbroom.cc
     render.cc
     synth_options.cc
     synthetic_scene.cc
@@ -11,4 +12,5 @@ dimkit_add_library(dimkit_sim
     nlohmann_json::nlohmann_json
   PRIVATE_DEPS
     TBB::tbb
+    GDAL::GDAL
 )

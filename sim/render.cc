@@ -115,12 +115,22 @@ Eigen::Vector3d PixelRay(const PinholeCamera& cam, double u, double v) {
 
 RenderedView RenderView(const CityModel& city, const PinholeCamera& cam,
                         const RenderSynthOptions& o, uint64_t seed, int view) {
-  const int w = cam.Width(), h = cam.Height();
+  const Eigen::Vector3d c = cam.center();
+  return RenderRays(city, cam.Width(), cam.Height(),
+                    [&](double u, double v, Eigen::Vector3d* origin, Eigen::Vector3d* dir) {
+                      *origin = c;
+                      *dir = PixelRay(cam, u, v);
+                    },
+                    false, cam.ViewDirection(), o, seed, view);
+}
+
+RenderedView RenderRays(const CityModel& city, int w, int h, const RayFunction& ray,
+                        bool value_is_height, const Eigen::Vector3d& view_dir,
+                        const RenderSynthOptions& o, uint64_t seed, int view) {
   RenderedView out{Image8(w, h), DepthMap(w, h, kInvalidDepth), Raster<int32_t>(w, h, -1),
                    Raster<uint8_t>(w, h, 0)};
   const double az = o.sun_azimuth_deg * M_PI / 180, el = o.sun_elevation_deg * M_PI / 180;
   const Eigen::Vector3d sun(std::sin(az) * std::cos(el), std::cos(az) * std::cos(el), std::sin(el));
-  const Eigen::Vector3d view_dir = cam.ViewDirection();
   const int ss = o.supersampling;
   const auto& prims = city.geometry.Primitives();
 
@@ -138,10 +148,11 @@ RenderedView RenderView(const CityModel& city, const PinholeCamera& cam,
     for (int v = rows.begin(); v < rows.end(); ++v)
       for (int u = 0; u < w; ++u) {
         // Depth truth: the ray through the pixel centre.
-        const Eigen::Vector3d d = PixelRay(cam, u, v);
-        const Hit centre = city.geometry.Cast(cam.center(), d);
+        Eigen::Vector3d origin, d;
+        ray(u, v, &origin, &d);
+        const Hit centre = city.geometry.Cast(origin, d);
         if (centre.valid()) {
-          out.depth.At(u, v) = static_cast<float>(centre.t * d.dot(view_dir));
+          out.depth.At(u, v) = static_cast<float>(value_is_height ? centre.point.z() : centre.t * d.dot(view_dir));
           out.primitive.At(u, v) = centre.primitive;
           out.face.At(u, v) = centre.normal.z() > 0.35 ? 1 : 2;
         }
@@ -153,7 +164,9 @@ RenderedView RenderView(const CityModel& city, const PinholeCamera& cam,
             Hit hit = centre;
             if (ss > 1) {
               const double du = (sx + 0.5) / ss - 0.5, dv = (sy + 0.5) / ss - 0.5;
-              hit = city.geometry.Cast(cam.center(), PixelRay(cam, u + du, v + dv));
+              Eigen::Vector3d so, sd;
+              ray(u + du, v + dv, &so, &sd);
+              hit = city.geometry.Cast(so, sd);
             }
             sum += hit.valid() ? shade(hit) : 0.8;  // sky / outside the scene: bright haze
           }

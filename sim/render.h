@@ -2,6 +2,7 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 
 #include "core/camera.h"
 #include "core/raster.h"
@@ -23,6 +24,13 @@ struct RenderedView {
 
 // `camera` must be in the city's local frame. Deterministic for (seed, view).
 RenderedView RenderView(const CityModel& city, const PinholeCamera& camera,
+                        const RenderSynthOptions& options, uint64_t seed, int view);
+
+// Any sensor: ray(u, v, &origin, &unit_dir) in the local frame. The truth value is the depth
+// along `view_dir` (pinhole) or, with value_is_height, the height of the hit (RPC images).
+using RayFunction = std::function<void(double, double, Eigen::Vector3d*, Eigen::Vector3d*)>;
+RenderedView RenderRays(const CityModel& city, int width, int height, const RayFunction& ray,
+                        bool value_is_height, const Eigen::Vector3d& view_dir,
                         const RenderSynthOptions& options, uint64_t seed, int view);
 
 // Unit direction of the ray through pixel (u, v) of a pinhole camera (distortion included).

@@ -100,7 +100,7 @@ const std::map<std::string, Field<CitySynthOptions>>& CityFields() {
 const std::map<std::string, Field<CameraSynthOptions>>& CameraFields() {
   using C = CameraSynthOptions;
   static const std::map<std::string, Field<C>> f = {
-      {"views", Num(&C::views)}, {"strips", Num(&C::strips)}, {"gsd_m", Num(&C::gsd_m)},
+      {"model", Str(&C::model)}, {"views", Num(&C::views)}, {"strips", Num(&C::strips)}, {"gsd_m", Num(&C::gsd_m)},
       {"width", Num(&C::width)}, {"height", Num(&C::height)},
       {"flying_height_m", Num(&C::flying_height_m)}, {"base_to_height", Num(&C::base_to_height)},
       {"strip_base_to_height", Num(&C::strip_base_to_height)},
@@ -188,6 +188,10 @@ bool CitySynthOptions::Check(std::string* e) const {
 }
 
 bool CameraSynthOptions::Check(std::string* e) const {
+  if (model != "pinhole" && model != "rpc") {
+    *e = StrCat("cameras.model: expected \"pinhole\" or \"rpc\", got \"", model, "\"");
+    return false;
+  }
   if (!(In(views, 1, 100, "cameras.views", e) && In(strips, 1, views, "cameras.strips", e) &&
         In(gsd_m, 0.005, 5, "cameras.gsd_m", e) && In(width, 32, 4000, "cameras.width", e) &&
         In(height, 32, 3000, "cameras.height", e) &&
@@ -198,6 +202,7 @@ bool CameraSynthOptions::Check(std::string* e) const {
         In(oblique_views, 0, 16, "cameras.oblique_views", e) &&
         In(oblique_tilt_deg, 5, 60, "cameras.oblique_tilt_deg", e)))
     return false;
+  if (model == "rpc") return true;  // fore/aft views of one track always overlap
   // Neighbours must share a view of the ground, or nothing can be matched between them.
   const double footprint_w = width * gsd_m, footprint_h = height * gsd_m;
   const double base = base_to_height * flying_height_m;
@@ -249,10 +254,11 @@ void SynthOptions::Check() const {
   if (!(city.Check(&e) && cameras.Check(&e) && render.Check(&e) && lidar.Check(&e) &&
         misregistration.Check(&e) && gcp.Check(&e)))
     throw InputError(e);
+  DIMKIT_REQUIRE(cameras.model != "rpc" || cameras.strips == 1, "cameras.strips: RPC scenes have one track (1), got ", cameras.strips);
   // The image block must sit inside the scene, or the views look at nothing.
   const double block_w = cameras.width * cameras.gsd_m +
-                         cameras.base_to_height * cameras.flying_height_m *
-                             ((cameras.views + cameras.strips - 1) / cameras.strips - 1);
+                         (cameras.model == "rpc" ? 0.0 : cameras.base_to_height * cameras.flying_height_m *
+                             ((cameras.views + cameras.strips - 1) / cameras.strips - 1));
   DIMKIT_REQUIRE(block_w <= city.width_m, "city.width_m: ", city.width_m,
                  " m is smaller than the image block (", block_w, " m along the strips)");
 }

@@ -35,6 +35,10 @@ struct CitySynthOptions {
 };
 
 struct CameraSynthOptions {
+  // "pinhole": an aerial frame-camera block. "rpc": a pushbroom-like satellite sensor whose
+  // views look fore and aft along one track (B/H between neighbours = base_to_height); each
+  // view is written as an RPC00B fitted to the sensor, and its truth is a height map.
+  std::string model = "pinhole";
   int views = 5;                  // nadir views, along `strips` flight strips
   int strips = 2;
   double gsd_m = 0.08;            // ground sampling distance at the mean ground height

@@ -9,6 +9,7 @@
 
 #include "core/error.h"
 #include "sim/lidar_sim.h"
+#include "sim/pushbroom.h"
 #include "sim/random.h"
 #include "sim/render.h"
 
@@ -78,17 +79,83 @@ class PointGrid {
   std::unordered_map<uint64_t, std::vector<size_t>> cells_;
 };
 
-// Whether local point X is seen from the (local) camera: in the image and not hidden.
-bool Sees(const CityModel& city, const PinholeCamera& cam, const Eigen::Vector3d& X,
-          double margin_px, Eigen::Vector3d* uvd) {
-  if (!cam.Project(X, uvd)) return false;
-  if (uvd->x() < margin_px || uvd->y() < margin_px || uvd->x() > cam.Width() - 1 - margin_px ||
-      uvd->y() > cam.Height() - 1 - margin_px)
+// A view in the local frame, whatever its sensor: what truth, masks and GCPs need.
+class LocalView {
+ public:
+  virtual ~LocalView() = default;
+  virtual int Width() const = 0;
+  virtual int Height() const = 0;
+  virtual void Ray(double u, double v, Eigen::Vector3d* origin, Eigen::Vector3d* dir) const = 0;
+  // (u, v, value): value = depth (pinhole) or height (RPC). False when behind.
+  virtual bool Project(const Eigen::Vector3d& X, Eigen::Vector3d* uvd) const = 0;
+  // The point seen at (u, v) with that value.
+  virtual Eigen::Vector3d Point(double u, double v, double value) const = 0;
+  virtual Eigen::Vector3d Centre() const = 0;
+  virtual bool ValueIsHeight() const = 0;
+  virtual Eigen::Vector3d ViewDirection() const = 0;
+};
+
+class PinholeView : public LocalView {
+ public:
+  explicit PinholeView(PinholeCamera c) : c_(std::move(c)) {}
+  int Width() const override { return c_.Width(); }
+  int Height() const override { return c_.Height(); }
+  void Ray(double u, double v, Eigen::Vector3d* o, Eigen::Vector3d* d) const override {
+    *o = c_.center();
+    *d = PixelRay(c_, u, v);
+  }
+  bool Project(const Eigen::Vector3d& X, Eigen::Vector3d* uvd) const override { return c_.Project(X, uvd); }
+  Eigen::Vector3d Point(double u, double v, double z) const override { return c_.Unproject(u, v, z); }
+  Eigen::Vector3d Centre() const override { return c_.center(); }
+  bool ValueIsHeight() const override { return false; }
+  Eigen::Vector3d ViewDirection() const override { return c_.ViewDirection(); }
+
+ private:
+  PinholeCamera c_;
+};
+
+class PushbroomView : public LocalView {
+ public:
+  explicit PushbroomView(PushbroomSensor s) : s_(std::move(s)) {}
+  int Width() const override { return s_.width; }
+  int Height() const override { return s_.height; }
+  void Ray(double u, double v, Eigen::Vector3d* o, Eigen::Vector3d* d) const override { s_.Ray(u, v, o, d); }
+  bool Project(const Eigen::Vector3d& X, Eigen::Vector3d* uvd) const override {
+    double u, v;
+    if (!s_.Project(X, &u, &v)) return false;
+    *uvd = {u, v, X.z()};
+    return true;
+  }
+  Eigen::Vector3d Point(double u, double v, double h) const override {
+    Eigen::Vector3d o, d;
+    s_.Ray(u, v, &o, &d);
+    return o + d * ((h - o.z()) / d.z());
+  }
+  Eigen::Vector3d Centre() const override {
+    Eigen::Vector3d o, d;
+    s_.Ray((s_.width - 1) / 2.0, (s_.height - 1) / 2.0, &o, &d);
+    return o;
+  }
+  bool ValueIsHeight() const override { return true; }
+  Eigen::Vector3d ViewDirection() const override { return s_.R.col(2); }
+
+ private:
+  PushbroomSensor s_;
+};
+
+// Whether local point X is seen from the view: in the image and not hidden.
+bool Sees(const CityModel& city, const LocalView& view, const Eigen::Vector3d& X, double margin_px,
+          Eigen::Vector3d* uvd) {
+  if (!view.Project(X, uvd)) return false;
+  if (uvd->x() < margin_px || uvd->y() < margin_px || uvd->x() > view.Width() - 1 - margin_px ||
+      uvd->y() > view.Height() - 1 - margin_px)
     return false;
-  const Eigen::Vector3d d = X - cam.center();
+  Eigen::Vector3d o, unused;
+  view.Ray(uvd->x(), uvd->y(), &o, &unused);
+  const Eigen::Vector3d d = X - o;
   const double dist = d.norm();
   // Anything closer than 2 cm before X hides it (X itself lies on a surface or an edge).
-  return !city.geometry.Occluded(cam.center(), d / dist, 1e-6, dist - 0.02);
+  return !city.geometry.Occluded(o, d / dist, 1e-6, dist - 0.02);
 }
 
 }  // namespace
@@ -147,22 +214,45 @@ SyntheticScene GenerateSyntheticScene(const SynthOptions& options, bool progress
   scene.buildings = city.buildings;
   scene.trees = city.trees;
   scene.cars = city.cars;
-  auto cams = LayoutCameras(options, city);
-  const int n_nadir = options.cameras.views;
+  const bool rpc = options.cameras.model == "rpc";
+  // World cameras (pinhole) or sensors (RPC), and their local-frame views.
+  std::vector<std::string> ids;
+  std::vector<PinholeCamera> world_pinhole;
+  std::vector<PushbroomSensor> sensors;
+  std::vector<std::unique_ptr<LocalView>> local;
+  if (!rpc) {
+    for (auto& [id, cam] : LayoutCameras(options, city)) {
+      ids.push_back(id);
+      local.push_back(std::make_unique<PinholeView>(Shifted(cam, -origin)));
+      world_pinhole.push_back(cam);
+    }
+  } else {
+    // One track, views looking fore and aft: B/H = base_to_height between neighbours.
+    const CameraSynthOptions& co = options.cameras;
+    for (int k = 0; k < co.views; ++k) {
+      const double pitch = std::atan((k - (co.views - 1) / 2.0) * co.base_to_height);
+      char id[16];
+      std::snprintf(id, sizeof(id), "v%02d", k);
+      ids.push_back(id);
+      sensors.push_back(MakePushbroom(co.width, co.height, co.gsd_m, co.flying_height_m,
+                                      options.ground_height_m, city.centre, pitch));
+      local.push_back(std::make_unique<PushbroomView>(sensors.back()));
+    }
+  }
+  const int n_nadir = rpc ? static_cast<int>(ids.size()) : options.cameras.views;
 
-  std::vector<PinholeCamera> local;
-  for (const auto& c : cams) local.push_back(Shifted(c.second, -origin));
   // Lidar extent: the ground footprint of all views (image corners at ground height) + margin.
   Eigen::Vector2d lo(0, 0), hi(city.width, city.depth);
   Eigen::Vector2d flo(1e300, 1e300), fhi(-1e300, -1e300);
   {
-    for (const PinholeCamera& c : local)
-      for (double u : {0.0, c.Width() - 1.0})
-        for (double v : {0.0, c.Height() - 1.0}) {
-          const Eigen::Vector3d d = PixelRay(c, u, v);
+    for (const auto& c : local)
+      for (double u : {0.0, c->Width() - 1.0})
+        for (double v : {0.0, c->Height() - 1.0}) {
+          Eigen::Vector3d o, d;
+          c->Ray(u, v, &o, &d);
           if (d.z() >= -1e-6) continue;
-          const double t = (options.ground_height_m - c.center().z()) / d.z();
-          const Eigen::Vector2d g = (c.center() + t * d).head<2>();
+          const double t = (options.ground_height_m - o.z()) / d.z();
+          const Eigen::Vector2d g = (o + t * d).head<2>();
           flo = flo.cwiseMin(g);
           fhi = fhi.cwiseMax(g);
         }
@@ -180,10 +270,14 @@ SyntheticScene GenerateSyntheticScene(const SynthOptions& options, bool progress
                  options.gcp.count, options.seed);
   }
 
-  Progress bar("synth: rendering views", static_cast<int64_t>(cams.size()), progress);
+  Progress bar("synth: rendering views", static_cast<int64_t>(ids.size()), progress);
   std::vector<RenderedView> renders;
-  for (size_t i = 0; i < cams.size(); ++i) {
-    renders.push_back(RenderView(city, local[i], options.render, options.seed, static_cast<int>(i)));
+  for (size_t i = 0; i < ids.size(); ++i) {
+    const LocalView& lv = *local[i];
+    renders.push_back(RenderRays(city, lv.Width(), lv.Height(),
+                                 [&lv](double u, double v, Eigen::Vector3d* o, Eigen::Vector3d* d) { lv.Ray(u, v, o, d); },
+                                 lv.ValueIsHeight(), lv.ViewDirection(), options.render, options.seed,
+                                 static_cast<int>(i)));
     bar.Advance();
   }
   bar.Done();
@@ -202,33 +296,49 @@ SyntheticScene GenerateSyntheticScene(const SynthOptions& options, bool progress
   scene.lidar_seen_radius_m = 1.5 / std::sqrt(options.lidar.density);
   const PointGrid grid(lidar, scene.lidar_seen_radius_m);
   Rng perturb(Hash(options.seed, 0x9E27));
-  for (size_t i = 0; i < cams.size(); ++i) {
+  for (size_t i = 0; i < ids.size(); ++i) {
     SyntheticView v;
-    v.id = cams[i].first;
+    v.id = ids[i];
     v.oblique = static_cast<int>(i) >= n_nadir;
-    const PinholeCamera& cam = cams[i].second;
-    v.true_camera = std::make_unique<PinholeCamera>(cam);
+    // Rotation axis first, then the position error: the order of draws is part of what a seed
+    // reproduces (the committed sample depends on it).
     const Eigen::Matrix3d dR(Eigen::AngleAxisd(options.misregistration.rotation_deg * kDeg,
                                                RandomUnit(perturb)));
     const Eigen::Vector3d dC = RandomUnit(perturb) * options.misregistration.position_m;
-    v.given_camera = std::make_unique<PinholeCamera>(cam.Width(), cam.Height(), cam.fx(), cam.fy(),
-                                                     cam.cx(), cam.cy(), cam.distortion(),
-                                                     dR * cam.rotation(), cam.center() + dC);
+    if (!rpc) {
+      const PinholeCamera& cam = world_pinhole[i];
+      v.true_camera = std::make_unique<PinholeCamera>(cam);
+      v.given_camera = std::make_unique<PinholeCamera>(cam.Width(), cam.Height(), cam.fx(), cam.fy(),
+                                                       cam.cx(), cam.cy(), cam.distortion(),
+                                                       dR * cam.rotation(), cam.center() + dC);
+    } else {
+      // The given RPC is fitted to the sensor displaced by the position error: co-registration
+      // sees it as an image-space bias, as with real satellite orientations.
+      const double h_lo = options.ground_height_m - 20, h_hi = options.ground_height_m + options.city.max_height_m + 20;
+      double res = 0, res2 = 0;
+      v.true_rpc = FitRpc(sensors[i], origin, options.crs, h_lo, h_hi, &res);
+      PushbroomSensor moved = sensors[i];
+      moved.c0 += dC;
+      v.given_rpc = FitRpc(moved, origin, options.crs, h_lo, h_hi, &res2);
+      v.rpc_fit_residual_px = std::max(res, res2);
+      v.true_camera = std::make_unique<RpcCamera>(sensors[i].width, sensors[i].height, *v.true_rpc, options.crs);
+      v.given_camera = std::make_unique<RpcCamera>(sensors[i].width, sensors[i].height, *v.given_rpc, options.crs);
+    }
+    const LocalView& lv = *local[i];
     v.image = std::move(renders[i].image);
     v.depth = std::move(renders[i].depth);
-    v.lidar_seen = Mask(cam.Width(), cam.Height(), 0);
-    const PinholeCamera& lc = local[i];
-    tbb::parallel_for(0, cam.Height(), [&](int row) {
-      for (int u = 0; u < cam.Width(); ++u) {
+    v.lidar_seen = Mask(lv.Width(), lv.Height(), 0);
+    tbb::parallel_for(0, lv.Height(), [&](int row) {
+      for (int u = 0; u < lv.Width(); ++u) {
         const float z = v.depth.At(u, row);
         const int prim = renders[i].primitive.At(u, row);
         if (!IsValid(z) || prim < 0) continue;
-        const Eigen::Vector3d X = lc.Unproject(u, row, z);
+        const Eigen::Vector3d X = lv.Point(u, row, z);
         // The face normal is recomputed from the primitive (the render kept only its kind).
-        Eigen::Vector3d n(0, 0, 1);
+        Eigen::Vector3d n(0, 0, 1), o, unused;
+        lv.Ray(u, row, &o, &unused);
         double t;
-        const Eigen::Vector3d d = (X - lc.center()).normalized();
-        CityGeometry::Intersect(city.geometry.Primitives()[prim], lc.center(), d, 1e-6, 1e30, &t, &n);
+        CityGeometry::Intersect(city.geometry.Primitives()[prim], o, (X - o).normalized(), 1e-6, 1e30, &t, &n);
         if (grid.Near(X, prim, n)) v.lidar_seen.At(u, row) = 255;
       }
     });
@@ -237,21 +347,22 @@ SyntheticScene GenerateSyntheticScene(const SynthOptions& options, bool progress
 
   // Occlusion masks between neighbouring views (ray cast: exact, not a depth-map compare).
   const double footprint = options.cameras.width * options.cameras.gsd_m;
-  for (size_t a = 0; a < cams.size(); ++a)
-    for (size_t b = 0; b < cams.size(); ++b) {
+  for (size_t a = 0; a < ids.size(); ++a)
+    for (size_t b = 0; b < ids.size(); ++b) {
       if (a == b) continue;
-      const double dist = (local[a].center() - local[b].center()).head<2>().norm();
-      if (dist > footprint) continue;
+      // Pinhole neighbours within a footprint; the views of one satellite track all overlap.
+      const double dist = (local[a]->Centre() - local[b]->Centre()).head<2>().norm();
+      if (!rpc && dist > footprint) continue;
       SyntheticOcclusion occ{static_cast<int>(a), static_cast<int>(b),
-                             Mask(cams[a].second.Width(), cams[a].second.Height(), 0)};
+                             Mask(local[a]->Width(), local[a]->Height(), 0)};
       const DepthMap& depth = scene.views[a].depth;
       tbb::parallel_for(0, depth.Height(), [&](int row) {
         for (int u = 0; u < depth.Width(); ++u) {
           const float z = depth.At(u, row);
           if (!IsValid(z)) { occ.hidden.At(u, row) = 255; continue; }
           Eigen::Vector3d uvd;
-          const Eigen::Vector3d X = local[a].Unproject(u, row, z);
-          if (!Sees(city, local[b], X, 0.0, &uvd)) occ.hidden.At(u, row) = 255;
+          const Eigen::Vector3d X = local[a]->Point(u, row, z);
+          if (!Sees(city, *local[b], X, 0.0, &uvd)) occ.hidden.At(u, row) = 255;
         }
       });
       scene.occlusions.push_back(std::move(occ));
@@ -267,11 +378,11 @@ SyntheticScene GenerateSyntheticScene(const SynthOptions& options, bool progress
   // images together), then the 2-view ones.
   std::vector<std::vector<int>> seen_by(candidates.size());
   for (size_t c = 0; c < candidates.size(); ++c)
-    for (size_t i = 0; i < cams.size(); ++i) {
+    for (size_t i = 0; i < ids.size(); ++i) {
       Eigen::Vector3d uvd;
       // Roof corners sit on an edge: test 1 cm above so the roof plane itself does not count
       // as hiding the corner.
-      if (Sees(city, local[i], candidates[c] + Eigen::Vector3d(0, 0, 0.01), 8.0, &uvd))
+      if (Sees(city, *local[i], candidates[c] + Eigen::Vector3d(0, 0, 0.01), 8.0, &uvd))
         seen_by[c].push_back(static_cast<int>(i));
     }
 
@@ -303,10 +414,10 @@ SyntheticScene GenerateSyntheticScene(const SynthOptions& options, bool progress
     scene.ground_points.push_back(g);
     for (int view : seen_by[c]) {
       Eigen::Vector3d uvd;
-      local[view].Project(X, &uvd);
+      local[view]->Project(X, &uvd);
       GcpObservation o;
       o.id = g.id;
-      o.image = cams[view].first;
+      o.image = ids[view];
       o.u = uvd.x() + options.gcp.noise_px * gcp_rng.Normal();
       o.v = uvd.y() + options.gcp.noise_px * gcp_rng.Normal();
       o.su = std::max(options.gcp.noise_px, 0.05);

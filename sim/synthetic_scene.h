@@ -8,6 +8,7 @@
 #pragma once
 
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -23,10 +24,13 @@ namespace dimkit::sim {
 
 struct SyntheticView {
   std::string id;
-  std::unique_ptr<PinholeCamera> true_camera;   // world frame
-  std::unique_ptr<PinholeCamera> given_camera;  // true camera perturbed (scene.json)
+  std::unique_ptr<Camera> true_camera;   // world frame (PinholeCamera or RpcCamera)
+  std::unique_ptr<Camera> given_camera;  // true camera perturbed (scene.json)
+  // RPC views: the coefficients behind the cameras, and the fit's largest residual (pixels).
+  std::optional<RpcCoefficients> true_rpc, given_rpc;
+  double rpc_fit_residual_px = 0;
   Image8 image;
-  DepthMap depth;     // exact z-depth (metres) through the true camera; NaN = nothing hit
+  DepthMap depth;     // exact z-depth (pinhole) or height (RPC), metres, through the true camera
   Mask lidar_seen;    // 255 where the pixel's surface carries Lidar points nearby
   bool oblique = false;
 };

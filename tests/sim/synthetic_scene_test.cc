@@ -55,7 +55,7 @@ TEST(SyntheticScene, RoofPixelsLieOnTheirRoofPlanes) {
   const CityModel city = GenerateCity(s.options);
   const auto& prims = city.geometry.Primitives();
   const SyntheticView& view = s.views[0];
-  const PinholeCamera& cam = *view.true_camera;
+  const PinholeCamera& cam = dynamic_cast<const PinholeCamera&>(*view.true_camera);
   int checked = 0;
   for (int v = 2; v < cam.Height(); v += 3)
     for (int u = 2; u < cam.Width(); u += 3) {
