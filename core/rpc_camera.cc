@@ -5,19 +5,16 @@
 
 #include <gdal.h>
 #include <gdal_alg.h>
+#include <cpl_error.h>
 #include <ogr_spatialref.h>
 
 #include "core/camera.h"
+#include "core/rpc_gdal.h"
 #include "core/error.h"
 
 namespace dimkit {
-namespace {
 
-constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
-// GDAL puts pixel 0 at the corner of the top-left pixel; dimkit at its centre.
-constexpr double kGdalToDimkit = -0.5;
-
-GDALRPCInfoV2 ToGdal(const RpcCoefficients& c) {
+GDALRPCInfoV2 RpcToGdal(const RpcCoefficients& c) {
   GDALRPCInfoV2 info{};
   info.dfLINE_OFF = c.line_off; info.dfSAMP_OFF = c.samp_off;
   info.dfLAT_OFF = c.lat_off; info.dfLONG_OFF = c.long_off; info.dfHEIGHT_OFF = c.height_off;
@@ -36,6 +33,26 @@ GDALRPCInfoV2 ToGdal(const RpcCoefficients& c) {
   info.dfERR_BIAS = -1; info.dfERR_RAND = -1;
   return info;
 }
+
+RpcCoefficients RpcFromGdal(const GDALRPCInfoV2& info) {
+  RpcCoefficients c;
+  c.line_off = info.dfLINE_OFF; c.samp_off = info.dfSAMP_OFF; c.lat_off = info.dfLAT_OFF;
+  c.long_off = info.dfLONG_OFF; c.height_off = info.dfHEIGHT_OFF;
+  c.line_scale = info.dfLINE_SCALE; c.samp_scale = info.dfSAMP_SCALE;
+  c.lat_scale = info.dfLAT_SCALE; c.long_scale = info.dfLONG_SCALE;
+  c.height_scale = info.dfHEIGHT_SCALE;
+  for (int i = 0; i < 20; ++i) {
+    c.line_num[i] = info.adfLINE_NUM_COEFF[i]; c.line_den[i] = info.adfLINE_DEN_COEFF[i];
+    c.samp_num[i] = info.adfSAMP_NUM_COEFF[i]; c.samp_den[i] = info.adfSAMP_DEN_COEFF[i];
+  }
+  return c;
+}
+
+namespace {
+
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+// GDAL puts pixel 0 at the corner of the top-left pixel; dimkit at its centre.
+constexpr double kGdalToDimkit = -0.5;
 
 OGRCoordinateTransformation* MakeTransform(const OGRSpatialReference& from,
                                            const OGRSpatialReference& to,
@@ -63,7 +80,10 @@ RpcCamera::RpcCamera(int width, int height, const RpcCoefficients& rpc,
   DIMKIT_REQUIRE(std::abs(det) > 1e-9, "rpc camera: field 'correction' is not invertible");
 
   OGRSpatialReference world, wgs84;
-  DIMKIT_REQUIRE(world.SetFromUserInput(world_crs.c_str()) == OGRERR_NONE,
+  CPLPushErrorHandler(CPLQuietErrorHandler);  // dimkit reports the bad CRS itself
+  const OGRErr crs_ok = world.SetFromUserInput(world_crs.c_str());
+  CPLPopErrorHandler();
+  DIMKIT_REQUIRE(crs_ok == OGRERR_NONE,
                  "rpc camera: crs '", world_crs, "' is not a CRS that PROJ knows");
   wgs84.importFromEPSG(4979);
   world.SetAxisMappingStrategy(OAMS_TRADITIONAL_GIS_ORDER);
@@ -71,7 +91,7 @@ RpcCamera::RpcCamera(int width, int height, const RpcCoefficients& rpc,
   world_to_wgs84_ = MakeTransform(world, wgs84, world_crs);
   wgs84_to_world_ = MakeTransform(wgs84, world, world_crs);
 
-  const GDALRPCInfoV2 info = ToGdal(rpc);
+  const GDALRPCInfoV2 info = RpcToGdal(rpc);
   // 1e-6 px: the inverse (image -> ground) iterates until this close, far below any GT need.
   const char* options[] = {"RPC_MAX_ITERATIONS=100", nullptr};
   transformer_ = GDALCreateRPCTransformerV2(&info, FALSE, 1e-6, const_cast<char**>(options));

@@ -3,6 +3,7 @@
 // increasing distance, the query point itself excluded.
 #pragma once
 
+#include <cstddef>
 #include <cstdint>
 #include <vector>
 
@@ -27,6 +28,15 @@ class ImageKnn {
   void Radius(float qu, float qv, float radius, std::vector<uint32_t>* out) const;
 
   double Cell() const { return cell_; }
+  int Nx() const { return nx_; }
+  int Ny() const { return ny_; }
+  // Grid cell (column, row) of a position, clamped to the grid.
+  void CellOf(float u, float v, int* cx, int* cy) const;
+  // Number of active points in cell (cx, cy).
+  uint32_t Count(int cx, int cy) const {
+    const size_t c = static_cast<size_t>(cy) * nx_ + cx;
+    return start_[c + 1] - start_[c];
+  }
   // Active point indices in cell order: queries issued in this order touch memory in order.
   const std::vector<uint32_t>& CellOrder() const { return items_; }
 

@@ -83,6 +83,48 @@ VisibilityResult FilterVisibility(const ProjectedPoints& pts, const VisibilityOp
   std::vector<uint32_t> todo = knn.CellOrder();  // first pass: every point, in grid order
   std::vector<float> kth(n, 0);  // squared distance to the k-th neighbour when last evaluated
   std::vector<uint8_t> removed_now(n, 0), dirty(n, 0);
+  // Exact pre-test for the first pass. If a point's cell and its 8 neighbours hold >= k + 1
+  // points, its k nearest neighbours lie within 3 cells of its cell (2 sqrt(2) < 3 cells away);
+  // if no point there is nearer than d - gap_m, guard (a) cannot pass and the point is visible
+  // without a query. Most points of open surfaces end here.
+  const int nx = knn.Nx(), ny = knn.Ny();
+  std::vector<float> near3;   // min range over the 7x7 cells around each cell
+  std::vector<uint32_t> count3;  // points in the 3x3 cells around each cell
+  if (o.guards) {
+    std::vector<float> cmin(static_cast<size_t>(nx) * ny, std::numeric_limits<float>::infinity());
+    for (size_t k = 0; k < n; ++k) {
+      int cx, cy;
+      knn.CellOf(pu[k], pv[k], &cx, &cy);
+      float& m = cmin[static_cast<size_t>(cy) * nx + cx];
+      m = std::min(m, prange[k]);
+    }
+    auto min_filter = [&](const std::vector<float>& in, int r) {
+      std::vector<float> tmp(in.size()), out(in.size());
+      for (int y = 0; y < ny; ++y)
+        for (int x = 0; x < nx; ++x) {
+          float m = std::numeric_limits<float>::infinity();
+          for (int d = std::max(0, x - r); d <= std::min(nx - 1, x + r); ++d) m = std::min(m, in[static_cast<size_t>(y) * nx + d]);
+          tmp[static_cast<size_t>(y) * nx + x] = m;
+        }
+      for (int y = 0; y < ny; ++y)
+        for (int x = 0; x < nx; ++x) {
+          float m = std::numeric_limits<float>::infinity();
+          for (int d = std::max(0, y - r); d <= std::min(ny - 1, y + r); ++d) m = std::min(m, tmp[static_cast<size_t>(d) * nx + x]);
+          out[static_cast<size_t>(y) * nx + x] = m;
+        }
+      return out;
+    };
+    near3 = min_filter(cmin, 3);
+    count3.assign(cmin.size(), 0);
+    for (int y = 0; y < ny; ++y)
+      for (int x = 0; x < nx; ++x) {
+        uint32_t c = 0;
+        for (int dy = -1; dy <= 1; ++dy)
+          for (int dx = -1; dx <= 1; ++dx)
+            if (x + dx >= 0 && x + dx < nx && y + dy >= 0 && y + dy < ny) c += knn.Count(x + dx, y + dy);
+        count3[static_cast<size_t>(y) * nx + x] = c;
+      }
+  }
   for (int pass = 0; pass < std::max(1, o.max_iterations) && !todo.empty(); ++pass) {
     const auto t0 = std::chrono::steady_clock::now();
     tbb::parallel_for(tbb::blocked_range<size_t>(0, todo.size(), 2048), [&](const tbb::blocked_range<size_t>& r) {
@@ -90,6 +132,15 @@ VisibilityResult FilterVisibility(const ProjectedPoints& pts, const VisibilityOp
       std::vector<float> d2, nr, du, dv;
       for (size_t t = r.begin(); t < r.end(); ++t) {
         const uint32_t i = todo[t];
+        if (pass == 0 && o.guards) {
+          int cx, cy;
+          knn.CellOf(pu[i], pv[i], &cx, &cy);
+          const size_t c = static_cast<size_t>(cy) * nx + cx;
+          if (count3[c] >= static_cast<uint32_t>(o.k) + 1 && near3[c] >= prange[i] - static_cast<float>(o.gap_m)) {
+            removed_now[i] = 0;
+            continue;
+          }
+        }
         knn.Query(i, o.k, &nb, &d2, &gone);
         kth[i] = d2.empty() ? 0 : d2.back();
         nr.resize(nb.size()); du.resize(nb.size()); dv.resize(nb.size());

@@ -14,6 +14,7 @@
 #include <gdal_priv.h>
 
 #include "core/error.h"
+#include "core/rpc_gdal.h"
 #include "io/atomic_file.h"
 #include "io/raster_io.h"
 
@@ -333,17 +334,7 @@ RpcCoefficients ReadRpcFromRaster(const std::string& path) {
   const int ok = md ? GDALExtractRPCInfoV2(md, &info) : 0;
   GDALClose(d);
   DIMKIT_REQUIRE(ok, path, ": the raster has no RPC metadata");
-  RpcCoefficients c;
-  c.line_off = info.dfLINE_OFF; c.samp_off = info.dfSAMP_OFF; c.lat_off = info.dfLAT_OFF;
-  c.long_off = info.dfLONG_OFF; c.height_off = info.dfHEIGHT_OFF;
-  c.line_scale = info.dfLINE_SCALE; c.samp_scale = info.dfSAMP_SCALE;
-  c.lat_scale = info.dfLAT_SCALE; c.long_scale = info.dfLONG_SCALE;
-  c.height_scale = info.dfHEIGHT_SCALE;
-  for (int i = 0; i < 20; ++i) {
-    c.line_num[i] = info.adfLINE_NUM_COEFF[i]; c.line_den[i] = info.adfLINE_DEN_COEFF[i];
-    c.samp_num[i] = info.adfSAMP_NUM_COEFF[i]; c.samp_den[i] = info.adfSAMP_DEN_COEFF[i];
-  }
-  return c;
+  return RpcFromGdal(info);
 }
 
 std::string Upper(std::string s) {
