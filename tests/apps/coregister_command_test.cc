@@ -2,6 +2,7 @@
 #include <filesystem>
 #include <fstream>
 
+#include <Eigen/Geometry>
 #include <gtest/gtest.h>
 
 #include "gt/coregister.h"
@@ -154,6 +155,50 @@ TEST(Coregister, GtOnTheCorrectedSceneBeatsGtOnThePerturbedOne) {
     SCOPED_TRACE(it.key());
     EXPECT_LE(b[it.key()]["dense"]["over_0.5m_pct"].get<double>(), (*it)["dense"]["over_0.5m_pct"].get<double>());
   }
+}
+
+}  // namespace
+}  // namespace dimkit
+
+namespace dimkit {
+namespace {
+
+// A pose 3 degrees and 8 m off: the initial RMSE is far above 50 px, solvePnP initialises it,
+// and the adjustment then lands where it does from a good start.
+TEST(Coregister, FarOffPoseIsInitialisedBySolvePnP) {
+  testing::ScratchDir dir;
+  const std::string src = std::string(DIMKIT_SOURCE_DIR) + "/data-samples/default";
+  Scene s = io::ReadScene(src + "/scene.json");
+  const auto cam = io::ReadCamera(s.images[1].camera_path);
+  const auto& p = dynamic_cast<const PinholeCamera&>(*cam);
+  const Eigen::Matrix3d off = Eigen::AngleAxisd(3 * M_PI / 180, Eigen::Vector3d(0.3, 1, 0.2).normalized()).toRotationMatrix();
+  io::WritePinholeCamera(dir.Path("far.json"), PinholeCamera(p.Width(), p.Height(), p.fx(), p.fy(), p.cx(), p.cy(),
+                                                             p.distortion(), off * p.rotation(),
+                                                             p.center() + Eigen::Vector3d(5, -6, 3)));
+  s.images[1].camera_path = dir.Path("far.json");
+  io::WriteScene(dir.Path("scene.json"), s);
+  const auto r = RunCli({"coregister", dir.Path("scene.json"), "--out", dir.Path("c/scene.json"), "--report",
+                         dir.Path("c"), "--prior-rotation", "5", "--prior-position", "20"});
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto rep = io::ReadJsonFile(dir.Path("c/coregister.json"));
+  EXPECT_GT(rep["images"][1]["rmse_before_px"].get<double>(), 50);
+  EXPECT_NE(rep["images"][1]["note"].get<std::string>().find("solvePnP"), std::string::npos);
+  EXPECT_LT(rep["images"][1]["rmse_after_px"].get<double>(), 0.6);
+}
+
+TEST(Coregister, IntrinsicsAndSoftGroundOptions) {
+  testing::ScratchDir dir;
+  const std::string src = std::string(DIMKIT_SOURCE_DIR) + "/data-samples/default/scene.json";
+  for (const std::vector<std::string>& extra : {std::vector<std::string>{"--refine-intrinsics"},
+                                                 std::vector<std::string>{"--soft-ground"}}) {
+    std::vector<std::string> args = {"coregister", src, "--out", dir.Path("c/scene.json"), "--report", dir.Path("c")};
+    args.insert(args.end(), extra.begin(), extra.end());
+    const auto r = RunCli(args);
+    ASSERT_EQ(r.code, 0) << r.err;
+    const auto rep = io::ReadJsonFile(dir.Path("c/coregister.json"));
+    EXPECT_LT(rep["rmse_after_px"].get<double>(), 0.45) << extra[0];
+  }
+  EXPECT_EQ(RunCli({"coregister", src, "--out", dir.Path("c/scene.json"), "--freeze", "zoom"}).code, 2);
 }
 
 }  // namespace
