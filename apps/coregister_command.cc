@@ -7,6 +7,7 @@
 #include "core/error.h"
 #include "gt/coregister.h"
 #include "io/atomic_file.h"
+#include "io/raster_io.h"
 #include "io/scene_io.h"
 
 namespace dimkit::apps {
@@ -26,8 +27,14 @@ gt::CoregisterReport RunCoregister(const std::string& scene_path, const std::str
     cams.push_back(io::ReadCamera(im.camera_path, scene.crs));
     ptrs.push_back(cams.back().get());
   }
+  std::vector<Image8> images;
+  std::vector<const Image8*> image_ptrs;
+  if (o.tie_points) {
+    for (const auto& im : scene.images) images.push_back(io::ReadGrey8(im.image_path));
+    for (const auto& im : images) image_ptrs.push_back(&im);
+  }
   gt::CoregisterReport report;
-  const auto corrected = gt::Coregister(scene, ptrs, ground, obs, o, &report);
+  const auto corrected = gt::Coregister(scene, ptrs, ground, obs, o, &report, image_ptrs);
   // The corrected manifest and its cameras (beside it, in <stem>_cameras/).
   const fs::path out_path = fs::absolute(out);
   const fs::path cam_dir = out_path.parent_path() / (out_path.stem().string() + "_cameras");
@@ -52,6 +59,9 @@ gt::CoregisterReport RunCoregister(const std::string& scene_path, const std::str
   }
   int flagged = 0;
   for (const auto& r : report.observations) flagged += r.flagged;
+  if (report.tie_tracks > 0)
+    log << "coregister: " << report.tie_tracks << " tie tracks, " << report.tie_observations
+        << " tie observations kept, RMSE " << report.tie_rmse_px << " px\n";
   log << "coregister: RMSE " << report.rmse_before << " px -> " << report.rmse_after << " px, "
       << flagged << " flagged observation(s) -> " << out_path.string() << "\n";
   for (const auto& im : report.images)
@@ -77,6 +87,8 @@ void SetupCoregister(CLI::App* sub, std::ostream* out) {
   sub->add_option("--flag-sigma", a->o.flag_sigma, "flag |d| > this x sqrt(2) su (the RMS of a 2-D residual)")->capture_default_str();
   sub->add_flag("!--keep-flagged", a->o.reject_flagged, "no second pass without the flagged observations");
   sub->add_flag("--rpc-affine", a->o.rpc_affine, "RPC images: 6-parameter affine bias instead of a shift");
+  sub->add_flag("--tie-points", a->o.tie_points, "also adjust SIFT tie points between the images (Huber loss)");
+  sub->add_option("--tie-features", a->o.tie_features, "SIFT features per image")->capture_default_str();
   sub->footer("Example:\n  dimkit coregister scene/scene.json --out corrected/scene.json --report corrected");
   sub->callback([a, out] {
     if (!a->freeze.empty()) a->o.frozen_intrinsics = std::set<std::string>(a->freeze.begin(), a->freeze.end());

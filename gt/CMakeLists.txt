@@ -18,6 +18,7 @@ dimkit_add_library(dimkit_gt
     Ceres::ceres
     opencv_core
     opencv_calib3d
+    opencv_features2d
     dimkit_pcl
 )
 # CGAL is header-only here; its exact predicates need frounding-math to be safe.

@@ -8,6 +8,7 @@
 #include <Eigen/Dense>
 #include <opencv2/calib3d.hpp>
 #include <opencv2/core/eigen.hpp>
+#include <opencv2/features2d.hpp>
 
 #include "core/error.h"
 
@@ -118,6 +119,72 @@ bool Triangulate(const std::vector<std::pair<const PinholeCamera*, Eigen::Vector
   return true;
 }
 
+struct TieObservation {
+  size_t image;
+  double u, v;
+};
+using Track = std::vector<TieObservation>;
+
+int Find(std::vector<int>& parent, int x) {
+  while (parent[x] != x) x = parent[x] = parent[parent[x]];
+  return x;
+}
+
+// SIFT tracks over the pinhole images: pairwise matches (ratio 0.8, mutual), RANSAC on F,
+// union-find into tracks seen at most once per image.
+std::vector<Track> TieTracks(const std::vector<const Image8*>& images, const std::vector<bool>& pinhole,
+                             int features) {
+  const size_t n = images.size();
+  std::vector<std::vector<cv::KeyPoint>> kp(n);
+  std::vector<cv::Mat> desc(n);
+  cv::Ptr<cv::SIFT> sift = cv::SIFT::create(features);
+  for (size_t i = 0; i < n; ++i) {
+    if (!pinhole[i] || !images[i]) continue;
+    const cv::Mat m(images[i]->Height(), images[i]->Width(), CV_8U, const_cast<uint8_t*>(images[i]->Data()));
+    sift->detectAndCompute(m, cv::noArray(), kp[i], desc[i]);
+  }
+  std::vector<size_t> base(n + 1, 0);
+  for (size_t i = 0; i < n; ++i) base[i + 1] = base[i] + kp[i].size();
+  std::vector<int> parent(base[n]);
+  for (size_t k = 0; k < parent.size(); ++k) parent[k] = static_cast<int>(k);
+  cv::BFMatcher matcher(cv::NORM_L2);
+  for (size_t a = 0; a < n; ++a)
+    for (size_t b = a + 1; b < n; ++b) {
+      if (desc[a].empty() || desc[b].empty()) continue;
+      std::vector<std::vector<cv::DMatch>> ab, ba;
+      matcher.knnMatch(desc[a], desc[b], ab, 2);
+      matcher.knnMatch(desc[b], desc[a], ba, 1);
+      std::vector<cv::Point2f> pa, pb;
+      std::vector<std::pair<int, int>> idx;
+      for (const auto& m : ab) {
+        if (m.size() < 2 || m[0].distance > 0.8f * m[1].distance) continue;
+        if (ba[m[0].trainIdx].empty() || ba[m[0].trainIdx][0].trainIdx != m[0].queryIdx) continue;
+        pa.push_back(kp[a][m[0].queryIdx].pt);
+        pb.push_back(kp[b][m[0].trainIdx].pt);
+        idx.emplace_back(m[0].queryIdx, m[0].trainIdx);
+      }
+      if (pa.size() < 16) continue;
+      std::vector<uchar> inlier;
+      cv::findFundamentalMat(pa, pb, cv::FM_RANSAC, 1.0, 0.999, inlier);
+      for (size_t k = 0; k < idx.size(); ++k)
+        if (k < inlier.size() && inlier[k])
+          parent[Find(parent, static_cast<int>(base[a] + idx[k].first))] = Find(parent, static_cast<int>(base[b] + idx[k].second));
+    }
+  std::map<int, Track> tracks;
+  for (size_t i = 0; i < n; ++i)
+    for (size_t k = 0; k < kp[i].size(); ++k)
+      tracks[Find(parent, static_cast<int>(base[i] + k))].push_back({i, kp[i][k].pt.x, kp[i][k].pt.y});
+  std::vector<Track> out;
+  for (auto& [root, t] : tracks) {
+    if (t.size() < 2) continue;
+    std::set<size_t> seen;
+    bool twice = false;
+    for (const auto& o : t) twice |= !seen.insert(o.image).second;
+    if (!twice) out.push_back(std::move(t));  // a track seen twice in one image is ambiguous
+  }
+  return out;
+}
+
 }  // namespace
 
 void CoregisterOptions::Check() const {
@@ -129,6 +196,8 @@ void CoregisterOptions::Check() const {
   DIMKIT_REQUIRE(flag_sigma > 0, "--flag-sigma: expected a positive number");
   DIMKIT_REQUIRE(min_observations >= 3, "--min-observations: at least 3 GCP observations fix a pose");
   DIMKIT_REQUIRE(max_iterations > 0, "--max-iterations: expected a positive number");
+  DIMKIT_REQUIRE(tie_features >= 100, "--tie-features: expected at least 100");
+  DIMKIT_REQUIRE(tie_sigma_px > 0 && tie_huber_px > 0 && tie_reject_px > 0, "tie point sigmas must be positive");
 }
 
 double ObservationResidual::Before() const { return std::hypot(du_before, dv_before); }
@@ -136,8 +205,10 @@ double ObservationResidual::After() const { return std::hypot(du_after, dv_after
 
 std::vector<std::unique_ptr<Camera>> Coregister(
     const Scene& scene, const std::vector<const Camera*>& cams, const std::vector<GroundPoint>& ground,
-    const std::vector<GcpObservation>& observations, const CoregisterOptions& o, CoregisterReport* rep) {
+    const std::vector<GcpObservation>& observations, const CoregisterOptions& o, CoregisterReport* rep,
+    const std::vector<const Image8*>& grey) {
   o.Check();
+  DIMKIT_CHECK(!o.tie_points || grey.size() == cams.size());
   DIMKIT_CHECK(cams.size() == scene.images.size());
   std::map<std::string, const GroundPoint*> by_id;
   for (const auto& g : ground) by_id[g.id] = &g;
@@ -155,6 +226,17 @@ std::vector<std::unique_ptr<Camera>> Coregister(
   const size_t n = scene.images.size();
   std::vector<std::unique_ptr<Camera>> out(n);
 
+  // Tie tracks (optional), found before deciding which images can be adjusted: an image with
+  // few GCPs stays tied to its neighbours through them.
+  std::vector<Track> tracks;
+  std::vector<int> tie_count(scene.images.size(), 0);
+  if (o.tie_points) {
+    std::vector<bool> pinhole(cams.size());
+    for (size_t i = 0; i < cams.size(); ++i) pinhole[i] = dynamic_cast<const PinholeCamera*>(cams[i]) != nullptr;
+    tracks = TieTracks(grey, pinhole, o.tie_features);
+    for (const Track& t : tracks)
+      for (const auto& ob : t) ++tie_count[ob.image];
+  }
   // Pinhole images with enough GCP observations are adjusted; RPC images get a bias.
   std::vector<PoseBlock> poses(n), poses0(n);
   std::vector<std::array<double, kIntrinsics>> intr(n);
@@ -174,11 +256,13 @@ std::vector<std::unique_ptr<Camera>> Coregister(
       if (groups[gi] == intr[i]) group[i] = static_cast<int>(gi);
     if (group[i] < 0) { group[i] = static_cast<int>(groups.size()); groups.push_back(intr[i]); }
     poses[i] = poses0[i] = FromCamera(*p, origin);
-    if (images[i].observations < o.min_observations) {
+    if (images[i].observations < o.min_observations && tie_count[i] < 20) {
       images[i].note = StrCat("left unadjusted: ", images[i].observations, " GCP observation(s), at least ",
-                              o.min_observations, " needed and no tie points");
+                              o.min_observations, " needed", o.tie_points ? ", and fewer than 20 tie observations" : " and no tie points");
       continue;
     }
+    if (images[i].observations < o.min_observations)
+      images[i].note = StrCat("adjusted through ", tie_count[i], " tie observations (", images[i].observations, " GCP observations)");
     adjust[i] = true;
   }
 
@@ -230,6 +314,8 @@ std::vector<std::unique_ptr<Camera>> Coregister(
     ground_index[ground[k].id] = k;
   }
   std::vector<bool> flagged(observations.size(), false);
+  std::vector<Eigen::Vector3d> tie_points3;
+  std::vector<std::vector<uint8_t>> tie_keep;
   ceres::Solver::Summary summary;
   for (int pass = 0; pass < (o.reject_flagged ? 2 : 1); ++pass) {
     ceres::Problem problem;
@@ -251,6 +337,41 @@ std::vector<std::unique_ptr<Camera>> Coregister(
       used_group[group[i]] = true;
       used_point[gi] = true;
       ++residuals;
+    }
+    // Tie tracks: triangulated once from the initial cameras (pass 0), free points with a
+    // Huber loss; pass 1 drops tie observations beyond tie_reject_px.
+    if (pass == 0 && !tracks.empty()) {
+      tie_points3.clear();
+      tie_keep.clear();
+      for (const Track& t : tracks) {
+        std::vector<std::pair<const PinholeCamera*, Eigen::Vector2d>> obs2;
+        std::vector<PinholeCamera> tmp;
+        tmp.reserve(t.size());
+        for (const auto& ob : t) {
+          const auto* p = dynamic_cast<const PinholeCamera*>(cams[ob.image]);
+          tmp.push_back(ToCamera(*p, poses[ob.image], intr[ob.image].data(), origin));
+        }
+        for (size_t k = 0; k < t.size(); ++k) obs2.emplace_back(&tmp[k], Eigen::Vector2d(t[k].u, t[k].v));
+        Eigen::Vector3d X;
+        const bool ok = Triangulate(obs2, origin, &X);
+        tie_points3.push_back(ok ? Eigen::Vector3d(X - origin) : Eigen::Vector3d::Zero());
+        tie_keep.emplace_back(t.size(), ok ? 1 : 0);
+      }
+    }
+    for (size_t k = 0; k < tracks.size(); ++k) {
+      int used_obs = 0;
+      for (size_t j = 0; j < tracks[k].size(); ++j) used_obs += tie_keep[k][j] && adjust[tracks[k][j].image];
+      if (used_obs < 2) continue;
+      for (size_t j = 0; j < tracks[k].size(); ++j) {
+        const TieObservation& ob = tracks[k][j];
+        if (!tie_keep[k][j] || !adjust[ob.image]) continue;
+        problem.AddResidualBlock(
+            new ceres::AutoDiffCostFunction<ReprojectionError, 2, 3, 3, kIntrinsics, 3>(new ReprojectionError(ob.u, ob.v, o.tie_sigma_px)),
+            new ceres::HuberLoss(o.tie_huber_px / o.tie_sigma_px), poses[ob.image].aa, poses[ob.image].centre,
+            gblocks[group[ob.image]].data(), tie_points3[k].data());
+        used_group[group[ob.image]] = true;
+        ++residuals;
+      }
     }
     if (residuals == 0) break;
     for (size_t i = 0; i < n; ++i) {
@@ -288,7 +409,7 @@ std::vector<std::unique_ptr<Camera>> Coregister(
                                nullptr, X[gk].data());
     }
     ceres::Solver::Options so;
-    so.linear_solver_type = o.fixed_ground ? ceres::DENSE_QR : ceres::DENSE_SCHUR;
+    so.linear_solver_type = (o.fixed_ground && tracks.empty()) ? ceres::DENSE_QR : ceres::DENSE_SCHUR;
     so.max_num_iterations = o.max_iterations;
     so.function_tolerance = 1e-12;
     so.gradient_tolerance = 1e-12;
@@ -308,6 +429,35 @@ std::vector<std::unique_ptr<Camera>> Coregister(
       residual(i, ob, poses, groups[group[i]].data(), {g.x, g.y, g.z}, &du, &dv);
       if (pass == 0) flagged[k] = std::hypot(du, dv) > o.flag_sigma * std::sqrt(2.0) * ob.su;
     }
+    if (pass == 0)
+      for (size_t k = 0; k < tracks.size(); ++k)
+        for (size_t j = 0; j < tracks[k].size(); ++j) {
+          const TieObservation& ob = tracks[k][j];
+          if (!tie_keep[k][j] || !adjust[ob.image]) continue;
+          double u, v;
+          Project(poses[ob.image], groups[group[ob.image]].data(), tie_points3[k], &u, &v);
+          if (std::hypot(u - ob.u, v - ob.v) > o.tie_reject_px) { tie_keep[k][j] = 0; ++report.tie_rejected; }
+        }
+  }
+  {
+    double s2 = 0;
+    int m = 0;
+    for (size_t k = 0; k < tracks.size(); ++k) {
+      int kept = 0;
+      for (size_t j = 0; j < tracks[k].size(); ++j) kept += tie_keep[k][j] && adjust[tracks[k][j].image];
+      if (kept < 2) continue;  // not in the adjustment
+      for (size_t j = 0; j < tracks[k].size(); ++j) {
+        const TieObservation& ob = tracks[k][j];
+        if (!tie_keep[k][j] || !adjust[ob.image]) continue;
+        double u, v;
+        Project(poses[ob.image], groups[group[ob.image]].data(), tie_points3[k], &u, &v);
+        s2 += (u - ob.u) * (u - ob.u) + (v - ob.v) * (v - ob.v);
+        ++m;
+      }
+    }
+    report.tie_tracks = static_cast<int>(tracks.size());
+    report.tie_observations = m;
+    report.tie_rmse_px = m ? std::sqrt(s2 / m) : 0;
   }
   report.converged = summary.IsSolutionUsable();
   report.solver_brief = summary.BriefReport();
@@ -428,6 +578,8 @@ nlohmann::json CoregisterReport::ToJson() const {
   for (const auto& r : observations) flagged += r.flagged;
   return {{"dimkit", "coregister"}, {"rmse_before_px", rmse_before}, {"rmse_after_px", rmse_after},
           {"flagged", flagged}, {"converged", converged}, {"solver", solver_brief},
+          {"tie_points", {{"tracks", tie_tracks}, {"observations", tie_observations},
+                          {"rejected", tie_rejected}, {"rmse_px", tie_rmse_px}}},
           {"images", imgs}, {"check_points", checks}, {"observations", obs}};
 }
 
@@ -436,7 +588,11 @@ std::string CoregisterReport::Markdown() const {
   s.setf(std::ios::fixed);
   s.precision(3);
   s << "# Co-registration report\n\nRMSE over GCP observations: " << rmse_before << " px before, "
-    << rmse_after << " px after.\n\n| image | adjusted | GCP obs | RMSE before px | RMSE after px | note |\n|---|---|---:|---:|---:|---|\n";
+    << rmse_after << " px after.\n\n";
+  if (tie_tracks > 0)
+    s << "Tie points: " << tie_tracks << " tracks, " << tie_observations << " observations kept ("
+      << tie_rejected << " rejected), RMSE " << tie_rmse_px << " px.\n\n";
+  s << "| image | adjusted | GCP obs | RMSE before px | RMSE after px | note |\n|---|---|---:|---:|---:|---|\n";
   for (const auto& i : images)
     s << "| " << i.id << " | " << (i.adjusted ? "yes" : "no") << " | " << i.observations << " | "
       << i.rmse_before << " | " << i.rmse_after << " | " << i.note << " |\n";

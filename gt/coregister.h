@@ -22,6 +22,7 @@
 #include <nlohmann/json.hpp>
 
 #include "core/camera.h"
+#include "core/raster.h"
 #include "core/scene.h"
 
 namespace dimkit::gt {
@@ -40,6 +41,14 @@ struct CoregisterOptions {
   int min_observations = 3;           // fewer GCP observations: the image is left unadjusted
   double pnp_init_px = 50;            // initial RMSE above this: initialise the pose by solvePnP
   bool rpc_affine = false;            // RPC: 6-parameter affine instead of a shift
+  // Tie points: SIFT matches between pinhole images (ratio test, RANSAC on the fundamental
+  // matrix), chained into tracks, triangulated from the initial cameras and adjusted as free
+  // points with a Huber loss; the second pass drops tie observations beyond tie_reject_px.
+  bool tie_points = false;
+  int tie_features = 4000;            // SIFT features per image
+  double tie_sigma_px = 1.0;          // standard deviation of a tie observation
+  double tie_huber_px = 2.0;          // Huber loss scale, pixels
+  double tie_reject_px = 3.0;
   int max_iterations = 100;
   void Check() const;
 };
@@ -72,6 +81,8 @@ struct CoregisterReport {
   std::vector<ImageReport> images;
   std::vector<CheckPointError> check_points;
   double rmse_before = 0, rmse_after = 0;
+  int tie_tracks = 0, tie_observations = 0, tie_rejected = 0;
+  double tie_rmse_px = 0;             // after adjustment, over the kept tie observations
   std::string solver_brief;
   bool converged = false;
   nlohmann::json ToJson() const;
@@ -81,9 +92,11 @@ struct CoregisterReport {
 // cameras[i] corresponds to scene.images[i]; the corrected cameras are returned in the same
 // order (unadjusted images keep theirs). Throws InputError for inconsistent GCPs (an observation
 // of an unknown image or GCP) and Error when the solve does not converge.
+// `images` (same order; 8-bit grey) are needed only with tie_points.
 std::vector<std::unique_ptr<Camera>> Coregister(
     const Scene& scene, const std::vector<const Camera*>& cameras,
     const std::vector<GroundPoint>& ground, const std::vector<GcpObservation>& observations,
-    const CoregisterOptions& options, CoregisterReport* report);
+    const CoregisterOptions& options, CoregisterReport* report,
+    const std::vector<const Image8*>& images = {});
 
 }  // namespace dimkit::gt

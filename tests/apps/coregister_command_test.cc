@@ -203,3 +203,38 @@ TEST(Coregister, IntrinsicsAndSoftGroundOptions) {
 
 }  // namespace
 }  // namespace dimkit
+
+namespace dimkit {
+namespace {
+
+// With tie points an image with only 2 GCP observations stays tied to its neighbours.
+TEST(Coregister, TiePointsAdjustAnImageWithTooFewGcps) {
+  testing::ScratchDir dir;
+  const std::string src = std::string(DIMKIT_SOURCE_DIR) + "/data-samples/default";
+  Scene s = io::ReadScene(src + "/scene.json");
+  auto obs = io::ReadObservations(s.gcp_observations);
+  std::vector<GcpObservation> thin;
+  int kept = 0;
+  for (const auto& o : obs) {
+    if (o.image == "v02" && kept++ >= 2) continue;
+    thin.push_back(o);
+  }
+  s.gcp_observations = dir.Path("obs.csv");
+  io::WriteObservations(s.gcp_observations, thin);
+  io::WriteScene(dir.Path("scene.json"), s);
+  const auto r = RunCli({"coregister", dir.Path("scene.json"), "--out", dir.Path("c/scene.json"), "--report",
+                         dir.Path("c"), "--tie-points"});
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto rep = io::ReadJsonFile(dir.Path("c/coregister.json"));
+  EXPECT_TRUE(rep["images"][2]["adjusted"].get<bool>());
+  EXPECT_GT(rep["tie_points"]["tracks"].get<int>(), 100);
+  EXPECT_LT(rep["tie_points"]["rmse_px"].get<double>(), 0.6);
+  const Scene c = io::ReadScene(dir.Path("c/scene.json"));
+  const auto corrected = io::ReadCamera(c.images[2].camera_path);
+  const auto given = io::ReadCamera(s.images[2].camera_path);
+  EXPECT_LT(ReprojectionRms(src, "v02", *corrected), 0.3);
+  EXPECT_LT(ReprojectionRms(src, "v02", *corrected), ReprojectionRms(src, "v02", *given));
+}
+
+}  // namespace
+}  // namespace dimkit
