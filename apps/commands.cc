@@ -33,6 +33,8 @@ int RunDimkit(int argc, const char* const* argv, std::ostream& out, std::ostream
   app.add_flag("--quiet,-q", quiet, "no progress output on stderr")->configurable(false);
   for (const CommandSpec& c : Commands()) {
     CLI::App* sub = app.add_subcommand(c.name, c.summary);
+    // Accepted before or after the subcommand: `dimkit --quiet gt ...` or `dimkit gt ... --quiet`.
+    sub->add_flag("--quiet,-q", quiet, "no progress output on stderr");
     c.setup(sub, &out);
   }
   app.parse_complete_callback([&] { Progress::SetQuiet(quiet); });

@@ -64,7 +64,8 @@ void SetupDemo(CLI::App* sub, std::ostream* out) {
     Stage("2/7 GT on the given (perturbed) cameras",
           {"gt", scene, "--out", (o / "gt-given").string(), "--report", "--truth", truth}, *out);
     Stage("3/7 co-registration on the GCPs",
-          {"coregister", scene, "--out", (o / "corrected" / "scene.json").string(), "--report", (o / "corrected").string()}, *out);
+          {"coregister", scene, "--out", (o / "corrected" / "scene.json").string(), "--report", (o / "corrected").string()},
+          *out);
     Stage("4/7 GT on the corrected cameras",
           {"gt", (o / "corrected" / "scene.json").string(), "--out", (o / "gt-corrected").string(), "--report",
            "--truth", truth}, *out);
