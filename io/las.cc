@@ -287,7 +287,7 @@ LasWriter::LasWriter(const std::string& path, const LasWriterOptions& options)
                             vlr.size());
   const std::vector<uint8_t> header = impl_->Header();
   std::fwrite(header.data(), 1, header.size(), impl_->file);
-  std::fwrite(vlr.data(), 1, vlr.size(), impl_->file);
+  if (!vlr.empty()) std::fwrite(vlr.data(), 1, vlr.size(), impl_->file);  // data() may be null
 }
 
 LasWriter::~LasWriter() {
