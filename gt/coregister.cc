@@ -331,9 +331,13 @@ std::vector<std::unique_ptr<Camera>> Coregister(
       const size_t i = static_cast<size_t>(scene.FindImage(ob.image));
       if (!adjust[i]) continue;
       const size_t gi = ground_index[ob.id];
+      // The detection pass (pass 0 of two) fits with a Cauchy loss so that one bad click cannot
+      // drag the pose and push good observations past the flag threshold; the final pass is
+      // plain least squares without the flagged ones, which the report lists in full.
+      ceres::LossFunction* loss = (o.reject_flagged && pass == 0) ? new ceres::CauchyLoss(o.flag_sigma) : nullptr;
       problem.AddResidualBlock(
           new ceres::AutoDiffCostFunction<ReprojectionError, 2, 3, 3, kIntrinsics, 3>(new ReprojectionError(ob.u, ob.v, ob.su)),
-          nullptr, poses[i].aa, poses[i].centre, gblocks[group[i]].data(), X[gi].data());
+          loss, poses[i].aa, poses[i].centre, gblocks[group[i]].data(), X[gi].data());
       used_group[group[i]] = true;
       used_point[gi] = true;
       ++residuals;
@@ -429,6 +433,26 @@ std::vector<std::unique_ptr<Camera>> Coregister(
       residual(i, ob, poses, groups[group[i]].data(), {g.x, g.y, g.z}, &du, &dv);
       if (pass == 0) flagged[k] = std::hypot(du, dv) > o.flag_sigma * std::sqrt(2.0) * ob.su;
     }
+    // An image most of whose GCP observations are flagged has a broken GCP file (swapped ids,
+    // another image's clicks), not a few bad clicks: keep its given camera and say so, rather
+    // than adjusting it on whatever remnant happens to agree.
+    if (pass == 0)
+      for (size_t i = 0; i < n; ++i) {
+        if (!adjust[i]) continue;
+        int total = 0, bad = 0;
+        for (size_t k = 0; k < observations.size(); ++k) {
+          if (observations[k].image != images[i].id || by_id[observations[k].id]->role == GroundPoint::Role::kCheck) continue;
+          ++total;
+          bad += flagged[k];
+        }
+        if (total >= 6 && 2 * bad > total) {  // with fewer, one bad click can drag others out
+          adjust[i] = false;
+          poses[i] = poses0[i];
+          images[i].note = StrCat("left unadjusted: ", bad, " of ", total,
+                                  " GCP observations disagree with the others (check the image ids in ",
+                                  scene.gcp_observations, ")");
+        }
+      }
     if (pass == 0)
       for (size_t k = 0; k < tracks.size(); ++k)
         for (size_t j = 0; j < tracks[k].size(); ++j) {

@@ -4,9 +4,12 @@
 // intrinsics of each camera group (images with identical intrinsics), each parameter freezable.
 // Ground points are fixed (the Lidar is the reference) or softly weighted by their standard
 // deviations; observations are weighted by theirs. No robust loss on GCPs: a bad click must show
-// in the report, not be hidden. Two passes: the second leaves out the observations the first
-// flagged (|residual| > flag_sigma standard deviations), and every observation is reported with
-// its residual before and after.
+// in the report, not be hidden. Two passes: the first, for detection only, fits with a Cauchy
+// loss so that a bad click cannot drag good observations past the flag threshold; the second,
+// final pass is plain least squares without the observations the first flagged (|residual| >
+// flag_sigma standard deviations). Every observation is reported with its residual before and
+// after. An image with 6 or more GCP observations of which most are flagged keeps its given
+// camera (a broken GCP file, not a few bad clicks).
 // With 0.3 px noise a radial 3 su test would flag ~1% of clean observations; the flag uses the
 // RMS of the residual's length, sqrt(2) su, instead. Check points never enter the adjustment; they are triangulated
 // from the corrected cameras and compared with their ground coordinates in metres.

@@ -238,3 +238,30 @@ TEST(Coregister, TiePointsAdjustAnImageWithTooFewGcps) {
 
 }  // namespace
 }  // namespace dimkit
+
+namespace dimkit {
+namespace {
+
+// Another image's clicks under this image's id: the image keeps its given camera, the report
+// says why, and the other images are adjusted as usual.
+TEST(Coregister, AnImageWithMostlyWrongObservationsIsNotAdjusted) {
+  testing::ScratchDir dir;
+  const std::string src = std::string(DIMKIT_SOURCE_DIR) + "/data-samples/default";
+  Scene s = io::ReadScene(src + "/scene.json");
+  auto obs = io::ReadObservations(s.gcp_observations);
+  for (auto& o : obs)
+    if (o.image == "v03") o.u = s.images.size() * 100.0 + o.v, o.v = 50 + o.u / 10;  // garbage
+  s.gcp_observations = dir.Path("obs.csv");
+  io::WriteObservations(s.gcp_observations, obs);
+  io::WriteScene(dir.Path("scene.json"), s);
+  const auto r = RunCli({"coregister", dir.Path("scene.json"), "--out", dir.Path("c/scene.json"), "--report", dir.Path("c")});
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto rep = io::ReadJsonFile(dir.Path("c/coregister.json"));
+  EXPECT_FALSE(rep["images"][3]["adjusted"].get<bool>());
+  EXPECT_NE(rep["images"][3]["note"].get<std::string>().find("disagree"), std::string::npos);
+  EXPECT_TRUE(rep["images"][0]["adjusted"].get<bool>());
+  EXPECT_LT(rep["images"][0]["rmse_after_px"].get<double>(), 0.5);
+}
+
+}  // namespace
+}  // namespace dimkit
