@@ -14,17 +14,33 @@
 
 namespace dimkit {
 
+namespace {
+// Field pairs of the two layouts: one table serves both directions.
+struct ScalarField { double RpcCoefficients::*ours; double GDALRPCInfoV2::*gdal; };
+constexpr ScalarField kScalars[] = {
+    {&RpcCoefficients::line_off, &GDALRPCInfoV2::dfLINE_OFF},
+    {&RpcCoefficients::samp_off, &GDALRPCInfoV2::dfSAMP_OFF},
+    {&RpcCoefficients::lat_off, &GDALRPCInfoV2::dfLAT_OFF},
+    {&RpcCoefficients::long_off, &GDALRPCInfoV2::dfLONG_OFF},
+    {&RpcCoefficients::height_off, &GDALRPCInfoV2::dfHEIGHT_OFF},
+    {&RpcCoefficients::line_scale, &GDALRPCInfoV2::dfLINE_SCALE},
+    {&RpcCoefficients::samp_scale, &GDALRPCInfoV2::dfSAMP_SCALE},
+    {&RpcCoefficients::lat_scale, &GDALRPCInfoV2::dfLAT_SCALE},
+    {&RpcCoefficients::long_scale, &GDALRPCInfoV2::dfLONG_SCALE},
+    {&RpcCoefficients::height_scale, &GDALRPCInfoV2::dfHEIGHT_SCALE}};
+struct ListField { std::array<double, 20> RpcCoefficients::*ours; double (GDALRPCInfoV2::*gdal)[20]; };
+constexpr ListField kLists[] = {
+    {&RpcCoefficients::line_num, &GDALRPCInfoV2::adfLINE_NUM_COEFF},
+    {&RpcCoefficients::line_den, &GDALRPCInfoV2::adfLINE_DEN_COEFF},
+    {&RpcCoefficients::samp_num, &GDALRPCInfoV2::adfSAMP_NUM_COEFF},
+    {&RpcCoefficients::samp_den, &GDALRPCInfoV2::adfSAMP_DEN_COEFF}};
+}  // namespace
+
 GDALRPCInfoV2 RpcToGdal(const RpcCoefficients& c) {
   GDALRPCInfoV2 info{};
-  info.dfLINE_OFF = c.line_off; info.dfSAMP_OFF = c.samp_off;
-  info.dfLAT_OFF = c.lat_off; info.dfLONG_OFF = c.long_off; info.dfHEIGHT_OFF = c.height_off;
-  info.dfLINE_SCALE = c.line_scale; info.dfSAMP_SCALE = c.samp_scale;
-  info.dfLAT_SCALE = c.lat_scale; info.dfLONG_SCALE = c.long_scale;
-  info.dfHEIGHT_SCALE = c.height_scale;
-  for (int i = 0; i < 20; ++i) {
-    info.adfLINE_NUM_COEFF[i] = c.line_num[i]; info.adfLINE_DEN_COEFF[i] = c.line_den[i];
-    info.adfSAMP_NUM_COEFF[i] = c.samp_num[i]; info.adfSAMP_DEN_COEFF[i] = c.samp_den[i];
-  }
+  for (const auto& f : kScalars) info.*f.gdal = c.*f.ours;
+  for (const auto& f : kLists)
+    for (int i = 0; i < 20; ++i) (info.*f.gdal)[i] = (c.*f.ours)[i];
   // The validity box is only consulted with a DEM; keep it to the RPC's own normalised domain.
   info.dfMIN_LONG = c.long_off - std::abs(c.long_scale);
   info.dfMAX_LONG = c.long_off + std::abs(c.long_scale);
@@ -36,15 +52,9 @@ GDALRPCInfoV2 RpcToGdal(const RpcCoefficients& c) {
 
 RpcCoefficients RpcFromGdal(const GDALRPCInfoV2& info) {
   RpcCoefficients c;
-  c.line_off = info.dfLINE_OFF; c.samp_off = info.dfSAMP_OFF; c.lat_off = info.dfLAT_OFF;
-  c.long_off = info.dfLONG_OFF; c.height_off = info.dfHEIGHT_OFF;
-  c.line_scale = info.dfLINE_SCALE; c.samp_scale = info.dfSAMP_SCALE;
-  c.lat_scale = info.dfLAT_SCALE; c.long_scale = info.dfLONG_SCALE;
-  c.height_scale = info.dfHEIGHT_SCALE;
-  for (int i = 0; i < 20; ++i) {
-    c.line_num[i] = info.adfLINE_NUM_COEFF[i]; c.line_den[i] = info.adfLINE_DEN_COEFF[i];
-    c.samp_num[i] = info.adfSAMP_NUM_COEFF[i]; c.samp_den[i] = info.adfSAMP_DEN_COEFF[i];
-  }
+  for (const auto& f : kScalars) c.*f.ours = info.*f.gdal;
+  for (const auto& f : kLists)
+    for (int i = 0; i < 20; ++i) (c.*f.ours)[i] = (info.*f.gdal)[i];
   return c;
 }
 
