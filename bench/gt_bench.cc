@@ -58,7 +58,7 @@ Figures RunOnce(size_t n) {
   const auto zb = dimkit::gt::SelectClosest(g.points, all, 6000, 4000, 1.0 / 6000, zo);
   const double zbuffer = std::chrono::duration<double>(std::chrono::steady_clock::now() - t1).count();
   (void)zb;
-  if (getenv("GT_BENCH_PASSES")) for (const auto& p : g.visibility.passes) std::fprintf(stderr, "pass: evaluated %lu removed %lu %.2fs\n", (unsigned long)p.evaluated, (unsigned long)p.removed, p.seconds);
+  if (getenv("GT_BENCH_PASSES")) for (const auto& p : g.visibility.passes) std::fprintf(stderr, "pass: evaluated %lu searched %lu removed %lu %.2fs\n", (unsigned long)p.evaluated, (unsigned long)p.searched, (unsigned long)p.removed, p.seconds);
   struct rusage ru {};
   getrusage(RUSAGE_SELF, &ru);
   return {g.stats["reproject"]["seconds"], g.stats["visibility"]["seconds"],

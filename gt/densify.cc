@@ -6,6 +6,8 @@
 
 #include <tbb/parallel_for.h>
 
+#include "core/memory.h"
+
 #include <CGAL/Delaunay_triangulation_2.h>
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
 #include <CGAL/Triangulation_vertex_base_with_info_2.h>
@@ -25,14 +27,19 @@ DenseDepth Densify(const ProjectedPoints& p, const SparseDepth& s, double pixel_
   o.Check();
   const int w = s.value.Width(), h = s.value.Height();
   DenseDepth d{DepthMap(w, h, kInvalidDepth), Raster<uint8_t>(w, h, 0)};
-  std::vector<std::pair<Kernel::Point_2, uint32_t>> sites;
+  // The kept points copied out in pixel order, so that the triangles' vertices (CGAL hands out
+  // faces roughly in its spatially sorted insertion order) are near each other in memory; the
+  // projected points themselves are in Lidar order, where every vertex would be a cache miss.
+  struct Site { float u, v, range, value; };
+  std::vector<Site> site;
+  ReserveHuge(&site, static_cast<size_t>(w) * h / 2);
   for (int v = 0; v < h; ++v)
     for (int u = 0; u < w; ++u) {
       const int32_t i = s.index.At(u, v);
-      if (i < 0) continue;
-      sites.emplace_back(Kernel::Point_2(p.u[i], p.v[i]), static_cast<uint32_t>(i));
+      if (i >= 0) site.push_back({p.u[i], p.v[i], p.range[i], p.value[i]});
     }
-  if (sites.size() < 3) {
+  const size_t n_sites = site.size();
+  if (n_sites < 3) {
     for (int v = 0; v < h; ++v)
       for (int u = 0; u < w; ++u)
         if (s.index.At(u, v) >= 0) { d.value.At(u, v) = s.value.At(u, v); d.source.At(u, v) = 1; ++d.lidar_pixels; }
@@ -43,7 +50,7 @@ DenseDepth Densify(const ProjectedPoints& p, const SparseDepth& s, double pixel_
   // would understate it (scan lines and overlapping strips put points close in pairs).
   double limit = o.max_edge_px;
   if (limit <= 0) {
-    const double spacing = std::sqrt(static_cast<double>(w) * h / sites.size());
+    const double spacing = std::sqrt(static_cast<double>(w) * h / n_sites);
     limit = std::max(2.0, 3.0 * spacing);
   }
   d.max_edge_px = limit;
@@ -62,20 +69,19 @@ DenseDepth Densify(const ProjectedPoints& p, const SparseDepth& s, double pixel_
     const double x0 = static_cast<double>(w) * t / strips - 0.5, x1 = static_cast<double>(w) * (t + 1) / strips - 0.5;
     const double margin = 3 * limit;
     std::vector<std::pair<Kernel::Point_2, uint32_t>> mine;
-    for (const auto& site : sites)
-      if (site.first.x() >= x0 - margin && site.first.x() < x1 + margin) mine.push_back(site);
+    mine.reserve(n_sites / strips + n_sites / 8);
+    for (size_t k = 0; k < n_sites; ++k)
+      if (site[k].u >= x0 - margin && site[k].u < x1 + margin) mine.emplace_back(Kernel::Point_2(site[k].u, site[k].v), static_cast<uint32_t>(k));
     if (mine.size() < 3) return;
     // Range insertion (spatially sorted by CGAL) of (point, index) pairs.
     Delaunay dt(mine.begin(), mine.end());
     Counts& c = counts[t];
     const int core_u0 = static_cast<int>(std::ceil(x0)), core_u1 = static_cast<int>(std::ceil(x1)) - 1;
     for (auto f = dt.finite_faces_begin(); f != dt.finite_faces_end(); ++f) {
-      uint32_t id[3];
       double x[3], y[3], r[3], val[3];
       for (int k = 0; k < 3; ++k) {
-        id[k] = f->vertex(k)->info();
-        x[k] = p.u[id[k]]; y[k] = p.v[id[k]];
-        r[k] = p.range[id[k]]; val[k] = p.value[id[k]];
+        const Site& q = site[f->vertex(k)->info()];
+        x[k] = q.u; y[k] = q.v; r[k] = q.range; val[k] = q.value;
       }
       const int u0 = std::max({0, core_u0, static_cast<int>(std::ceil(std::min({x[0], x[1], x[2]})))});
       const int u1 = std::min({w - 1, core_u1, static_cast<int>(std::floor(std::max({x[0], x[1], x[2]})))});

@@ -5,6 +5,7 @@
 #include <numeric>
 
 #include "core/error.h"
+#include "core/memory.h"
 
 namespace dimkit::gt {
 
@@ -14,7 +15,7 @@ ImageKnn::ImageKnn(const std::vector<float>& u, const std::vector<float>& v,
   std::vector<uint32_t> all;
   const std::vector<uint32_t>* active = &active_in;
   if (active_in.empty()) {
-    all.resize(u.size());
+    ResizeHuge(&all, u.size());
     std::iota(all.begin(), all.end(), 0u);
     active = &all;
   }
@@ -31,7 +32,7 @@ ImageKnn::ImageKnn(const std::vector<float>& u, const std::vector<float>& v,
   nx_ = std::max(1, static_cast<int>((umax - umin) / cell_) + 1);
   ny_ = std::max(1, static_cast<int>((vmax - vmin) / cell_) + 1);
   DIMKIT_CHECK_MSG(static_cast<double>(nx_) * ny_ < 4e9, "grid too large");
-  start_.assign(static_cast<size_t>(nx_) * ny_ + 1, 0);
+  ResizeHuge(&start_, static_cast<size_t>(nx_) * ny_ + 1, 0u);
   auto cell_of = [&](uint32_t i) {
     const int cx = std::min(nx_ - 1, static_cast<int>((u[i] - u0_) / cell_));
     const int cy = std::min(ny_ - 1, static_cast<int>((v[i] - v0_) / cell_));
@@ -39,11 +40,11 @@ ImageKnn::ImageKnn(const std::vector<float>& u, const std::vector<float>& v,
   };
   for (uint32_t i : *active) ++start_[cell_of(i) + 1];
   for (size_t c = 1; c < start_.size(); ++c) start_[c] += start_[c - 1];
-  items_.resize(active->size());
+  ResizeHuge(&items_, active->size());
   std::vector<uint32_t> fill(start_.begin(), start_.end() - 1);
   for (uint32_t i : *active) items_[fill[cell_of(i)]++] = i;
-  su_.resize(items_.size());
-  sv_.resize(items_.size());
+  ResizeHuge(&su_, items_.size());
+  ResizeHuge(&sv_, items_.size());
   for (size_t s = 0; s < items_.size(); ++s) { su_[s] = u[items_[s]]; sv_[s] = v[items_[s]]; }
 }
 

@@ -32,11 +32,24 @@ class ImageKnn {
   int Ny() const { return ny_; }
   // Grid cell (column, row) of a position, clamped to the grid.
   void CellOf(float u, float v, int* cx, int* cy) const;
+  // Linear cell index (row-major) of a position, clamped to the grid.
+  size_t CellIndex(float u, float v) const {
+    int cx, cy;
+    CellOf(u, v, &cx, &cy);
+    return static_cast<size_t>(cy) * nx_ + cx;
+  }
   // Number of active points in cell (cx, cy).
   uint32_t Count(int cx, int cy) const {
     const size_t c = static_cast<size_t>(cy) * nx_ + cx;
     return start_[c + 1] - start_[c];
   }
+  // Cell c (row-major) holds CellOrder()[Start(c)] .. CellOrder()[Start(c + 1) - 1]; the cells
+  // of one row are consecutive, so a run of cells in a row is one contiguous range.
+  uint32_t Start(size_t c) const { return start_[c]; }
+  // Image-plane position of the low edge of column cx / row cy (cell assignment rounds in
+  // float: points may sit up to ~1e-4 px outside their cell's exact bounds).
+  double CellU0(int cx) const { return u0_ + cx * cell_; }
+  double CellV0(int cy) const { return v0_ + cy * cell_; }
   // Active point indices in cell order: queries issued in this order touch memory in order.
   const std::vector<uint32_t>& CellOrder() const { return items_; }
 

@@ -38,7 +38,7 @@ ImageGt ComputeImageGt(PointStream* lidar, const Camera& cam, const GtOptions& o
 
   nlohmann::json passes = nlohmann::json::array();
   for (const auto& p : g.visibility.passes)
-    passes.push_back({{"evaluated", p.evaluated}, {"removed", p.removed}, {"seconds", p.seconds}});
+    passes.push_back({{"evaluated", p.evaluated}, {"searched", p.searched}, {"removed", p.removed}, {"seconds", p.seconds}});
   g.stats = {
       {"value", cam.ValueIsHeight() ? "height" : "depth"},
       {"reproject", {{"read", g.reproject.read}, {"dropped_class", g.reproject.dropped_class},

@@ -1,13 +1,29 @@
 #include "gt/reproject.h"
 
+#include <algorithm>
 #include <cmath>
 
+#include <tbb/parallel_for.h>
+
 #include "core/error.h"
+#include "core/memory.h"
 
 namespace dimkit::gt {
 
 void ProjectedPoints::Reserve(size_t n) {
   u.reserve(n); v.reserve(n); value.reserve(n); range.reserve(n); cls.reserve(n);
+}
+
+void ProjectedPoints::ReserveHuge(size_t n) {
+  dimkit::ReserveHuge(&u, n); dimkit::ReserveHuge(&v, n); dimkit::ReserveHuge(&value, n);
+  dimkit::ReserveHuge(&range, n); dimkit::ReserveHuge(&cls, n);
+}
+
+void ProjectedPoints::Append(const ProjectedPoints& o) {
+  u.insert(u.end(), o.u.begin(), o.u.end()); v.insert(v.end(), o.v.begin(), o.v.end());
+  value.insert(value.end(), o.value.begin(), o.value.end());
+  range.insert(range.end(), o.range.begin(), o.range.end());
+  cls.insert(cls.end(), o.cls.begin(), o.cls.end());
 }
 
 void ProjectedPoints::Push(float pu, float pv, float val, float rng, uint8_t c) {
@@ -64,35 +80,70 @@ ProjectedPoints Reproject(PointStream* stream, const Camera& cam, const Reprojec
   bool drop[256] = {};
   for (int c : o.drop_classes) drop[c] = true;
 
+  const bool want_xyz = o.remove_outliers || keep_xyz;
+  std::vector<double> kept_xyz;  // world coordinates of the projected points, when needed
+  // Capacity for every point of the stream up front: untouched capacity costs no memory, and the
+  // pages that do get filled are huge pages (see core/memory.h). Capped so that a billion-point
+  // cloud does not reserve address space for points that mostly fall outside the image.
+  if (const int64_t expected = stream->ExpectedCount(); expected > 0) {
+    out.ReserveHuge(static_cast<size_t>(std::min<int64_t>(expected, int64_t{1} << 28)));
+    if (want_xyz) ReserveHuge(&kept_xyz, 3 * static_cast<size_t>(std::min<int64_t>(expected, int64_t{1} << 26)));
+  }
+
+  // Blocks of a chunk are projected in parallel into block-local buffers, appended in order (the
+  // result does not depend on the thread count). Pinhole projection is thread-safe; the RPC
+  // camera's GDAL transformer is not, so RPC blocks run one after the other.
+  constexpr size_t kBlock = 1 << 16;
+  struct Block {
+    ProjectedPoints p;
+    std::vector<double> xyz;
+    uint64_t dropped = 0, outside = 0;
+  };
   PointChunk chunk;
-  std::vector<double> xyz, uvd;
-  std::vector<double> kept_xyz;  // only for outlier removal
-  while (stream->Next(1 << 20, &chunk)) {
-    const size_t n = chunk.Size();
-    st.read += n;
-    xyz.resize(3 * n);
-    size_t m = 0;
-    std::vector<uint8_t> cls;
-    cls.reserve(n);
-    for (size_t i = 0; i < n; ++i) {
-      if (drop[chunk.classification[i]]) { ++st.dropped_class; continue; }
-      xyz[3 * m] = chunk.x[i]; xyz[3 * m + 1] = chunk.y[i]; xyz[3 * m + 2] = chunk.z[i];
-      cls.push_back(chunk.classification[i]);
-      ++m;
+  std::vector<Block> blocks;
+  auto process = [&](size_t b) {
+    thread_local std::vector<double> xyz, uvd;
+    thread_local std::vector<uint32_t> src;
+    Block& blk = blocks[b];
+    blk.p = ProjectedPoints();
+    blk.xyz.clear();
+    blk.dropped = blk.outside = 0;
+    const size_t begin = b * kBlock, end = std::min(chunk.Size(), begin + kBlock);
+    xyz.clear();
+    src.clear();
+    for (size_t i = begin; i < end; ++i) {
+      if (drop[chunk.classification[i]]) { ++blk.dropped; continue; }
+      xyz.insert(xyz.end(), {chunk.x[i], chunk.y[i], chunk.z[i]});
+      src.push_back(static_cast<uint32_t>(i));
     }
-    uvd.resize(3 * m);
-    cam.ProjectBatch(xyz.data(), m, uvd.data());
-    for (size_t i = 0; i < m; ++i) {
-      const double u = uvd[3 * i], v = uvd[3 * i + 1], val = uvd[3 * i + 2];
+    uvd.resize(xyz.size());
+    cam.ProjectBatch(xyz.data(), src.size(), uvd.data());
+    for (size_t k = 0; k < src.size(); ++k) {
+      const double u = uvd[3 * k], v = uvd[3 * k + 1], val = uvd[3 * k + 2];
       if (!(u >= lo_u && u <= hi_u && v >= lo_v && v <= hi_v) || !std::isfinite(val)) {
-        ++st.behind_or_outside;
+        ++blk.outside;
         continue;
       }
-      const Eigen::Vector3d X(xyz[3 * i], xyz[3 * i + 1], xyz[3 * i + 2]);
+      const Eigen::Vector3d X(xyz[3 * k], xyz[3 * k + 1], xyz[3 * k + 2]);
       const double range = rpc ? los->Range(X, u, v) : (X - pinhole->center()).norm();
-      out.Push(static_cast<float>(u), static_cast<float>(v), static_cast<float>(val),
-               static_cast<float>(range), cls[i]);
-      if (o.remove_outliers || keep_xyz) kept_xyz.insert(kept_xyz.end(), {X.x(), X.y(), X.z()});
+      blk.p.Push(static_cast<float>(u), static_cast<float>(v), static_cast<float>(val),
+                 static_cast<float>(range), chunk.classification[src[k]]);
+      if (want_xyz) blk.xyz.insert(blk.xyz.end(), {X.x(), X.y(), X.z()});
+    }
+  };
+  while (stream->Next(1 << 20, &chunk)) {
+    st.read += chunk.Size();
+    blocks.resize((chunk.Size() + kBlock - 1) / kBlock);
+    if (pinhole) {
+      tbb::parallel_for(size_t{0}, blocks.size(), process);
+    } else {
+      for (size_t b = 0; b < blocks.size(); ++b) process(b);
+    }
+    for (const Block& blk : blocks) {
+      st.dropped_class += blk.dropped;
+      st.behind_or_outside += blk.outside;
+      out.Append(blk.p);
+      kept_xyz.insert(kept_xyz.end(), blk.xyz.begin(), blk.xyz.end());
     }
   }
   if (o.remove_outliers && out.Size() > 0) {

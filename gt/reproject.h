@@ -21,6 +21,8 @@ struct ProjectedPoints {
   std::vector<double> xyz;       // world coordinates, only when asked for (truth reports)
   size_t Size() const { return u.size(); }
   void Reserve(size_t n);
+  void ReserveHuge(size_t n);  // on huge pages (core/memory.h)
+  void Append(const ProjectedPoints& other);  // u, v, value, range, cls
   void Push(float pu, float pv, float val, float rng, uint8_t c);
 };
 

@@ -1,6 +1,7 @@
 #include "gt/visibility.h"
 
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <functional>
@@ -9,6 +10,8 @@
 
 #include <tbb/parallel_for.h>
 
+#include "core/error.h"
+#include "core/memory.h"
 #include "gt/knn_grid.h"
 
 namespace dimkit::gt {
@@ -62,127 +65,342 @@ bool IsHidden(float d, const std::vector<float>& nr, const std::vector<float>& d
   return max_gap < o.surround_deg * M_PI / 180.0;
 }
 
+namespace {
+
+// Min over the (2 r + 1)^2 cells around each cell (separable).
+std::vector<float> MinFilter(const std::vector<float>& in, int nx, int ny, int r) {
+  std::vector<float> tmp(in.size()), out(in.size());
+  for (int y = 0; y < ny; ++y)
+    for (int x = 0; x < nx; ++x) {
+      float m = std::numeric_limits<float>::infinity();
+      for (int d = std::max(0, x - r); d <= std::min(nx - 1, x + r); ++d) m = std::min(m, in[static_cast<size_t>(y) * nx + d]);
+      tmp[static_cast<size_t>(y) * nx + x] = m;
+    }
+  for (int y = 0; y < ny; ++y)
+    for (int x = 0; x < nx; ++x) {
+      float m = std::numeric_limits<float>::infinity();
+      for (int d = std::max(0, y - r); d <= std::min(ny - 1, y + r); ++d) m = std::min(m, tmp[static_cast<size_t>(d) * nx + x]);
+      out[static_cast<size_t>(y) * nx + x] = m;
+    }
+  return out;
+}
+
+// Squared distance from (u, v) to the farthest corner of the block of cells cx +- r, cy +- r:
+// a bound on the distance to any point in the block (with slack for float cell assignment).
+double BlockCornerReach2(const ImageKnn& g, float u, float v, int cx, int cy, int r) {
+  const double du = std::max(u - g.CellU0(cx - r), g.CellU0(cx + r + 1) - u) + 1e-3;
+  const double dv = std::max(v - g.CellV0(cy - r), g.CellV0(cy + r + 1) - v) + 1e-3;
+  return du * du + dv * dv;
+}
+
+// Batched exact K-NN for the points of one cell: the surviving points of the cells within
+// kBlock of it are gathered once; each query then scans that short contiguous list and selects
+// its k nearest. The answer is exact when the k-th distance is shorter than the distance from
+// the query to the outside of the block; otherwise (sparse places) the caller falls back to the
+// grid's ring search. Ties are broken by index, as ImageKnn does, so both give the same set.
+class BlockSearch {
+ public:
+  static constexpr int kBlock = 2;
+
+  void Gather(const ImageKnn& g, const std::vector<float>& pu, const std::vector<float>& pv,
+              const std::vector<uint8_t>& gone, int cx, int cy) {
+    const int x0 = std::max(0, cx - kBlock), x1 = std::min(g.Nx() - 1, cx + kBlock);
+    const int y0 = std::max(0, cy - kBlock), y1 = std::min(g.Ny() - 1, cy + kBlock);
+    size_t m = 0;
+    for (int y = y0; y <= y1; ++y) {
+      const size_t row = static_cast<size_t>(y) * g.Nx();
+      m += g.Start(row + x1 + 1) - g.Start(row + x0);
+    }
+    u_.resize(m); v_.resize(m); id_.resize(m);
+    m = 0;
+    for (int y = y0; y <= y1; ++y) {
+      const size_t row = static_cast<size_t>(y) * g.Nx();
+      for (uint32_t s = g.Start(row + x0); s < g.Start(row + x1 + 1); ++s) {
+        u_[m] = pu[s]; v_[m] = pv[s]; id_[m] = s;
+        m += !gone[s];
+      }
+    }
+    u_.resize(m); v_.resize(m); id_.resize(m);  // ids increase: rows in order, runs contiguous
+  }
+
+  // The k nearest gathered points to point i (in cell cx, cy); false when not provably exact.
+  bool Knn(const ImageKnn& g, const std::vector<float>& pu, const std::vector<float>& pv, uint32_t i,
+           int cx, int cy, int k, std::vector<uint32_t>* out, std::vector<float>* dist2) {
+    const size_t m = u_.size();
+    if (m < static_cast<size_t>(k) + 1) return false;
+    const float qu = pu[i], qv = pv[i];
+    const double fx = (qu - g.CellU0(cx)) / g.Cell(), fy = (qv - g.CellV0(cy)) / g.Cell();
+    const double margin = std::max(0.0, std::min({fx, 1 - fx, fy, 1 - fy}) - 1e-6);
+    const double reach = (kBlock + margin) * g.Cell();
+    const float reach2 = static_cast<float>(reach * reach);
+    // Selection of the k-th distance by a histogram over [0, reach^2) (bins of equal area, so
+    // of similar counts): branch-free counting, then only the bin holding the k-th is sorted.
+    // Distances >= reach^2 go to the last bin: if the k-th falls there, the block cannot prove
+    // the answer and the caller searches the grid.
+    constexpr int kBins = 32;
+    // Slightly over kBins / reach^2, so that every distance >= reach^2 maps to >= kBins (float
+    // rounding is 1e-7 relative); distances just under reach^2 may land there too, which merely
+    // costs a grid search.
+    const float scale = kBins / reach2 * (1 + 1e-5f);
+    d2_.resize(m);
+    bin_.resize(m);
+    float* d2 = d2_.data();
+    uint8_t* bin = bin_.data();
+    const float* cu = u_.data();
+    const float* cv = v_.data();
+    for (size_t s = 0; s < m; ++s) {  // vectorised
+      const float du = cu[s] - qu, dv = cv[s] - qv;
+      d2[s] = du * du + dv * dv;
+    }
+    // The query itself is in the list (ids increase): out of reach.
+    d2[std::lower_bound(id_.begin(), id_.end(), i) - id_.begin()] = std::numeric_limits<float>::infinity();
+    for (size_t s = 0; s < m; ++s)  // vectorised: min and truncation, no branch
+      bin[s] = static_cast<uint8_t>(static_cast<int>(std::min(d2[s] * scale, float{kBins})));
+    // Four interleaved histograms: consecutive equal bins do not wait on each other's stores.
+    int count[4][kBins + 1] = {};
+    size_t s = 0;
+    for (; s + 4 <= m; s += 4) {
+      ++count[0][bin[s]]; ++count[1][bin[s + 1]]; ++count[2][bin[s + 2]]; ++count[3][bin[s + 3]];
+    }
+    for (; s < m; ++s) ++count[0][bin[s]];
+    int b = 0, before = 0;
+    auto in_bin = [&](int x) { return count[0][x] + count[1][x] + count[2][x] + count[3][x]; };
+    while (b < kBins && before + in_bin(b) < k) before += in_bin(b++);
+    if (b == kBins) return false;
+    sel_.resize(m);
+    size_t ns = 0;
+    for (size_t t = 0; t < m; ++t) { sel_[ns] = d2[t]; ns += bin[t] == b; }
+    std::nth_element(sel_.begin(), sel_.begin() + (k - 1 - before), sel_.begin() + ns);
+    const float kth = sel_[k - 1 - before];
+    out->resize(m);
+    dist2->resize(m);
+    uint32_t* o = out->data();
+    float* od = dist2->data();
+    size_t no = 0;
+    for (size_t t = 0; t < m; ++t) { o[no] = id_[t]; od[no] = d2[t]; no += d2[t] < kth; }
+    for (size_t t = 0; t < m && no < static_cast<size_t>(k); ++t)
+      if (d2[t] == kth) { o[no] = id_[t]; od[no] = d2[t]; ++no; }
+    out->resize(no);
+    dist2->resize(no);
+    return true;
+  }
+
+ private:
+  std::vector<float> u_, v_, d2_, sel_;
+  std::vector<uint32_t> id_;
+  std::vector<uint8_t> bin_;
+};
+
+// After a pass: marks the survivors whose K-NN held a point just removed, i.e. survivors p with
+// d(p, q) <= reach(p) for a removed q (reach = sqrt(kth[p])). Only they can change their
+// decision, so evaluating them alone gives what evaluating every survivor would. Survivors whose
+// reach is below kWindow cells are found from q's side in a (2 kWindow + 1)^2 cell window; the few
+// with a longer reach are checked against a grid of the removed points.
+void MarkChanged(const ImageKnn& g, const std::vector<float>& pu, const std::vector<float>& pv,
+                 const std::vector<uint8_t>& gone, const std::vector<float>& kth,
+                 const std::vector<uint32_t>& removed, std::vector<uint8_t>* dirty) {
+  constexpr int kWindow = 3;  // > 2 sqrt(2): the pre-test's bound always fits
+  const float far2 = static_cast<float>(kWindow * g.Cell() * kWindow * g.Cell() * 0.999);
+  const int nx = g.Nx(), ny = g.Ny();
+  tbb::parallel_for(tbb::blocked_range<size_t>(0, removed.size(), 512), [&](const tbb::blocked_range<size_t>& r) {
+    for (size_t t = r.begin(); t < r.end(); ++t) {
+      const uint32_t q = removed[t];
+      int cx, cy;
+      g.CellOf(pu[q], pv[q], &cx, &cy);
+      const int x0 = std::max(0, cx - kWindow), x1 = std::min(nx - 1, cx + kWindow);
+      for (int y = std::max(0, cy - kWindow); y <= std::min(ny - 1, cy + kWindow); ++y) {
+        const size_t row = static_cast<size_t>(y) * nx;
+        for (uint32_t s = g.Start(row + x0); s < g.Start(row + x1 + 1); ++s) {
+          if (gone[s]) continue;
+          const float du = pu[s] - pu[q], dv = pv[s] - pv[q];
+          if (du * du + dv * dv <= kth[s]) std::atomic_ref<uint8_t>((*dirty)[s]).store(1, std::memory_order_relaxed);
+        }
+      }
+    }
+  });
+  std::vector<uint32_t> far;
+  for (uint32_t s = 0; s < pu.size(); ++s)
+    if (!gone[s] && kth[s] >= far2) far.push_back(s);
+  if (far.empty()) return;
+  const ImageKnn removed_grid(pu, pv, removed);
+  tbb::parallel_for(tbb::blocked_range<size_t>(0, far.size(), 256), [&](const tbb::blocked_range<size_t>& r) {
+    std::vector<uint32_t> hits;
+    for (size_t t = r.begin(); t < r.end(); ++t) {
+      const uint32_t s = far[t];
+      removed_grid.Radius(pu[s], pv[s], std::sqrt(kth[s]) * 1.0001f + 1e-6f, &hits);
+      if (!hits.empty()) std::atomic_ref<uint8_t>((*dirty)[s]).store(1, std::memory_order_relaxed);
+    }
+  });
+}
+
+}  // namespace
+
 VisibilityResult FilterVisibility(const ProjectedPoints& pts, const VisibilityOptions& o) {
   o.Check();
   const size_t n = pts.Size();
   VisibilityResult res;
   res.keep.assign(n, 1);
+  if (n == 0) return res;
   // Work on the points permuted into grid-cell order: image-plane neighbours are then also
-  // neighbours in memory (in input order every neighbour's u, v, range would be a cache miss).
+  // neighbours in memory, and the points of one grid row of cells are one contiguous range.
   std::vector<uint32_t> order;
   {
     const ImageKnn sorter(pts.u, pts.v, {});
     order = sorter.CellOrder();
   }
-  std::vector<float> pu(n), pv(n), prange(n);
-  for (size_t k = 0; k < n; ++k) { pu[k] = pts.u[order[k]]; pv[k] = pts.v[order[k]]; prange[k] = pts.range[order[k]]; }
-  std::vector<uint8_t> keep(n, 1);
-  // One grid for all passes: removed points are skipped by the queries.
+  std::vector<float> pu, pv, prange;
+  ResizeHuge(&pu, n); ResizeHuge(&pv, n); ResizeHuge(&prange, n);
+  tbb::parallel_for(tbb::blocked_range<size_t>(0, n, 1 << 16), [&](const tbb::blocked_range<size_t>& r) {
+    for (size_t k = r.begin(); k < r.end(); ++k) {
+      pu[k] = pts.u[order[k]]; pv[k] = pts.v[order[k]]; prange[k] = pts.range[order[k]];
+    }
+  });
+  // One grid for all passes: removed points are skipped by the queries. Built on points already
+  // in cell order, its cell order is the identity (cell c holds indices [Start(c), Start(c+1))).
   const ImageKnn knn(pu, pv, {});
-  std::vector<uint8_t> gone(n, 0);
-  std::vector<uint32_t> todo = knn.CellOrder();  // first pass: every point, in grid order
-  std::vector<float> kth(n, 0);  // squared distance to the k-th neighbour when last evaluated
-  std::vector<uint8_t> removed_now(n, 0), dirty(n, 0);
-  // Exact pre-test for the first pass. If a point's cell and its 8 neighbours hold >= k + 1
-  // points, its k nearest neighbours lie within 3 cells of its cell (2 sqrt(2) < 3 cells away);
-  // if no point there is nearer than d - gap_m, guard (a) cannot pass and the point is visible
-  // without a query. Most points of open surfaces end here.
+  DIMKIT_CHECK(knn.CellOrder().empty() || knn.CellOrder().back() == n - 1);
   const int nx = knn.Nx(), ny = knn.Ny();
-  std::vector<float> near3;   // min range over the 7x7 cells around each cell
-  std::vector<uint32_t> count3;  // points in the 3x3 cells around each cell
+  const float gap = static_cast<float>(o.gap_m);
+
+  std::vector<uint8_t> gone, removed_now, dirty;
+  ResizeHuge(&gone, n, uint8_t{0}); ResizeHuge(&removed_now, n, uint8_t{0}); ResizeHuge(&dirty, n, uint8_t{0});
+  // Squared reach of each point's K-NN when last evaluated: the exact k-th distance after a
+  // search, an upper bound after the pre-test. A later removal can change a point's decision only
+  // if the removed point lay within that reach.
+  std::vector<float> kth;
+  ResizeHuge(&kth, n, 0.0f);
+
+  // Exact pre-test: if a point's cell and its 8 neighbours hold >= k + 1 surviving points, its k
+  // nearest neighbours lie within that 3 x 3 block, hence within 3 cells of its cell; if no point
+  // there is nearer than d - gap_m, guard (a) fails and the point is visible without a search.
+  // Most points of open surfaces end here. The 7 x 7 minimum is computed once: removals only
+  // raise the true minimum, so the first one stays a valid lower bound.
+  std::vector<float> near3;     // min range over the 7 x 7 cells around each cell
+  std::vector<uint32_t> alive;  // surviving points per cell
   if (o.guards) {
     std::vector<float> cmin(static_cast<size_t>(nx) * ny, std::numeric_limits<float>::infinity());
-    for (size_t k = 0; k < n; ++k) {
-      int cx, cy;
-      knn.CellOf(pu[k], pv[k], &cx, &cy);
-      float& m = cmin[static_cast<size_t>(cy) * nx + cx];
-      m = std::min(m, prange[k]);
+    alive.resize(cmin.size());
+    for (size_t c = 0; c < cmin.size(); ++c) {
+      alive[c] = knn.Start(c + 1) - knn.Start(c);
+      for (uint32_t s = knn.Start(c); s < knn.Start(c + 1); ++s) cmin[c] = std::min(cmin[c], prange[s]);
     }
-    auto min_filter = [&](const std::vector<float>& in, int r) {
-      std::vector<float> tmp(in.size()), out(in.size());
-      for (int y = 0; y < ny; ++y)
-        for (int x = 0; x < nx; ++x) {
-          float m = std::numeric_limits<float>::infinity();
-          for (int d = std::max(0, x - r); d <= std::min(nx - 1, x + r); ++d) m = std::min(m, in[static_cast<size_t>(y) * nx + d]);
-          tmp[static_cast<size_t>(y) * nx + x] = m;
-        }
-      for (int y = 0; y < ny; ++y)
-        for (int x = 0; x < nx; ++x) {
-          float m = std::numeric_limits<float>::infinity();
-          for (int d = std::max(0, y - r); d <= std::min(ny - 1, y + r); ++d) m = std::min(m, tmp[static_cast<size_t>(d) * nx + x]);
-          out[static_cast<size_t>(y) * nx + x] = m;
-        }
-      return out;
-    };
-    near3 = min_filter(cmin, 3);
-    count3.assign(cmin.size(), 0);
-    for (int y = 0; y < ny; ++y)
-      for (int x = 0; x < nx; ++x) {
-        uint32_t c = 0;
-        for (int dy = -1; dy <= 1; ++dy)
-          for (int dx = -1; dx <= 1; ++dx)
-            if (x + dx >= 0 && x + dx < nx && y + dy >= 0 && y + dy < ny) c += knn.Count(x + dx, y + dy);
-        count3[static_cast<size_t>(y) * nx + x] = c;
-      }
+    near3 = MinFilter(cmin, nx, ny, 3);
   }
+  auto alive3 = [&](int cx, int cy) {
+    uint32_t a = 0;
+    for (int y = std::max(0, cy - 1); y <= std::min(ny - 1, cy + 1); ++y)
+      for (int x = std::max(0, cx - 1); x <= std::min(nx - 1, cx + 1); ++x) a += alive[static_cast<size_t>(y) * nx + x];
+    return a;
+  };
+
+  std::vector<uint32_t> todo;
+  ResizeHuge(&todo, n);
+  std::iota(todo.begin(), todo.end(), 0u);  // first pass: every point, in cell order
   for (int pass = 0; pass < std::max(1, o.max_iterations) && !todo.empty(); ++pass) {
     const auto t0 = std::chrono::steady_clock::now();
-    tbb::parallel_for(tbb::blocked_range<size_t>(0, todo.size(), 2048), [&](const tbb::blocked_range<size_t>& r) {
+    // Groups of todo points sharing a cell: one candidate gather serves the whole group.
+    std::vector<size_t> groups;
+    for (size_t t = 0; t < todo.size(); ++t)
+      if (t == 0 || knn.CellIndex(pu[todo[t]], pv[todo[t]]) != knn.CellIndex(pu[todo[t - 1]], pv[todo[t - 1]])) groups.push_back(t);
+    groups.push_back(todo.size());
+    std::atomic<uint64_t> searched{0};
+    tbb::parallel_for(tbb::blocked_range<size_t>(0, groups.size() - 1, 16), [&](const tbb::blocked_range<size_t>& r) {
+      BlockSearch block;
       std::vector<uint32_t> nb;
       std::vector<float> d2, nr, du, dv;
-      for (size_t t = r.begin(); t < r.end(); ++t) {
-        const uint32_t i = todo[t];
-        if (pass == 0 && o.guards) {
+      uint64_t my_searched = 0;
+      for (size_t g = r.begin(); g < r.end(); ++g) {
+        bool gathered = false;
+        for (size_t t = groups[g]; t < groups[g + 1]; ++t) {
+          const uint32_t i = todo[t];
           int cx, cy;
           knn.CellOf(pu[i], pv[i], &cx, &cy);
           const size_t c = static_cast<size_t>(cy) * nx + cx;
-          if (count3[c] >= static_cast<uint32_t>(o.k) + 1 && near3[c] >= prange[i] - static_cast<float>(o.gap_m)) {
+          if (o.guards && near3[c] >= prange[i] - gap && alive3(cx, cy) >= static_cast<uint32_t>(o.k) + 1) {
+            kth[i] = static_cast<float>(BlockCornerReach2(knn, pu[i], pv[i], cx, cy, 1));
             removed_now[i] = 0;
             continue;
           }
+          ++my_searched;
+          if (!gathered) { block.Gather(knn, pu, pv, gone, cx, cy); gathered = true; }
+          if (!block.Knn(knn, pu, pv, i, cx, cy, o.k, &nb, &d2)) knn.Query(i, o.k, &nb, &d2, &gone);
+          float reach2 = 0;
+          for (float x : d2) reach2 = std::max(reach2, x);
+          kth[i] = reach2;
+          nr.resize(nb.size()); du.resize(nb.size()); dv.resize(nb.size());
+          for (size_t j = 0; j < nb.size(); ++j) {
+            nr[j] = prange[nb[j]];
+            du[j] = pu[nb[j]] - pu[i];
+            dv[j] = pv[nb[j]] - pv[i];
+          }
+          removed_now[i] = IsHidden(prange[i], nr, du, dv, o);
         }
-        knn.Query(i, o.k, &nb, &d2, &gone);
-        kth[i] = d2.empty() ? 0 : d2.back();
-        nr.resize(nb.size()); du.resize(nb.size()); dv.resize(nb.size());
-        for (size_t j = 0; j < nb.size(); ++j) {
-          nr[j] = prange[nb[j]];
-          du[j] = pu[nb[j]] - pu[i];
-          dv[j] = pv[nb[j]] - pv[i];
-        }
-        removed_now[i] = IsHidden(prange[i], nr, du, dv, o);
       }
+      searched += my_searched;
     });
     VisibilityPass p;
     p.evaluated = todo.size();
+    p.searched = searched;
     std::vector<uint32_t> newly;
     for (uint32_t i : todo)
       if (removed_now[i]) newly.push_back(i);
     p.removed = newly.size();
     // Removals take effect together, after the pass (every point of a pass saw the same set).
-    for (uint32_t i : newly) { gone[i] = 1; keep[i] = 0; removed_now[i] = 0; }
+    for (uint32_t i : newly) {
+      gone[i] = 1;
+      removed_now[i] = 0;
+      if (o.guards) --alive[knn.CellIndex(pu[i], pv[i])];
+    }
     todo.clear();
-    if (!newly.empty() && o.max_iterations > 0) {
-      // Points whose neighbourhood lost a member are evaluated again: the survivors within the
-      // removed point's k-th distance (neighbouring points see similar densities, so this is
-      // the set whose K-NN held it, up to density changes). It only chooses what to re-evaluate;
-      // every evaluation uses exact K-NN.
-      tbb::parallel_for(tbb::blocked_range<size_t>(0, newly.size(), 256), [&](const tbb::blocked_range<size_t>& r) {
-        std::vector<uint32_t> hits;
-        for (size_t t = r.begin(); t < r.end(); ++t) {
-          const uint32_t q = newly[t];
-          knn.Radius(pu[q], pv[q], std::sqrt(kth[q]) * 1.0001f + 1e-6f, &hits);
-          for (uint32_t j : hits)
-            if (!gone[j]) dirty[j] = 1;  // benign race: every writer stores 1
-        }
-      });
-      for (uint32_t i : knn.CellOrder())
+    if (!newly.empty() && pass + 1 < std::max(1, o.max_iterations)) {
+      MarkChanged(knn, pu, pv, gone, kth, newly, &dirty);
+      for (uint32_t i = 0; i < n; ++i)
         if (dirty[i]) { todo.push_back(i); dirty[i] = 0; }
     }
     p.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     res.passes.push_back(p);
     if (newly.empty()) break;
   }
-  for (size_t k = 0; k < n; ++k) res.keep[order[k]] = keep[k];
+  for (size_t k = 0; k < n; ++k) res.keep[order[k]] = !gone[k];
+  for (uint8_t k : res.keep) (k ? res.kept : res.removed)++;
+  return res;
+}
+
+VisibilityResult FilterVisibilityReference(const ProjectedPoints& pts, const VisibilityOptions& o) {
+  o.Check();
+  const size_t n = pts.Size();
+  VisibilityResult res;
+  res.keep.assign(n, 1);
+  std::vector<float> nr, du, dv;
+  std::vector<std::pair<float, uint32_t>> cand;
+  for (int pass = 0; pass < std::max(1, o.max_iterations); ++pass) {
+    VisibilityPass p;
+    std::vector<uint32_t> newly;
+    for (uint32_t i = 0; i < n; ++i) {
+      if (!res.keep[i]) continue;
+      ++p.evaluated;
+      ++p.searched;
+      cand.clear();
+      for (uint32_t j = 0; j < n; ++j) {
+        if (j == i || !res.keep[j]) continue;
+        const float a = pts.u[j] - pts.u[i], b = pts.v[j] - pts.v[i];
+        cand.emplace_back(a * a + b * b, j);
+      }
+      const size_t k = std::min<size_t>(o.k, cand.size());
+      std::partial_sort(cand.begin(), cand.begin() + k, cand.end());
+      nr.clear(); du.clear(); dv.clear();
+      for (size_t j = 0; j < k; ++j) {
+        nr.push_back(pts.range[cand[j].second]);
+        du.push_back(pts.u[cand[j].second] - pts.u[i]);
+        dv.push_back(pts.v[cand[j].second] - pts.v[i]);
+      }
+      if (IsHidden(pts.range[i], nr, du, dv, o)) newly.push_back(i);
+    }
+    p.removed = newly.size();
+    for (uint32_t i : newly) res.keep[i] = 0;
+    res.passes.push_back(p);
+    if (newly.empty()) break;
+  }
   for (uint8_t k : res.keep) (k ? res.kept : res.removed)++;
   return res;
 }

@@ -26,7 +26,10 @@
 namespace dimkit::gt {
 
 struct VisibilityPass {
-  uint64_t evaluated = 0, removed = 0;
+  // evaluated: points decided in this pass (all in the first, then those whose neighbourhood
+  // changed); searched: of those, the ones that needed a K-NN search (the rest were settled by
+  // the exact pre-test: nothing near enough in front); removed: found hidden.
+  uint64_t evaluated = 0, searched = 0, removed = 0;
   double seconds = 0;
 };
 
@@ -37,6 +40,11 @@ struct VisibilityResult {
 };
 
 VisibilityResult FilterVisibility(const ProjectedPoints& points, const VisibilityOptions& options);
+
+// Reference implementation (tests, small inputs only: O(n^2) per pass): every pass evaluates
+// every survivor with brute-force K-NN. FilterVisibility must return the same keep mask and the
+// same removed count per pass (neighbour ties aside, which random positions do not have).
+VisibilityResult FilterVisibilityReference(const ProjectedPoints& points, const VisibilityOptions& options);
 
 // The decision for one point, given its neighbours' ranges and image offsets (exposed for unit
 // tests on hand-made neighbourhoods). Returns true when the point is hidden.

@@ -102,5 +102,64 @@ TEST(FilterVisibility, PlateOverFloor) {
   EXPECT_EQ(r.kept + r.removed, p.Size());
 }
 
+void ExpectEqualsReference(const ProjectedPoints& p) {
+  for (int iterations : {1, 10}) {
+    VisibilityOptions o;
+    o.max_iterations = iterations;
+    const VisibilityResult fast = FilterVisibility(p, o), ref = FilterVisibilityReference(p, o);
+    ASSERT_EQ(fast.passes.size(), ref.passes.size()) << iterations;
+    for (size_t k = 0; k < ref.passes.size(); ++k) EXPECT_EQ(fast.passes[k].removed, ref.passes[k].removed) << k;
+    EXPECT_EQ(fast.keep, ref.keep);
+    EXPECT_GT(ref.removed, 100u);  // the scene has occlusions
+    EXPECT_LT(fast.passes[0].searched, fast.passes[0].evaluated);  // the pre-test did work
+  }
+}
+
+// The optimised filter (batched block K-NN, pre-test, re-evaluation of changed neighbourhoods
+// only) against the reference that evaluates every survivor by brute force in every pass: a
+// small city-like scene with several depth layers, uneven density and sparse corners, so every
+// path (pre-test, block search, ring-search fallback, long-reach re-evaluation) is taken.
+TEST(FilterVisibility, EqualsReference) {
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<float> unit(0, 1), noise(-0.02f, 0.02f);
+  ProjectedPoints p;
+  auto box_height = [](float u, float v) -> float {
+    if (u > 30 && u < 70 && v > 20 && v < 60) return 25;   // tall block
+    if (u > 90 && u < 110 && v > 70 && v < 120) return 8;  // low block
+    if (std::hypot(u - 60, v - 100) < 12) return 15;       // round tower
+    return 0;
+  };
+  for (int i = 0; i < 5000; ++i) {
+    // Denser on the left, a sparse band at the bottom.
+    float u = 140 * std::pow(unit(rng), 1.3f), v = 140 * unit(rng);
+    if (v > 125 && unit(rng) < 0.8f) continue;
+    const float h = box_height(u, v);
+    // A perspective-like shift away from the image centre for raised points (their facade and
+    // top hide the ground behind them), range falling with height.
+    const float s = 1 + h / 120;
+    p.Push(70 + (u - 70) * s, 70 + (v - 70) * s, 200 - h, 200 - h + noise(rng), 2);
+  }
+  ExpectEqualsReference(p);
+  // Layered patches at very uneven density: many passes remove points, reaches are long in the
+  // sparse parts (the re-evaluation's far path).
+  for (int seed = 0; seed < 3; ++seed) {
+    std::mt19937 g(seed);
+    ProjectedPoints q;
+    struct Disc { float u, v, r, range, density; };
+    std::vector<Disc> discs;
+    for (int d = 0; d < 12; ++d)
+      discs.push_back({200 * unit(g), 200 * unit(g), 10 + 40 * unit(g), 100 + 30 * unit(g), 0.05f + 2 * unit(g)});
+    for (int i = 0; i < 6000; ++i) {
+      const float u = 200 * unit(g), v = 200 * unit(g);
+      float range = 140, density = 0.2f;
+      for (const Disc& d : discs)
+        if (std::hypot(u - d.u, v - d.v) < d.r && unit(g) < 0.7f) { range = std::min(range, d.range); density = d.density; }
+      if (unit(g) > density) continue;
+      q.Push(u, v, range, range + noise(g), 2);
+    }
+    ExpectEqualsReference(q);
+  }
+}
+
 }  // namespace
 }  // namespace dimkit::gt
