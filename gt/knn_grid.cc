@@ -4,13 +4,15 @@
 #include <cmath>
 #include <numeric>
 
+#include <tbb/parallel_for.h>
+
 #include "core/error.h"
 #include "core/memory.h"
 
 namespace dimkit::gt {
 
 ImageKnn::ImageKnn(const std::vector<float>& u, const std::vector<float>& v,
-                   const std::vector<uint32_t>& active_in, double cell)
+                   const std::vector<uint32_t>& active_in, double cell, bool coordinates)
     : u_(u), v_(v) {
   std::vector<uint32_t> all;
   const std::vector<uint32_t>* active = &active_in;
@@ -19,33 +21,57 @@ ImageKnn::ImageKnn(const std::vector<float>& u, const std::vector<float>& v,
     std::iota(all.begin(), all.end(), 0u);
     active = &all;
   }
+  const size_t n = active->size();
   float umin = 1e30f, umax = -1e30f, vmin = 1e30f, vmax = -1e30f;
   for (uint32_t i : *active) {
     umin = std::min(umin, u[i]); umax = std::max(umax, u[i]);
     vmin = std::min(vmin, v[i]); vmax = std::max(vmax, v[i]);
   }
-  if (active->empty()) { umin = umax = vmin = vmax = 0; }
+  if (n == 0) { umin = umax = vmin = vmax = 0; }
   const double area = std::max(1.0, double(umax - umin) * double(vmax - vmin));
-  cell_ = cell > 0 ? cell : std::max(0.25, std::sqrt(4.0 * area / std::max<size_t>(1, active->size())));
+  cell_ = cell > 0 ? cell : std::max(0.25, std::sqrt(4.0 * area / std::max<size_t>(1, n)));
   u0_ = umin;
   v0_ = vmin;
   nx_ = std::max(1, static_cast<int>((umax - umin) / cell_) + 1);
   ny_ = std::max(1, static_cast<int>((vmax - vmin) / cell_) + 1);
   DIMKIT_CHECK_MSG(static_cast<double>(nx_) * ny_ < 4e9, "grid too large");
+  // Counting sort by cell; the cell of each point is computed once, in parallel.
+  std::vector<uint32_t> cell_of;
+  ResizeHuge(&cell_of, n);
+  tbb::parallel_for(tbb::blocked_range<size_t>(0, n, 1 << 16), [&](const tbb::blocked_range<size_t>& r) {
+    for (size_t k = r.begin(); k < r.end(); ++k) {
+      const uint32_t i = (*active)[k];
+      const int cx = std::min(nx_ - 1, static_cast<int>((u[i] - u0_) / cell_));
+      const int cy = std::min(ny_ - 1, static_cast<int>((v[i] - v0_) / cell_));
+      cell_of[k] = static_cast<uint32_t>(cy) * nx_ + cx;
+    }
+  });
   ResizeHuge(&start_, static_cast<size_t>(nx_) * ny_ + 1, 0u);
-  auto cell_of = [&](uint32_t i) {
-    const int cx = std::min(nx_ - 1, static_cast<int>((u[i] - u0_) / cell_));
-    const int cy = std::min(ny_ - 1, static_cast<int>((v[i] - v0_) / cell_));
-    return static_cast<size_t>(cy) * nx_ + cx;
-  };
-  for (uint32_t i : *active) ++start_[cell_of(i) + 1];
+  for (size_t k = 0; k < n; ++k) ++start_[cell_of[k] + 1];
   for (size_t c = 1; c < start_.size(); ++c) start_[c] += start_[c - 1];
-  ResizeHuge(&items_, active->size());
-  std::vector<uint32_t> fill(start_.begin(), start_.end() - 1);
-  for (uint32_t i : *active) items_[fill[cell_of(i)]++] = i;
-  ResizeHuge(&su_, items_.size());
-  ResizeHuge(&sv_, items_.size());
-  for (size_t s = 0; s < items_.size(); ++s) { su_[s] = u[items_[s]]; sv_[s] = v[items_[s]]; }
+  ResizeHuge(&items_, n);
+  {
+    std::vector<uint32_t> fill(start_.begin(), start_.end() - 1);
+    for (size_t k = 0; k < n; ++k) items_[fill[cell_of[k]]++] = (*active)[k];
+  }
+  if (!coordinates) return;
+  ResizeHuge(&su_, n);
+  ResizeHuge(&sv_, n);
+  tbb::parallel_for(tbb::blocked_range<size_t>(0, n, 1 << 16), [&](const tbb::blocked_range<size_t>& r) {
+    for (size_t s = r.begin(); s < r.end(); ++s) { su_[s] = u[items_[s]]; sv_[s] = v[items_[s]]; }
+  });
+}
+
+ImageKnn ImageKnn::Permuted(const std::vector<float>& u, const std::vector<float>& v) const {
+  DIMKIT_CHECK(u.size() == items_.size() && v.size() == items_.size());
+  ImageKnn g(*this, u, v);
+  ResizeHuge(&g.items_, items_.size());
+  std::iota(g.items_.begin(), g.items_.end(), 0u);
+  ResizeHuge(&g.su_, u.size());
+  ResizeHuge(&g.sv_, v.size());
+  std::copy(u.begin(), u.end(), g.su_.begin());
+  std::copy(v.begin(), v.end(), g.sv_.begin());
+  return g;
 }
 
 void ImageKnn::QueryPoint(float qu, float qv, int k, uint32_t exclude, std::vector<uint32_t>* out,

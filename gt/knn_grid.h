@@ -12,9 +12,14 @@ namespace dimkit::gt {
 class ImageKnn {
  public:
   // Points (u[i], v[i]) for the indices in `active` (all points when empty). `cell` in pixels;
-  // 0 chooses it from the density (about 4 points per cell).
+  // 0 chooses it from the density (about 4 points per cell). coordinates = false builds only
+  // the cell order (CellOrder, Start, Count): no query may be made.
   ImageKnn(const std::vector<float>& u, const std::vector<float>& v,
-           const std::vector<uint32_t>& active, double cell = 0);
+           const std::vector<uint32_t>& active, double cell = 0, bool coordinates = true);
+
+  // The same grid over the points permuted into cell order: u[k], v[k] must be the position of
+  // CellOrder()[k]. The result's cell order is the identity; no recount.
+  ImageKnn Permuted(const std::vector<float>& u, const std::vector<float>& v) const;
 
   // The k nearest active points to active point `i` (an index into u/v), excluding i and, when
   // `removed` is given, every point j with removed[j] != 0 (points dropped since the grid was
@@ -54,6 +59,12 @@ class ImageKnn {
   const std::vector<uint32_t>& CellOrder() const { return items_; }
 
  private:
+  // Layout (cell, origin, counts) of `other` over new coordinate arrays; items and coordinates
+  // are left to the caller.
+  ImageKnn(const ImageKnn& other, const std::vector<float>& u, const std::vector<float>& v)
+      : u_(u), v_(v), cell_(other.cell_), u0_(other.u0_), v0_(other.v0_), nx_(other.nx_),
+        ny_(other.ny_), start_(other.start_) {}
+
   const std::vector<float>& u_;
   const std::vector<float>& v_;
   double cell_;

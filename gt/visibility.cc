@@ -202,18 +202,34 @@ void MarkChanged(const ImageKnn& g, const std::vector<float>& pu, const std::vec
   constexpr int kWindow = 3;  // > 2 sqrt(2): the pre-test's bound always fits
   const float far2 = static_cast<float>(kWindow * g.Cell() * kWindow * g.Cell() * 0.999);
   const int nx = g.Nx(), ny = g.Ny();
+  // Largest reach per cell: window cells farther from q than that hold no candidate.
+  std::vector<float> cell_reach2(static_cast<size_t>(nx) * ny, 0);
+  tbb::parallel_for(tbb::blocked_range<size_t>(0, cell_reach2.size(), 4096), [&](const tbb::blocked_range<size_t>& r) {
+    for (size_t c = r.begin(); c < r.end(); ++c)
+      for (uint32_t s = g.Start(c); s < g.Start(c + 1); ++s)
+        if (!gone[s]) cell_reach2[c] = std::max(cell_reach2[c], kth[s]);
+  });
+  const double cell = g.Cell();
   tbb::parallel_for(tbb::blocked_range<size_t>(0, removed.size(), 512), [&](const tbb::blocked_range<size_t>& r) {
     for (size_t t = r.begin(); t < r.end(); ++t) {
       const uint32_t q = removed[t];
+      const float qu = pu[q], qv = pv[q];
       int cx, cy;
-      g.CellOf(pu[q], pv[q], &cx, &cy);
-      const int x0 = std::max(0, cx - kWindow), x1 = std::min(nx - 1, cx + kWindow);
+      g.CellOf(qu, qv, &cx, &cy);
+      const double fx = (qu - g.CellU0(cx)) / cell, fy = (qv - g.CellV0(cy)) / cell;
       for (int y = std::max(0, cy - kWindow); y <= std::min(ny - 1, cy + kWindow); ++y) {
-        const size_t row = static_cast<size_t>(y) * nx;
-        for (uint32_t s = g.Start(row + x0); s < g.Start(row + x1 + 1); ++s) {
-          if (gone[s]) continue;
-          const float du = pu[s] - pu[q], dv = pv[s] - pv[q];
-          if (du * du + dv * dv <= kth[s]) std::atomic_ref<uint8_t>((*dirty)[s]).store(1, std::memory_order_relaxed);
+        // Distance from q to row y's cells, then to each cell of the row.
+        const double dy = y < cy ? (cy - y - 1 + fy) * cell : y > cy ? (y - cy - fy) * cell : 0;
+        for (int x = std::max(0, cx - kWindow); x <= std::min(nx - 1, cx + kWindow); ++x) {
+          const size_t c = static_cast<size_t>(y) * nx + x;
+          const double dx = x < cx ? (cx - x - 1 + fx) * cell : x > cx ? (x - cx - fx) * cell : 0;
+          // 1e-3 px of slack for float cell assignment.
+          const double gap = std::max(0.0, std::sqrt(dx * dx + dy * dy) - 1e-3);
+          if (gap * gap > cell_reach2[c]) continue;
+          for (uint32_t s = g.Start(c); s < g.Start(c + 1); ++s) {
+            const float du = pu[s] - qu, dv = pv[s] - qv;
+            if (!gone[s] && du * du + dv * dv <= kth[s]) std::atomic_ref<uint8_t>((*dirty)[s]).store(1, std::memory_order_relaxed);
+          }
         }
       }
     }
@@ -243,11 +259,8 @@ VisibilityResult FilterVisibility(const ProjectedPoints& pts, const VisibilityOp
   if (n == 0) return res;
   // Work on the points permuted into grid-cell order: image-plane neighbours are then also
   // neighbours in memory, and the points of one grid row of cells are one contiguous range.
-  std::vector<uint32_t> order;
-  {
-    const ImageKnn sorter(pts.u, pts.v, {});
-    order = sorter.CellOrder();
-  }
+  const ImageKnn sorter(pts.u, pts.v, {}, 0, /*coordinates=*/false);
+  const std::vector<uint32_t>& order = sorter.CellOrder();
   std::vector<float> pu, pv, prange;
   ResizeHuge(&pu, n); ResizeHuge(&pv, n); ResizeHuge(&prange, n);
   tbb::parallel_for(tbb::blocked_range<size_t>(0, n, 1 << 16), [&](const tbb::blocked_range<size_t>& r) {
@@ -255,9 +268,9 @@ VisibilityResult FilterVisibility(const ProjectedPoints& pts, const VisibilityOp
       pu[k] = pts.u[order[k]]; pv[k] = pts.v[order[k]]; prange[k] = pts.range[order[k]];
     }
   });
-  // One grid for all passes: removed points are skipped by the queries. Built on points already
-  // in cell order, its cell order is the identity (cell c holds indices [Start(c), Start(c+1))).
-  const ImageKnn knn(pu, pv, {});
+  // One grid for all passes: removed points are skipped by the queries. Over the permuted points
+  // its cell order is the identity (cell c holds indices [Start(c), Start(c + 1))).
+  const ImageKnn knn = sorter.Permuted(pu, pv);
   DIMKIT_CHECK(knn.CellOrder().empty() || knn.CellOrder().back() == n - 1);
   const int nx = knn.Nx(), ny = knn.Ny();
   const float gap = static_cast<float>(o.gap_m);
