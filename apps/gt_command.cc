@@ -95,7 +95,7 @@ GtRunSummary RunGt(const GtRunArgs& a, std::ostream& out) {
     gt::ImageGt g = gt::ComputeImageGt(lidar.get(), *cams[k], a.options, a.report);
     const fs::path dir = fs::path(a.out) / im.id;
     io::WriteFloatGeoTiff((dir / "depth.tif").string(), g.dense.value);
-    io::WriteFloatGeoTiff((dir / "depth_sparse.tif").string(), g.sparse.value);
+    io::WriteFloatGeoTiff((dir / "depth_sparse.tif").string(), g.sparse.Cropped());
     io::WriteImage8((dir / "source.tif").string(), g.dense.source);
     g.stats["image"] = im.id;
     g.stats["seconds"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();

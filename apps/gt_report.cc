@@ -100,16 +100,20 @@ GtQuality EvaluateGtAgainstTruth(const gt::ImageGt& g, const Camera& camera, con
     if (kind[i] == 1) { ++q.hidden; q.hidden_removed += !g.visibility.keep[i]; }
     if (kind[i] == 2) { ++q.visible; q.visible_kept += g.visibility.keep[i]; }
   }
-  for (int32_t i : g.sparse.index.Vector())
-    if (i >= 0) { ++q.sparse_selected; q.sparse_hidden += kind[i] == 1; }
+  for (int v = 0; v < g.sparse.ImageHeight(); ++v)
+    for (int u = 0; u < g.sparse.ImageWidth(); ++u)
+      if (const int32_t i = g.sparse.IndexAt(u, v); i >= 0) { ++q.sparse_selected; q.sparse_hidden += kind[i] == 1; }
   q.dense = Dense(g.dense.value, depth, seen);
   // The naive peer: nearest point per pixel, no visibility filter, no front-surface test.
   const std::vector<uint8_t> all(n, 1);
   gt::SelectionOptions zo = o.selection;
   zo.window_radius_px = 0;
-  const gt::SparseDepth zb = gt::SelectClosest(g.points, all, camera.Width(), camera.Height(), g.pixel_angle, zo);
-  for (int32_t i : zb.index.Vector())
-    if (i >= 0) { ++q.zbuffer_selected; q.zbuffer_hidden += kind[i] == 1; }
+  // Same margin as the GT, so both are densified up to the image border.
+  const gt::SparseDepth zb = gt::SelectClosest(g.points, all, camera.Width(), camera.Height(), g.pixel_angle, zo,
+                                               g.sparse.margin);
+  for (int v = 0; v < zb.ImageHeight(); ++v)
+    for (int u = 0; u < zb.ImageWidth(); ++u)
+      if (const int32_t i = zb.IndexAt(u, v); i >= 0) { ++q.zbuffer_selected; q.zbuffer_hidden += kind[i] == 1; }
   q.zbuffer_dense = Dense(gt::Densify(g.points, zb, g.pixel_angle, camera.ValueIsHeight(), o.densify).value, depth, seen);
   return q;
 }

@@ -25,16 +25,19 @@ using Delaunay = CGAL::Delaunay_triangulation_2<Kernel, Tds>;
 DenseDepth Densify(const ProjectedPoints& p, const SparseDepth& s, double pixel_angle,
                    bool value_is_height, const DensifyOptions& o) {
   o.Check();
-  const int w = s.value.Width(), h = s.value.Height();
+  // The output covers the image; the sites include the selection's margin, so that triangles
+  // reach the image border.
+  const int w = s.ImageWidth(), h = s.ImageHeight(), m = s.margin;
+  const int ext_w = s.value.Width(), ext_h = s.value.Height();
   DenseDepth d{DepthMap(w, h, kInvalidDepth), Raster<uint8_t>(w, h, 0)};
   // The kept points copied out in pixel order, so that the triangles' vertices (CGAL hands out
   // faces roughly in its spatially sorted insertion order) are near each other in memory; the
   // projected points themselves are in Lidar order, where every vertex would be a cache miss.
   struct Site { float u, v, range, value; };
   std::vector<Site> site;
-  ReserveHuge(&site, static_cast<size_t>(w) * h / 2);
-  for (int v = 0; v < h; ++v)
-    for (int u = 0; u < w; ++u) {
+  ReserveHuge(&site, static_cast<size_t>(ext_w) * ext_h / 2);
+  for (int v = 0; v < ext_h; ++v)
+    for (int u = 0; u < ext_w; ++u) {
       const int32_t i = s.index.At(u, v);
       if (i >= 0) site.push_back({p.u[i], p.v[i], p.range[i], p.value[i]});
     }
@@ -42,7 +45,7 @@ DenseDepth Densify(const ProjectedPoints& p, const SparseDepth& s, double pixel_
   if (n_sites < 3) {
     for (int v = 0; v < h; ++v)
       for (int u = 0; u < w; ++u)
-        if (s.index.At(u, v) >= 0) { d.value.At(u, v) = s.value.At(u, v); d.source.At(u, v) = 1; ++d.lidar_pixels; }
+        if (s.IndexAt(u, v) >= 0) { d.value.At(u, v) = s.value.At(u + m, v + m); d.source.At(u, v) = 1; ++d.lidar_pixels; }
     return d;
   }
 
@@ -50,7 +53,7 @@ DenseDepth Densify(const ProjectedPoints& p, const SparseDepth& s, double pixel_
   // would understate it (scan lines and overlapping strips put points close in pairs).
   double limit = o.max_edge_px;
   if (limit <= 0) {
-    const double spacing = std::sqrt(static_cast<double>(w) * h / n_sites);
+    const double spacing = std::sqrt(static_cast<double>(ext_w) * ext_h / n_sites);
     limit = std::max(2.0, 3.0 * spacing);
   }
   d.max_edge_px = limit;
@@ -149,8 +152,8 @@ DenseDepth Densify(const ProjectedPoints& p, const SparseDepth& s, double pixel_
   // which on a tilted roof is centimetres); isolated points give their own value.
   for (int v = 0; v < h; ++v)
     for (int u = 0; u < w; ++u)
-      if (s.index.At(u, v) >= 0) {
-        if (!IsValid(d.value.At(u, v))) d.value.At(u, v) = s.value.At(u, v);
+      if (s.IndexAt(u, v) >= 0) {
+        if (!IsValid(d.value.At(u, v))) d.value.At(u, v) = s.value.At(u + m, v + m);
         d.source.At(u, v) = 1;
       }
   for (uint8_t c : d.source.Vector()) { d.lidar_pixels += c == 1; d.interpolated_pixels += c == 2; }

@@ -1,6 +1,7 @@
 #include "gt/pipeline.h"
 
 #include <chrono>
+#include <cmath>
 
 namespace dimkit::gt {
 namespace {
@@ -29,7 +30,9 @@ ImageGt ComputeImageGt(PointStream* lidar, const Camera& cam, const GtOptions& o
   g.visibility = FilterVisibility(g.points, o.visibility);
   const double t_visibility = Since(t);
   t = std::chrono::steady_clock::now();
-  g.sparse = SelectClosest(g.points, g.visibility.keep, cam.Width(), cam.Height(), g.pixel_angle, o.selection);
+  // The selection extends over the reprojection margin: triangles then reach the image border.
+  g.sparse = SelectClosest(g.points, g.visibility.keep, cam.Width(), cam.Height(), g.pixel_angle, o.selection,
+                           static_cast<int>(std::floor(o.reproject.margin_px)));
   const double t_select = Since(t);
   t = std::chrono::steady_clock::now();
   g.dense = Densify(g.points, g.sparse, g.pixel_angle, cam.ValueIsHeight(), o.densify);

@@ -39,6 +39,30 @@ TEST(Densify, TiltedPlaneIsExactWithInverseDepth) {
   EXPECT_GT(checked, 20000);
 }
 
+// Points in a margin around the image are triangulated with the rest: with a margin the dense GT
+// reaches every border pixel, without it the outermost band stays empty.
+TEST(Densify, MarginPointsCarryTrianglesToTheBorder) {
+  std::mt19937 rng(4);
+  std::uniform_real_distribution<float> jitter(-0.5f, 0.5f);
+  ProjectedPoints p;  // a jittered 2 px grid from 8 px outside the image
+  for (int y = -4; y < 44; ++y)
+    for (int x = -4; x < 54; ++x) p.Push(2 * x + jitter(rng), 2 * y + jitter(rng), 50, 50, 2);
+  const std::vector<uint8_t> keep(p.Size(), 1);
+  auto border_valid = [&](int margin) {
+    const SparseDepth s = SelectClosest(p, keep, 100, 80, 1e-3, SelectionOptions(), margin);
+    EXPECT_EQ(s.ImageWidth(), 100);
+    EXPECT_EQ(s.Cropped().Height(), 80);
+    const DenseDepth d = Densify(p, s, 1e-3, false, DensifyOptions());
+    EXPECT_EQ(d.value.Width(), 100);
+    int n = 0;
+    for (int u = 0; u < 100; ++u) n += IsValid(d.value.At(u, 0)) + IsValid(d.value.At(u, 79));
+    for (int v = 0; v < 80; ++v) n += IsValid(d.value.At(0, v)) + IsValid(d.value.At(99, v));
+    return n;
+  };
+  EXPECT_EQ(border_valid(8), 360);
+  EXPECT_LT(border_valid(0), 330);
+}
+
 // Two surfaces side by side, 10 m apart in depth: no pixel may take a value in between.
 TEST(Densify, NoTriangleBridgesADiscontinuity) {
   std::mt19937 rng(4);
