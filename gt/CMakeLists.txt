@@ -9,6 +9,7 @@ dimkit_add_library(dimkit_gt
     reproject.cc
     selection.cc
     visibility.cc
+    walls.cc
   PUBLIC_DEPS
     dimkit_core
     nlohmann_json::nlohmann_json

@@ -29,6 +29,12 @@ struct VisibilityOptions {
   double gap_m = 0.2;
   double surround_deg = 220;
   bool guards = true;               // false = Biasutti's score alone (for comparisons)
+  // 2.5-D walls (docs/gt.md), after the passes: airborne Lidar samples roofs, not facades, yet
+  // facades hide the ground behind them. Every roof-edge point stands on a vertical column; a
+  // point whose pixel lies on a column's image where the column is higher than the point by
+  // more than gap_m is behind that wall. Vegetation (LAS classes 3-5) stands on no column.
+  bool walls = true;
+  double wall_min_height_m = 1.0;   // an edge: something this much lower next to the point, toward the column's foot
   void Check() const;
 };
 

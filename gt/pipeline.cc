@@ -28,11 +28,16 @@ ImageGt ComputeImageGt(PointStream* lidar, const Camera& cam, const GtOptions& o
   g.pixel_angle = PixelAngle(cam);
   t = std::chrono::steady_clock::now();
   g.visibility = FilterVisibility(g.points, o.visibility);
+  const int margin = static_cast<int>(std::floor(o.reproject.margin_px));
+  if (o.visibility.guards && o.visibility.walls) {
+    g.walls = RemoveBehindWalls(g.points, cam, cam.Width(), cam.Height(), margin, o.visibility, &g.visibility.keep);
+    g.visibility.kept -= g.walls.removed;
+    g.visibility.removed += g.walls.removed;
+  }
   const double t_visibility = Since(t);
   t = std::chrono::steady_clock::now();
   // The selection extends over the reprojection margin: triangles then reach the image border.
-  g.sparse = SelectClosest(g.points, g.visibility.keep, cam.Width(), cam.Height(), g.pixel_angle, o.selection,
-                           static_cast<int>(std::floor(o.reproject.margin_px)));
+  g.sparse = SelectClosest(g.points, g.visibility.keep, cam.Width(), cam.Height(), g.pixel_angle, o.selection, margin);
   const double t_select = Since(t);
   t = std::chrono::steady_clock::now();
   g.dense = Densify(g.points, g.sparse, g.pixel_angle, cam.ValueIsHeight(), o.densify);
@@ -49,7 +54,10 @@ ImageGt ComputeImageGt(PointStream* lidar, const Camera& cam, const GtOptions& o
                      {"outliers", g.reproject.outliers}, {"projected", g.reproject.projected},
                      {"seconds", t_reproject}}},
       {"visibility", {{"kept", g.visibility.kept}, {"removed_as_hidden", g.visibility.removed},
-                      {"passes", passes}, {"seconds", t_visibility}}},
+                      {"passes", passes},
+                      {"walls", {{"edge_points", g.walls.edge_points}, {"removed", g.walls.removed},
+                                 {"seconds", g.walls.seconds}}},
+                      {"seconds", t_visibility}}},
       {"selection", {{"candidates", g.sparse.candidates}, {"selected", g.sparse.selected},
                      {"behind_front_surface", g.sparse.behind_front}, {"seconds", t_select}}},
       {"densify", {{"triangles", g.dense.triangles}, {"kept", g.dense.kept_triangles},

@@ -1,4 +1,5 @@
-// The GT of one image: reprojection -> visibility -> closest-to-camera selection -> densification.
+// The GT of one image: reprojection -> visibility (passes, walls) -> closest-to-camera selection ->
+// densification.
 #pragma once
 
 #include <string>
@@ -13,13 +14,15 @@
 #include "gt/reproject.h"
 #include "gt/selection.h"
 #include "gt/visibility.h"
+#include "gt/walls.h"
 
 namespace dimkit::gt {
 
 struct ImageGt {
   ProjectedPoints points;
   ReprojectStats reproject;
-  VisibilityResult visibility;
+  VisibilityResult visibility;  // keep: after the passes and the wall test
+  WallStats walls;
   SparseDepth sparse;
   DenseDepth dense;
   double pixel_angle = 0;
