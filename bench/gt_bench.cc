@@ -1,5 +1,6 @@
 // GT speed and memory (issue: 10 M Lidar points into one 6000 x 4000 pinhole image, reprojection
 // + all visibility passes + densification < 10 s on 2 cores, peak < 2 GB; scaling 1 M -> 10 M).
+// "visibility" includes the wall test, also shown alone.
 //
 // Points are drawn on a procedural city heightfield (20 m blocks, buildings 0-30 m) under a
 // nadir camera at 600 m (f = 6000 px, 10 cm GSD), so perspective produces real occlusions. Each
@@ -31,7 +32,7 @@ double Height(double x, double y) {
 }
 
 struct Figures {
-  double reproject, visibility, select, densify, total, zbuffer;
+  double reproject, visibility, walls, select, densify, total, zbuffer;
   int passes;
   long peak_mb;
 };
@@ -61,7 +62,7 @@ Figures RunOnce(size_t n) {
   if (getenv("GT_BENCH_PASSES")) for (const auto& p : g.visibility.passes) std::fprintf(stderr, "pass: evaluated %lu searched %lu removed %lu %.2fs\n", (unsigned long)p.evaluated, (unsigned long)p.searched, (unsigned long)p.removed, p.seconds);
   struct rusage ru {};
   getrusage(RUSAGE_SELF, &ru);
-  return {g.stats["reproject"]["seconds"], g.stats["visibility"]["seconds"],
+  return {g.stats["reproject"]["seconds"], g.stats["visibility"]["seconds"], g.walls.seconds,
           g.stats["selection"]["seconds"], g.stats["densify"]["seconds"], total, zbuffer,
           static_cast<int>(g.visibility.passes.size()), ru.ru_maxrss / 1024};
 }
@@ -95,15 +96,15 @@ int main(int argc, char** argv) {
   }
   const int runs = argc > 2 ? std::stoi(argv[2]) : 3;
   std::printf("gt_bench: one 6000x4000 nadir image, medians of %d runs (seconds)\n", runs);
-  std::printf("%9s %9s %10s %8s %8s %8s | %9s %6s %8s\n", "points", "reproject", "visibility",
-              "select", "densify", "total", "z-buffer", "passes", "peak MB");
+  std::printf("%9s %9s %10s %8s %8s %8s %8s | %9s %6s %8s\n", "points", "reproject", "visibility",
+              "(walls)", "select", "densify", "total", "z-buffer", "passes", "peak MB");
   for (size_t m : sizes) {
     std::vector<Figures> all;
     for (int r = 0; r < runs; ++r) all.push_back(InChild(m * 1000000));
     std::sort(all.begin(), all.end(), [](const Figures& a, const Figures& b) { return a.total < b.total; });
     const Figures& f = all[all.size() / 2];
-    std::printf("%8zuM %9.2f %10.2f %8.2f %8.2f %8.2f | %9.2f %6d %8ld\n", m, f.reproject, f.visibility,
-                f.select, f.densify, f.total, f.zbuffer, f.passes, f.peak_mb);
+    std::printf("%8zuM %9.2f %10.2f %8.2f %8.2f %8.2f %8.2f | %9.2f %6d %8ld\n", m, f.reproject, f.visibility,
+                f.walls, f.select, f.densify, f.total, f.zbuffer, f.passes, f.peak_mb);
   }
   return 0;
 }

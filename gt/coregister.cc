@@ -115,7 +115,34 @@ bool Triangulate(const std::vector<std::pair<const PinholeCamera*, Eigen::Vector
   Eigen::JacobiSVD<Eigen::MatrixXd> svd(A, Eigen::ComputeFullV);
   const Eigen::Vector4d h = svd.matrixV().col(3);
   if (std::abs(h[3]) < 1e-12) return false;
-  *X = h.head<3>() / h[3] + origin;
+  Eigen::Vector3d L = h.head<3>() / h[3];  // local coordinates
+  // The DLT minimises an algebraic error; a few Gauss-Newton steps on the reprojection error in
+  // pixels give the maximum-likelihood point under equal pixel noise (numeric Jacobian: the
+  // cameras' distortion models differ).
+  auto residuals = [&](const Eigen::Vector3d& Y, Eigen::VectorXd* r) {
+    r->resize(2 * obs.size());
+    for (size_t i = 0; i < obs.size(); ++i) {
+      Eigen::Vector3d uvd;
+      if (!obs[i].first->Project(Y + origin, &uvd)) return false;
+      (*r)[2 * i] = uvd.x() - obs[i].second.x();
+      (*r)[2 * i + 1] = uvd.y() - obs[i].second.y();
+    }
+    return true;
+  };
+  Eigen::VectorXd r, rp;
+  for (int it = 0; it < 10 && residuals(L, &r); ++it) {
+    Eigen::MatrixXd J(r.size(), 3);
+    for (int k = 0; k < 3; ++k) {
+      Eigen::Vector3d Y = L;
+      Y[k] += 1e-4;
+      if (!residuals(Y, &rp)) return false;
+      J.col(k) = (rp - r) / 1e-4;
+    }
+    const Eigen::Vector3d step = J.colPivHouseholderQr().solve(-r);
+    L += step;
+    if (step.norm() < 1e-7) break;
+  }
+  *X = L + origin;
   return true;
 }
 

@@ -86,6 +86,19 @@ WallStats RemoveBehindWalls(const ProjectedPoints& p, const Camera& cam, int wid
     if ((*keep)[i] && cell_of(p.u[i], p.v[i], &x, &y)) low.At(x, y) = std::min(low.At(x, y), z[i]);
   }
 
+  // Lowest point within 4 cells (the probes reach 3.2): a point above that by less than the drop
+  // is no edge, and is passed over before any camera call (most roof points).
+  Raster<float> near_low(cw, ch, std::numeric_limits<float>::infinity());
+  {
+    Raster<float> rows(cw, ch, std::numeric_limits<float>::infinity());
+    for (int y = 0; y < ch; ++y)
+      for (int x = 0; x < cw; ++x)
+        for (int d = std::max(0, x - 4); d <= std::min(cw - 1, x + 4); ++d) rows.At(x, y) = std::min(rows.At(x, y), low.At(d, y));
+    for (int y = 0; y < ch; ++y)
+      for (int x = 0; x < cw; ++x)
+        for (int d = std::max(0, y - 4); d <= std::min(ch - 1, y + 4); ++d) near_low.At(x, y) = std::min(near_low.At(x, y), rows.At(x, d));
+  }
+
   Raster<float> wall(w, h, -std::numeric_limits<float>::infinity());
   std::atomic<uint64_t> edges{0};
   const float drop = static_cast<float>(o.wall_min_height_m);
@@ -93,6 +106,10 @@ WallStats RemoveBehindWalls(const ProjectedPoints& p, const Camera& cam, int wid
     uint64_t my_edges = 0;
     for (size_t i = a; i < b; ++i) {
       if (!(*keep)[i] || IsVegetation(p.cls[i]) || z[i] - floor_z < drop) continue;
+      {
+        int x, y;
+        if (!cell_of(p.u[i], p.v[i], &x, &y) || near_low.At(x, y) >= z[i] - drop) continue;
+      }
       const Eigen::Vector3d top = cam.Unproject(p.u[i], p.v[i], p.value[i]);
       Eigen::Vector3d foot_w = top, foot;
       foot_w.z() = floor_z;
