@@ -57,6 +57,7 @@ DenseDepth Densify(const ProjectedPoints& p, const SparseDepth& s, double pixel_
     limit = std::max(2.0, 3.0 * spacing);
   }
   d.max_edge_px = limit;
+  const double rim = o.rim_spacings * std::sqrt(static_cast<double>(ext_w) * ext_h / n_sites);
   const double slope = std::tan(o.max_incidence_deg * M_PI / 180.0);
   const double min_sin = std::sin(o.min_angle_deg * M_PI / 180.0);
 
@@ -118,13 +119,28 @@ DenseDepth Densify(const ProjectedPoints& p, const SparseDepth& s, double pixel_
         if (std::abs(r[a] - r[b]) > slope * footprint + o.jump_tolerance_m) jump = true;
       }
       const double longest = std::max({len[0], len[1], len[2]});
-      if (longest > limit) { c.lng += counted; continue; }
-      if (jump) { c.jump += counted; continue; }
-      const double area2 = std::abs((x[1] - x[0]) * (y[2] - y[0]) - (x[2] - x[0]) * (y[1] - y[0]));
-      // Smallest angle's sine = 2 area / (product of the two longest edges).
-      std::sort(len, len + 3);
-      if (area2 / (len[1] * len[2]) < min_sin) { c.sliver += counted; continue; }
-      c.kept += counted;
+      // Long triangles and slivers on one surface (no jump) still fill their pixels within
+      // `rim` of a vertex: those pixels are as near a Lidar point as any in a kept triangle.
+      bool rim_only = false;
+      if (longest > limit) {
+        c.lng += counted;
+        if (jump || rim <= 0) continue;
+        rim_only = true;
+      } else if (jump) {
+        c.jump += counted;
+        continue;
+      } else {
+        const double area2 = std::abs((x[1] - x[0]) * (y[2] - y[0]) - (x[2] - x[0]) * (y[1] - y[0]));
+        // Smallest angle's sine = 2 area / (product of the two longest edges).
+        std::sort(len, len + 3);
+        if (area2 / (len[1] * len[2]) < min_sin) {
+          c.sliver += counted;
+          if (rim <= 0) continue;
+          rim_only = true;
+        } else {
+          c.kept += counted;
+        }
+      }
       // Rasterise: pixel centres inside the triangle (barycentric), inverse depth for pinhole.
       const int v0 = std::max(0, static_cast<int>(std::ceil(std::min({y[0], y[1], y[2]}))));
       const int v1 = std::min(h - 1, static_cast<int>(std::floor(std::max({y[0], y[1], y[2]}))));
@@ -135,6 +151,11 @@ DenseDepth Densify(const ProjectedPoints& p, const SparseDepth& s, double pixel_
           const double l1 = ((y[2] - y[0]) * (u - x[2]) + (x[0] - x[2]) * (v - y[2])) / det;
           const double l2 = 1 - l0 - l1;
           if (l0 < -1e-9 || l1 < -1e-9 || l2 < -1e-9) continue;
+          if (rim_only) {
+            double near2 = 1e300;
+            for (int k = 0; k < 3; ++k) near2 = std::min(near2, (u - x[k]) * (u - x[k]) + (v - y[k]) * (v - y[k]));
+            if (near2 > rim * rim) continue;
+          }
           double value;
           if (value_is_height) value = l0 * val[0] + l1 * val[1] + l2 * val[2];
           else value = 1.0 / (l0 / val[0] + l1 / val[1] + l2 / val[2]);

@@ -35,6 +35,7 @@ void DensifyOptions::Check() const {
   DIMKIT_REQUIRE(max_incidence_deg >= 0 && max_incidence_deg < 90, "--max-edge-incidence: expected [0, 90) degrees");
   DIMKIT_REQUIRE(jump_tolerance_m >= 0, "--jump-tolerance: expected metres >= 0");
   DIMKIT_REQUIRE(min_angle_deg >= 0 && min_angle_deg < 60, "--min-angle: expected [0, 60) degrees");
+  DIMKIT_REQUIRE(rim_spacings >= 0 && rim_spacings <= 3, "--rim: expected 0 to 3 point spacings, got ", rim_spacings);
 }
 
 void GtOptions::Check() const {
@@ -57,7 +58,8 @@ nlohmann::json GtOptions::ToJson() const {
                          {"front_tolerance_m", selection.front_tolerance_m},
                          {"max_incidence_deg", selection.max_incidence_deg}}},
           {"densify", {{"max_edge_px", densify.max_edge_px}, {"max_incidence_deg", densify.max_incidence_deg},
-                       {"jump_tolerance_m", densify.jump_tolerance_m}, {"min_angle_deg", densify.min_angle_deg}}}};
+                       {"jump_tolerance_m", densify.jump_tolerance_m}, {"min_angle_deg", densify.min_angle_deg},
+                       {"rim_spacings", densify.rim_spacings}}}};
 }
 
 }  // namespace dimkit::gt

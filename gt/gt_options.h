@@ -50,6 +50,10 @@ struct DensifyOptions {
   double max_incidence_deg = 80;    // steeper depth change along an edge = a discontinuity
   double jump_tolerance_m = 0.15;   // plus this, for noise
   double min_angle_deg = 3;         // smaller angle = sliver, rejected
+  // Long triangles and slivers without a jump fill only their pixels within this many mean point
+  // spacings of a vertex (0 = not at all: on the default scene 0.75 adds 0.5 % coverage and
+  // 0.1 % of pixels off by more than 0.5 m, near thin objects between two ground points).
+  double rim_spacings = 0;
   void Check() const;
 };
 

@@ -63,6 +63,37 @@ TEST(Densify, MarginPointsCarryTrianglesToTheBorder) {
   EXPECT_LT(border_valid(0), 330);
 }
 
+// A plane with a 20 px hole in its points: the hole's triangles are too long. With a rim they
+// fill the pixels near their vertices, never the hole's middle; without, nothing of the hole.
+TEST(Densify, RimFillsOnlyNearVertices) {
+  ProjectedPoints p;
+  for (int y = 0; y < 60; y += 2)
+    for (int x = 0; x < 80; x += 2)
+      if (std::hypot(x - 40, y - 30) > 10) p.Push(x + 0.3f, y + 0.3f, 50, 50, 2);
+  const std::vector<uint8_t> keep(p.Size(), 1);
+  const SparseDepth s = SelectClosest(p, keep, 80, 60, 1e-3, SelectionOptions());
+  DensifyOptions o;
+  const DenseDepth none = Densify(p, s, 1e-3, false, o);
+  o.rim_spacings = 1.0;
+  const DenseDepth rim = Densify(p, s, 1e-3, false, o);
+  int hole_none = 0, hole_rim = 0;
+  for (int y = 0; y < 60; ++y)
+    for (int x = 0; x < 80; ++x) {
+      const double r = std::hypot(x - 40.3, y - 30.3);
+      if (r >= 9.5) continue;
+      hole_none += IsValid(none.value.At(x, y));
+      hole_rim += IsValid(rim.value.At(x, y));
+      if (r < 7) {
+        EXPECT_FALSE(IsValid(rim.value.At(x, y))) << x << "," << y;  // > 2 px from any point
+      }
+      if (IsValid(rim.value.At(x, y))) {
+        EXPECT_NEAR(rim.value.At(x, y), 50, 1e-4);
+      }
+    }
+  EXPECT_EQ(hole_none, 0);
+  EXPECT_GT(hole_rim, 20);
+}
+
 // Two surfaces side by side, 10 m apart in depth: no pixel may take a value in between.
 TEST(Densify, NoTriangleBridgesADiscontinuity) {
   std::mt19937 rng(4);
