@@ -95,7 +95,6 @@ GtQuality EvaluateGtAgainstTruth(const gt::ImageGt& g, const Camera& camera, con
     const bool behind = camera.ValueIsHeight() ? uvd.z() < tmin - 0.2 : uvd.z() > tmax + 0.2;
     if (behind) kind[i] = 1;
     else if (near) kind[i] = 2;
-    if (getenv("HIDDBG") && behind && g.visibility.keep[i]) fprintf(stderr, "HID %s %.1f %.1f %.2f cls %d\n", id.c_str(), uvd.x(), uvd.y(), uvd.z() - tmax, g.points.cls[i]);
   }
   for (size_t i = 0; i < n; ++i) {
     if (kind[i] == 1) { ++q.hidden; q.hidden_removed += !g.visibility.keep[i]; }
