@@ -146,6 +146,39 @@ bool Triangulate(const std::vector<std::pair<const PinholeCamera*, Eigen::Vector
   return true;
 }
 
+// The least-squares point on the horizontal plane z = height (world), from a start point:
+// Gauss-Newton on the pixel residuals over x, y.
+bool TriangulateAtHeight(const std::vector<std::pair<const PinholeCamera*, Eigen::Vector2d>>& obs,
+                         double height, Eigen::Vector3d* X) {
+  Eigen::Vector2d xy = X->head<2>();
+  auto residuals = [&](const Eigen::Vector2d& p, Eigen::VectorXd* r) {
+    r->resize(2 * obs.size());
+    for (size_t i = 0; i < obs.size(); ++i) {
+      Eigen::Vector3d uvd;
+      if (!obs[i].first->Project({p.x(), p.y(), height}, &uvd)) return false;
+      (*r)[2 * i] = uvd.x() - obs[i].second.x();
+      (*r)[2 * i + 1] = uvd.y() - obs[i].second.y();
+    }
+    return true;
+  };
+  Eigen::VectorXd r, rp;
+  for (int it = 0; it < 10; ++it) {
+    if (!residuals(xy, &r)) return false;
+    Eigen::MatrixXd J(r.size(), 2);
+    for (int k = 0; k < 2; ++k) {
+      Eigen::Vector2d q = xy;
+      q[k] += 1e-4;
+      if (!residuals(q, &rp)) return false;
+      J.col(k) = (rp - r) / 1e-4;
+    }
+    const Eigen::Vector2d step = J.colPivHouseholderQr().solve(-r);
+    xy += step;
+    if (step.norm() < 1e-7) break;
+  }
+  *X = {xy.x(), xy.y(), height};
+  return true;
+}
+
 struct TieObservation {
   size_t image;
   double u, v;
@@ -603,7 +636,10 @@ std::vector<std::unique_ptr<Camera>> Coregister(
     }
     Eigen::Vector3d X;
     if (!Triangulate(obs, origin, &X)) continue;
-    report.check_points.push_back({g.id, static_cast<int>(obs.size()), X.x() - g.x, X.y() - g.y, X.z() - g.z});
+    Eigen::Vector3d H = X;
+    if (!TriangulateAtHeight(obs, g.z, &H)) H = {g.x, g.y, g.z};
+    report.check_points.push_back({g.id, static_cast<int>(obs.size()), X.x() - g.x, X.y() - g.y, X.z() - g.z,
+                                   H.x() - g.x, H.y() - g.y});
   }
   if (rep) *rep = report;
   return out;
@@ -624,14 +660,35 @@ nlohmann::json CoregisterReport::ToJson() const {
   json checks = json::array();
   for (const auto& c : check_points)
     checks.push_back({{"id", c.id}, {"views", c.views}, {"dx", c.dx}, {"dy", c.dy}, {"dz", c.dz},
-                      {"d", std::sqrt(c.dx * c.dx + c.dy * c.dy + c.dz * c.dz)}});
+                      {"d", std::sqrt(c.dx * c.dx + c.dy * c.dy + c.dz * c.dz)},
+                      {"dx_at_height", c.dx_at_height}, {"dy_at_height", c.dy_at_height}});
+  const CheckSummary cs = SummariseChecks();
   int flagged = 0;
   for (const auto& r : observations) flagged += r.flagged;
   return {{"dimkit", "coregister"}, {"rmse_before_px", rmse_before}, {"rmse_after_px", rmse_after},
           {"flagged", flagged}, {"converged", converged}, {"solver", solver_brief},
           {"tie_points", {{"tracks", tie_tracks}, {"observations", tie_observations},
                           {"rejected", tie_rejected}, {"rmse_px", tie_rmse_px}}},
-          {"images", imgs}, {"check_points", checks}, {"observations", obs}};
+          {"images", imgs}, {"check_points", checks},
+          {"check_summary", {{"count", cs.count}, {"planimetric_rms_m", cs.planimetric_rms},
+                             {"height_rms_m", cs.height_rms},
+                             {"planimetric_at_height_rms_m", cs.planimetric_at_height_rms}}},
+          {"observations", obs}};
+}
+
+CoregisterReport::CheckSummary CoregisterReport::SummariseChecks() const {
+  CheckSummary s;
+  s.count = static_cast<int>(check_points.size());
+  if (check_points.empty()) return s;
+  for (const auto& c : check_points) {
+    s.planimetric_rms += c.dx * c.dx + c.dy * c.dy;
+    s.height_rms += c.dz * c.dz;
+    s.planimetric_at_height_rms += c.dx_at_height * c.dx_at_height + c.dy_at_height * c.dy_at_height;
+  }
+  s.planimetric_rms = std::sqrt(s.planimetric_rms / s.count);
+  s.height_rms = std::sqrt(s.height_rms / s.count);
+  s.planimetric_at_height_rms = std::sqrt(s.planimetric_at_height_rms / s.count);
+  return s;
 }
 
 std::string CoregisterReport::Markdown() const {
@@ -647,8 +704,17 @@ std::string CoregisterReport::Markdown() const {
   for (const auto& i : images)
     s << "| " << i.id << " | " << (i.adjusted ? "yes" : "no") << " | " << i.observations << " | "
       << i.rmse_before << " | " << i.rmse_after << " | " << i.note << " |\n";
-  s << "\n## Check points (triangulated from the corrected cameras)\n\n| id | views | dx m | dy m | dz m |\n|---|---:|---:|---:|---:|\n";
-  for (const auto& c : check_points) s << "| " << c.id << " | " << c.views << " | " << c.dx << " | " << c.dy << " | " << c.dz << " |\n";
+  s << "\n## Check points (triangulated from the corrected cameras)\n\n"
+       "Free: multi-view triangulation. At height: x, y with the height held at the ground point's.\n\n"
+       "| id | views | dx m | dy m | dz m | dx at height m | dy at height m |\n|---|---:|---:|---:|---:|---:|---:|\n";
+  for (const auto& c : check_points)
+    s << "| " << c.id << " | " << c.views << " | " << c.dx << " | " << c.dy << " | " << c.dz << " | "
+      << c.dx_at_height << " | " << c.dy_at_height << " |\n";
+  if (!check_points.empty()) {
+    const CheckSummary cs = SummariseChecks();
+    s << "\nRMS: planimetric " << cs.planimetric_rms << " m, height " << cs.height_rms
+      << " m (free); planimetric at the known height " << cs.planimetric_at_height_rms << " m.\n";
+  }
   s << "\n## Flagged observations (|d| > the flag threshold after adjustment)\n\n";
   int flagged = 0;
   for (const auto& r : observations)

@@ -76,7 +76,11 @@ struct ImageReport {
 struct CheckPointError {
   std::string id;
   int views = 0;
-  double dx = 0, dy = 0, dz = 0;      // triangulated - ground, metres
+  double dx = 0, dy = 0, dz = 0;      // free multi-view triangulation - ground, metres
+  // Planimetric error of the triangulation with the height held at the ground point's (Lidar)
+  // height: what registration error moves the GT by, without the height noise of a short-base
+  // intersection leaking into x, y through off-nadir rays.
+  double dx_at_height = 0, dy_at_height = 0;
 };
 
 struct CoregisterReport {
@@ -86,6 +90,11 @@ struct CoregisterReport {
   double rmse_before = 0, rmse_after = 0;
   int tie_tracks = 0, tie_observations = 0, tie_rejected = 0;
   double tie_rmse_px = 0;             // after adjustment, over the kept tie observations
+  struct CheckSummary {
+    int count = 0;
+    double planimetric_rms = 0, height_rms = 0, planimetric_at_height_rms = 0;  // metres
+  };
+  CheckSummary SummariseChecks() const;
   std::string solver_brief;
   bool converged = false;
   nlohmann::json ToJson() const;

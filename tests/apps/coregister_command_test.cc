@@ -71,13 +71,22 @@ TEST(Coregister, RecoversTheTrueCamerasOfASyntheticScene) {
     // Image RMSE per coordinate of the GCP observations.
     EXPECT_LE(rep["images"][i]["rmse_after_px"].get<double>() / std::sqrt(2.0), 0.45);
   }
-  // Check points, triangulated from 3-5 views at B/H 0.1 with 0.3 px noise: their height is only
-  // good to ~0.25 m, which leaks into XY along the rays, so a per-point 0.5 GSD bound is below
-  // the noise floor. The planimetric RMS over the check points must stay within 0.75 GSD.
-  double s2 = 0;
-  for (const auto& c : rep["check_points"]) s2 += std::pow(c["dx"].get<double>(), 2) + std::pow(c["dy"].get<double>(), 2);
+  // Check points. With the height held at the ground point's (the Lidar is the height reference)
+  // every point's planimetric error is within 0.5 GSD. The free triangulation from 3-5 views at
+  // B/H 0.1 with 0.3 px noise has heights good to ~0.25 m only, which leak into x, y along
+  // off-nadir rays: its planimetric RMS must stay within 0.75 GSD.
   ASSERT_GT(rep["check_points"].size(), 2u);
-  EXPECT_LE(std::sqrt(s2 / rep["check_points"].size()), 0.75 * *given.gsd);
+  double s2 = 0, s2h = 0;
+  for (const auto& c : rep["check_points"]) {
+    s2 += std::pow(c["dx"].get<double>(), 2) + std::pow(c["dy"].get<double>(), 2);
+    const double at_height = std::hypot(c["dx_at_height"].get<double>(), c["dy_at_height"].get<double>());
+    EXPECT_LE(at_height, 0.5 * *given.gsd) << c["id"];
+    s2h += at_height * at_height;
+  }
+  const double n = static_cast<double>(rep["check_points"].size());
+  EXPECT_LE(std::sqrt(s2 / n), 0.75 * *given.gsd);
+  EXPECT_NEAR(rep["check_summary"]["planimetric_at_height_rms_m"].get<double>(), std::sqrt(s2h / n), 1e-9);
+  EXPECT_NEAR(rep["check_summary"]["planimetric_rms_m"].get<double>(), std::sqrt(s2 / n), 1e-9);
 }
 
 TEST(Coregister, FlagsExactlyTheWrongObservation) {
