@@ -98,9 +98,45 @@ PoseBlock FromCamera(const PinholeCamera& c, const Eigen::Vector3d& origin) {
   return p;
 }
 
-// Linear multi-view triangulation (DLT) in local coordinates.
-bool Triangulate(const std::vector<std::pair<const PinholeCamera*, Eigen::Vector2d>>& obs,
-                 const Eigen::Vector3d& origin, Eigen::Vector3d* X) {
+using PixelObservations = std::vector<std::pair<const PinholeCamera*, Eigen::Vector2d>>;
+
+// Gauss-Newton on the pixel residuals of `obs` over N parameters, world(x) giving the point: the
+// maximum-likelihood estimate under equal pixel noise (numeric Jacobian: the cameras' distortion
+// models differ). False when the point leaves a camera's view.
+template <int N, class World>
+bool RefineOnPixels(const PixelObservations& obs, Eigen::Matrix<double, N, 1>* x, World world) {
+  using Vec = Eigen::Matrix<double, N, 1>;
+  auto residuals = [&](const Vec& p, Eigen::VectorXd* r) {
+    r->resize(2 * obs.size());
+    const Eigen::Vector3d X = world(p);
+    for (size_t i = 0; i < obs.size(); ++i) {
+      Eigen::Vector3d uvd;
+      if (!obs[i].first->Project(X, &uvd)) return false;
+      (*r)[2 * i] = uvd.x() - obs[i].second.x();
+      (*r)[2 * i + 1] = uvd.y() - obs[i].second.y();
+    }
+    return true;
+  };
+  Eigen::VectorXd r, rp;
+  for (int it = 0; it < 10; ++it) {
+    if (!residuals(*x, &r)) return false;
+    Eigen::MatrixXd J(r.size(), N);
+    for (int k = 0; k < N; ++k) {
+      Vec q = *x;
+      q[k] += 1e-4;
+      if (!residuals(q, &rp)) return false;
+      J.col(k) = (rp - r) / 1e-4;
+    }
+    const Vec step = J.colPivHouseholderQr().solve(-r);
+    *x += step;
+    if (step.norm() < 1e-7) break;
+  }
+  return true;
+}
+
+// Multi-view triangulation: linear (DLT, local coordinates), then refined on the pixel residuals
+// (the DLT minimises an algebraic error).
+bool Triangulate(const PixelObservations& obs, const Eigen::Vector3d& origin, Eigen::Vector3d* X) {
   if (obs.size() < 2) return false;
   Eigen::MatrixXd A(2 * obs.size(), 4);
   for (size_t i = 0; i < obs.size(); ++i) {
@@ -115,66 +151,16 @@ bool Triangulate(const std::vector<std::pair<const PinholeCamera*, Eigen::Vector
   Eigen::JacobiSVD<Eigen::MatrixXd> svd(A, Eigen::ComputeFullV);
   const Eigen::Vector4d h = svd.matrixV().col(3);
   if (std::abs(h[3]) < 1e-12) return false;
-  Eigen::Vector3d L = h.head<3>() / h[3];  // local coordinates
-  // The DLT minimises an algebraic error; a few Gauss-Newton steps on the reprojection error in
-  // pixels give the maximum-likelihood point under equal pixel noise (numeric Jacobian: the
-  // cameras' distortion models differ).
-  auto residuals = [&](const Eigen::Vector3d& Y, Eigen::VectorXd* r) {
-    r->resize(2 * obs.size());
-    for (size_t i = 0; i < obs.size(); ++i) {
-      Eigen::Vector3d uvd;
-      if (!obs[i].first->Project(Y + origin, &uvd)) return false;
-      (*r)[2 * i] = uvd.x() - obs[i].second.x();
-      (*r)[2 * i + 1] = uvd.y() - obs[i].second.y();
-    }
-    return true;
-  };
-  Eigen::VectorXd r, rp;
-  for (int it = 0; it < 10 && residuals(L, &r); ++it) {
-    Eigen::MatrixXd J(r.size(), 3);
-    for (int k = 0; k < 3; ++k) {
-      Eigen::Vector3d Y = L;
-      Y[k] += 1e-4;
-      if (!residuals(Y, &rp)) return false;
-      J.col(k) = (rp - r) / 1e-4;
-    }
-    const Eigen::Vector3d step = J.colPivHouseholderQr().solve(-r);
-    L += step;
-    if (step.norm() < 1e-7) break;
-  }
-  *X = L + origin;
+  Eigen::Vector3d local = h.head<3>() / h[3];
+  if (!RefineOnPixels<3>(obs, &local, [&](const Eigen::Vector3d& p) { return Eigen::Vector3d(p + origin); })) return false;
+  *X = local + origin;
   return true;
 }
 
-// The least-squares point on the horizontal plane z = height (world), from a start point:
-// Gauss-Newton on the pixel residuals over x, y.
-bool TriangulateAtHeight(const std::vector<std::pair<const PinholeCamera*, Eigen::Vector2d>>& obs,
-                         double height, Eigen::Vector3d* X) {
+// The least-squares point on the horizontal plane z = height (world), from *X as a start.
+bool TriangulateAtHeight(const PixelObservations& obs, double height, Eigen::Vector3d* X) {
   Eigen::Vector2d xy = X->head<2>();
-  auto residuals = [&](const Eigen::Vector2d& p, Eigen::VectorXd* r) {
-    r->resize(2 * obs.size());
-    for (size_t i = 0; i < obs.size(); ++i) {
-      Eigen::Vector3d uvd;
-      if (!obs[i].first->Project({p.x(), p.y(), height}, &uvd)) return false;
-      (*r)[2 * i] = uvd.x() - obs[i].second.x();
-      (*r)[2 * i + 1] = uvd.y() - obs[i].second.y();
-    }
-    return true;
-  };
-  Eigen::VectorXd r, rp;
-  for (int it = 0; it < 10; ++it) {
-    if (!residuals(xy, &r)) return false;
-    Eigen::MatrixXd J(r.size(), 2);
-    for (int k = 0; k < 2; ++k) {
-      Eigen::Vector2d q = xy;
-      q[k] += 1e-4;
-      if (!residuals(q, &rp)) return false;
-      J.col(k) = (rp - r) / 1e-4;
-    }
-    const Eigen::Vector2d step = J.colPivHouseholderQr().solve(-r);
-    xy += step;
-    if (step.norm() < 1e-7) break;
-  }
+  if (!RefineOnPixels<2>(obs, &xy, [&](const Eigen::Vector2d& p) { return Eigen::Vector3d(p.x(), p.y(), height); })) return false;
   *X = {xy.x(), xy.y(), height};
   return true;
 }
@@ -408,7 +394,7 @@ std::vector<std::unique_ptr<Camera>> Coregister(
       tie_points3.clear();
       tie_keep.clear();
       for (const Track& t : tracks) {
-        std::vector<std::pair<const PinholeCamera*, Eigen::Vector2d>> obs2;
+        PixelObservations obs2;
         std::vector<PinholeCamera> tmp;
         tmp.reserve(t.size());
         for (const auto& ob : t) {
@@ -628,7 +614,7 @@ std::vector<std::unique_ptr<Camera>> Coregister(
   // Check points: triangulated from the corrected (pinhole) cameras.
   for (const auto& g : ground) {
     if (g.role != GroundPoint::Role::kCheck) continue;
-    std::vector<std::pair<const PinholeCamera*, Eigen::Vector2d>> obs;
+    PixelObservations obs;
     for (const auto& ob : observations) {
       if (ob.id != g.id) continue;
       const auto* p = dynamic_cast<const PinholeCamera*>(out[scene.FindImage(ob.image)].get());
