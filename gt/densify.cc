@@ -113,7 +113,7 @@ DenseDepth Densify(const ProjectedPoints& p, const SparseDepth& s, double pixel_
       bool jump = false;
       for (int k = 0; k < 3; ++k) {
         const int a = k, b = (k + 1) % 3;
-        len[k] = std::hypot(x[a] - x[b], y[a] - y[b]);
+        len[k] = std::sqrt((x[a] - x[b]) * (x[a] - x[b]) + (y[a] - y[b]) * (y[a] - y[b]));  // not hypot: 5x slower, no overflow here
         // A surface tilted by up to max_incidence changes range by at most slope x footprint.
         const double footprint = std::min(r[a], r[b]) * pixel_angle * len[k];
         if (std::abs(r[a] - r[b]) > slope * footprint + o.jump_tolerance_m) jump = true;
@@ -145,10 +145,12 @@ DenseDepth Densify(const ProjectedPoints& p, const SparseDepth& s, double pixel_
       const int v0 = std::max(0, static_cast<int>(std::ceil(std::min({y[0], y[1], y[2]}))));
       const int v1 = std::min(h - 1, static_cast<int>(std::floor(std::max({y[0], y[1], y[2]}))));
       const double det = (y[1] - y[2]) * (x[0] - x[2]) + (x[2] - x[1]) * (y[0] - y[2]);
+      const double inv_det = 1 / det;
+      const double inv_val[3] = {1 / val[0], 1 / val[1], 1 / val[2]};
       for (int v = v0; v <= v1; ++v)
         for (int u = u0; u <= u1; ++u) {
-          const double l0 = ((y[1] - y[2]) * (u - x[2]) + (x[2] - x[1]) * (v - y[2])) / det;
-          const double l1 = ((y[2] - y[0]) * (u - x[2]) + (x[0] - x[2]) * (v - y[2])) / det;
+          const double l0 = ((y[1] - y[2]) * (u - x[2]) + (x[2] - x[1]) * (v - y[2])) * inv_det;
+          const double l1 = ((y[2] - y[0]) * (u - x[2]) + (x[0] - x[2]) * (v - y[2])) * inv_det;
           const double l2 = 1 - l0 - l1;
           if (l0 < -1e-9 || l1 < -1e-9 || l2 < -1e-9) continue;
           if (rim_only) {
@@ -158,7 +160,7 @@ DenseDepth Densify(const ProjectedPoints& p, const SparseDepth& s, double pixel_
           }
           double value;
           if (value_is_height) value = l0 * val[0] + l1 * val[1] + l2 * val[2];
-          else value = 1.0 / (l0 / val[0] + l1 / val[1] + l2 / val[2]);
+          else value = 1.0 / (l0 * inv_val[0] + l1 * inv_val[1] + l2 * inv_val[2]);
           d.value.At(u, v) = static_cast<float>(value);
           d.source.At(u, v) = 2;
         }
