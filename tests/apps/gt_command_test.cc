@@ -53,6 +53,32 @@ TEST(GtCommand, QualityAgainstTruthOnTheTinyScene) {
   EXPECT_EQ(info.type, "Byte");
 }
 
+// The figures on the default scene (the embedded sample's truth, true cameras). Goals:
+// hidden removed >= 98 %, visible kept >= 90 %, NMAD <= 3 cm, > 0.5 m on <= 1 %, coverage >= 95 %.
+// The bounds below are what dimkit reaches on every view (docs/gt.md says where and why the
+// first and last goals are missed by a few tenths), so that a regression fails here.
+TEST(GtCommand, QualityAgainstTruthOnTheDefaultScene) {
+  testing::ScratchDir dir;
+  apps::GtRunArgs a;
+  a.scene = std::string(DIMKIT_SOURCE_DIR) + "/data-samples/default/truth/scene.json";
+  a.out = dir.Path("gt");
+  a.report = true;
+  std::ostringstream out;
+  const apps::GtRunSummary s = apps::RunGt(a, out);
+  ASSERT_EQ(s.quality.size(), 5u);
+  for (const auto& [id, q] : s.quality) {
+    SCOPED_TRACE(id);
+    EXPECT_GE(q.HiddenRemovedPct(), 97.5);
+    EXPECT_GE(q.VisibleKeptPct(), 97.5);
+    EXPECT_LE(q.dense.nmad_m, 0.03);
+    EXPECT_LE(q.dense.over_half_m_pct, 1.0);
+    EXPECT_GE(q.dense.coverage_pct, 94.0);
+    EXPECT_LT(q.sparse_hidden * 10, q.zbuffer_hidden + 1);
+    EXPECT_LT(q.dense.over_half_m_pct, q.zbuffer_dense.over_half_m_pct);
+    EXPECT_GT(q.dense.coverage_pct, q.zbuffer_dense.coverage_pct);
+  }
+}
+
 TEST(GtCommand, BadInputsAndEmptyImages) {
   testing::ScratchDir dir;
   const std::string scene = TinyScene(dir);
