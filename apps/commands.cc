@@ -35,7 +35,7 @@ int RunDimkit(int argc, const char* const* argv, std::ostream& out, std::ostream
     CLI::App* sub = app.add_subcommand(c.name, c.summary);
     // Accepted before or after the subcommand: `dimkit --quiet gt ...` or `dimkit gt ... --quiet`.
     sub->add_flag("--quiet,-q", quiet, "no progress output on stderr");
-    c.setup(sub, &out);
+    c.setup(sub, &out, &err);
   }
   app.parse_complete_callback([&] { Progress::SetQuiet(quiet); });
   try {

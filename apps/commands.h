@@ -22,8 +22,9 @@ constexpr int kExitBadInput = 2;
 struct CommandSpec {
   const char* name;
   const char* summary;
-  // Adds flags to `sub` and sets its callback. `out` is where results go (stdout in main).
-  std::function<void(CLI::App* sub, std::ostream* out)> setup;
+  // Adds flags to `sub` and sets its callback. `out` is where results go (stdout in main), `err`
+  // where warnings go (stderr in main).
+  std::function<void(CLI::App* sub, std::ostream* out, std::ostream* err)> setup;
 };
 
 // The table of subcommands, in the order `dimkit --help` lists them.
@@ -34,12 +35,12 @@ const std::vector<CommandSpec>& Commands();
 int RunDimkit(int argc, const char* const* argv, std::ostream& out, std::ostream& err);
 
 // Subcommand registrations (one file each).
-void SetupInfo(CLI::App* sub, std::ostream* out);
-void SetupSynth(CLI::App* sub, std::ostream* out);
-void SetupDemo(CLI::App* sub, std::ostream* out);
-void SetupEval(CLI::App* sub, std::ostream* out);
-void SetupGt(CLI::App* sub, std::ostream* out);
-void SetupCoregister(CLI::App* sub, std::ostream* out);
-void SetupReport(CLI::App* sub, std::ostream* out);
+void SetupInfo(CLI::App* sub, std::ostream* out, std::ostream* err);
+void SetupSynth(CLI::App* sub, std::ostream* out, std::ostream* err);
+void SetupDemo(CLI::App* sub, std::ostream* out, std::ostream* err);
+void SetupEval(CLI::App* sub, std::ostream* out, std::ostream* err);
+void SetupGt(CLI::App* sub, std::ostream* out, std::ostream* err);
+void SetupCoregister(CLI::App* sub, std::ostream* out, std::ostream* err);
+void SetupReport(CLI::App* sub, std::ostream* out, std::ostream* err);
 
 }  // namespace dimkit::apps

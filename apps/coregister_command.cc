@@ -69,7 +69,7 @@ gt::CoregisterReport RunCoregister(const std::string& scene_path, const std::str
   return report;
 }
 
-void SetupCoregister(CLI::App* sub, std::ostream* out) {
+void SetupCoregister(CLI::App* sub, std::ostream* out, std::ostream* /*err*/) {
   struct Args {
     std::string scene, out, report;
     std::vector<std::string> freeze;

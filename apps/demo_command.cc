@@ -15,7 +15,7 @@ namespace fs = std::filesystem;
 namespace {
 // Runs one stage through the same command table users call, so the demo exercises the CLI.
 void Stage(const std::string& title, std::vector<std::string> args, std::ostream& out,
-           const std::string& capture = "") {
+           std::ostream& err, const std::string& capture = "") {
   out << "demo: " << title << ": dimkit";
   for (const auto& a : args) out << " " << a;
   out << "\n";
@@ -30,10 +30,11 @@ void Stage(const std::string& title, std::vector<std::string> args, std::ostream
     out << stage_out.str();
   }
   if (code != 0) throw Error(StrCat("demo stage '", title, "' failed: ", stage_err.str()));
+  err << stage_err.str();  // a stage's warnings
 }
 }  // namespace
 
-void SetupDemo(CLI::App* sub, std::ostream* out) {
+void SetupDemo(CLI::App* sub, std::ostream* out, std::ostream* err) {
   struct Args {
     std::string out = "dimkit-demo";
     std::string scene;
@@ -43,7 +44,7 @@ void SetupDemo(CLI::App* sub, std::ostream* out) {
   sub->add_option("--scene", a->scene,
                   "scene manifest to run on (default: the embedded sample data-samples/default, "
                   "or a freshly generated default scene when that is absent)");
-  sub->callback([a, out] {
+  sub->callback([a, out, err] {
     const fs::path o = fs::absolute(a->out);
     fs::create_directories(o);
     std::string scene = a->scene;
@@ -53,7 +54,7 @@ void SetupDemo(CLI::App* sub, std::ostream* out) {
         scene = embedded.string();
         *out << "demo: using the embedded sample " << scene << "\n";
       } else {
-        Stage("1/7 synthetic scene", {"synth", "--out", (o / "scene").string()}, *out);
+        Stage("1/7 synthetic scene", {"synth", "--out", (o / "scene").string()}, *out, *err);
         scene = (o / "scene" / "scene.json").string();
       }
     }
@@ -62,13 +63,13 @@ void SetupDemo(CLI::App* sub, std::ostream* out) {
     DIMKIT_REQUIRE(fs::exists(truth), scene, ": the demo needs a synthetic scene with its truth/ folder");
     const std::string gsd = StrCat(s.gsd.value_or(0.08));
     Stage("2/7 GT on the given (perturbed) cameras",
-          {"gt", scene, "--out", (o / "gt-given").string(), "--report", "--truth", truth}, *out);
+          {"gt", scene, "--out", (o / "gt-given").string(), "--report", "--truth", truth}, *out, *err);
     Stage("3/7 co-registration on the GCPs",
           {"coregister", scene, "--out", (o / "corrected" / "scene.json").string(), "--report", (o / "corrected").string()},
-          *out);
+          *out, *err);
     Stage("4/7 GT on the corrected cameras",
           {"gt", (o / "corrected" / "scene.json").string(), "--out", (o / "gt-corrected").string(), "--report",
-           "--truth", truth}, *out);
+           "--truth", truth}, *out, *err);
     std::vector<std::string> runs;
     for (const char* run : {"given", "corrected"})
       for (const auto& im : s.images) {
@@ -81,13 +82,13 @@ void SetupDemo(CLI::App* sub, std::ostream* out) {
                "--label", StrCat("GT ", run, " cameras"), "--tag", StrCat("cameras=", run), "--tag", "image=" + im.id,
                "--error-map", (o / "eval" / (name + "_error.png")).string(), "--error-range", "0.5",
                "--json", json},
-              *out, (o / "eval" / (name + ".txt")).string());
+              *out, *err, (o / "eval" / (name + ".txt")).string());
         runs.push_back(json);
       }
     std::vector<std::string> rep = {"report", "--out", (o / "report").string(), "--group-by", "image",
                                     "--title", "dimkit demo: Lidar GT against exact truth, before and after co-registration"};
     rep.insert(rep.end(), runs.begin(), runs.end());
-    Stage("6/7 report", rep, *out, (o / "report" / "stdout.txt").string());
+    Stage("6/7 report", rep, *out, *err, (o / "report" / "stdout.txt").string());
     *out << "demo: 7/7 done. Report: " << (o / "report" / "report.html").string() << "\n"
          << "      GT quality tables: " << (o / "gt-given" / "report.md").string() << ", "
          << (o / "gt-corrected" / "report.md").string() << "\n"

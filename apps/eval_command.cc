@@ -182,7 +182,7 @@ void RunEval(const EvalArgs& a, std::ostream& out) {
 
 }  // namespace
 
-void SetupEval(CLI::App* sub, std::ostream* out) {
+void SetupEval(CLI::App* sub, std::ostream* out, std::ostream* /*err*/) {
   auto a = std::make_shared<EvalArgs>();
   eval::EvalOptions& o = a->options;
   sub->add_option("--pred", a->pred, "predicted depth / height / disparity raster")->required();

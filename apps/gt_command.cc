@@ -46,7 +46,7 @@ std::vector<std::string> SplitIds(const std::string& s) {
   return out;
 }
 
-GtRunSummary RunGt(const GtRunArgs& a, std::ostream& out) {
+GtRunSummary RunGt(const GtRunArgs& a, std::ostream& out, std::ostream& err) {
   a.options.Check();
   const Scene scene = io::ReadScene(a.scene);
   DIMKIT_REQUIRE(!scene.lidar.empty(), a.scene, ": the scene lists no 'lidar' file");
@@ -110,7 +110,7 @@ GtRunSummary RunGt(const GtRunArgs& a, std::ostream& out) {
                   {"removed_as_hidden", g.visibility.removed},
                   {"dense_pixels", g.dense.lidar_pixels + g.dense.interpolated_pixels},
                   {"seconds", g.stats["seconds"]}, {"warnings", g.warnings}};
-    for (const auto& w : g.warnings) std::cerr << "dimkit gt: warning: image " << im.id << ": " << w << "\n";
+    for (const auto& w : g.warnings) err << "dimkit gt: warning: image " << im.id << ": " << w << "\n";
     images.push_back(entry);
     bar.Advance();
     out << "gt " << im.id << ": " << g.reproject.projected << " projected, " << g.visibility.removed
@@ -131,7 +131,7 @@ GtRunSummary RunGt(const GtRunArgs& a, std::ostream& out) {
   return result;
 }
 
-void SetupGt(CLI::App* sub, std::ostream* out) {
+void SetupGt(CLI::App* sub, std::ostream* out, std::ostream* err) {
   auto a = std::make_shared<GtRunArgs>();
   gt::GtOptions& o = a->options;
   sub->add_option("SCENE.json", a->scene, "scene manifest")->required();
@@ -155,7 +155,7 @@ void SetupGt(CLI::App* sub, std::ostream* out) {
   sub->footer("Examples:\n"
               "  dimkit gt scene/scene.json --out gt\n"
               "  dimkit gt scene/truth/scene.json --out gt-true --report   # quality against exact truth");
-  sub->callback([a, out] { RunGt(*a, *out); });
+  sub->callback([a, out, err] { RunGt(*a, *out, *err); });
 }
 
 }  // namespace dimkit::apps

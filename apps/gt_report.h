@@ -46,7 +46,8 @@ struct GtRunSummary {
   std::vector<std::pair<std::string, GtQuality>> quality;  // with --report
 };
 
-GtRunSummary RunGt(const GtRunArgs& args, std::ostream& out);
+// Results and progress lines to `out`, warnings (e.g. an image no Lidar point reaches) to `err`.
+GtRunSummary RunGt(const GtRunArgs& args, std::ostream& out, std::ostream& err);
 
 // The truth folder of a scene: `explicit_dir` if given, else <manifest dir>/truth, else the
 // manifest's own folder when it is called "truth" (truth/scene.json). "" when none.

@@ -128,7 +128,7 @@ void PrintText(const json& j, std::ostream& out, const std::string& indent = "")
 
 }  // namespace
 
-void SetupInfo(CLI::App* sub, std::ostream* out) {
+void SetupInfo(CLI::App* sub, std::ostream* out, std::ostream* /*err*/) {
   struct Args {
     std::string path;
     bool json = false;

@@ -13,7 +13,7 @@
 namespace dimkit::apps {
 namespace fs = std::filesystem;
 
-void SetupReport(CLI::App* sub, std::ostream* out) {
+void SetupReport(CLI::App* sub, std::ostream* out, std::ostream* /*err*/) {
   struct Args {
     std::string out;
     std::vector<std::string> runs;

@@ -93,7 +93,7 @@ void WriteScene(const sim::SyntheticScene& s, const fs::path& dir, double second
 
 }  // namespace
 
-void SetupSynth(CLI::App* sub, std::ostream* out) {
+void SetupSynth(CLI::App* sub, std::ostream* out, std::ostream* /*err*/) {
   struct Args {
     std::string out, config;
     int64_t seed = -1;

@@ -32,7 +32,7 @@ TEST(GtCommand, QualityAgainstTruthOnTheTinyScene) {
   a.out = dir.Path("gt");
   a.report = true;
   std::ostringstream out;
-  const apps::GtRunSummary s = apps::RunGt(a, out);
+  const apps::GtRunSummary s = apps::RunGt(a, out, out);
   ASSERT_EQ(s.quality.size(), 5u);
   for (const auto& [id, q] : s.quality) {
     SCOPED_TRACE(id);
@@ -64,7 +64,7 @@ TEST(GtCommand, QualityAgainstTruthOnTheDefaultScene) {
   a.out = dir.Path("gt");
   a.report = true;
   std::ostringstream out;
-  const apps::GtRunSummary s = apps::RunGt(a, out);
+  const apps::GtRunSummary s = apps::RunGt(a, out, out);
   ASSERT_EQ(s.quality.size(), 5u);
   for (const auto& [id, q] : s.quality) {
     SCOPED_TRACE(id);
@@ -117,6 +117,8 @@ TEST(GtCommand, BadInputsAndEmptyImages) {
   ASSERT_EQ(r.code, 0) << r.err;
   const auto summary = io::ReadJsonFile(dir.Path("o4/gt.json"));
   EXPECT_FALSE(summary["images"][0]["warnings"].empty());
+  // The warning also reaches the command's error stream (not the process's stderr directly).
+  EXPECT_NE(r.err.find("warning: image " + s.images[0].id), std::string::npos) << r.err;
   const auto info = io::ReadRasterInfo(dir.Path("o4/") + s.images[0].id + "/depth.tif");
   EXPECT_EQ(info.width, p->Width());
 }
