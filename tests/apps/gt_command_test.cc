@@ -21,29 +21,45 @@ std::string TinyScene(const testing::ScratchDir& dir) {
   return out;
 }
 
-// Quality against the exact truth of a synthetic scene (true cameras). The tiny scene is
-// coarser than the default one (16 cm GSD, 6 pts/m^2), so thresholds are a little looser than
-// the figures docs/gt.md quotes for the default scene.
-TEST(GtCommand, QualityAgainstTruthOnTheTinyScene) {
-  testing::ScratchDir dir;
-  const std::string scene = TinyScene(dir);
+// Quality bounds one view's GT must meet against the exact truth.
+struct QualityBounds {
+  double hidden_removed, visible_kept, nmad_m, over_half_m, coverage;
+  int zbuffer_factor;  // hidden points in the sparse GT x this < the z-buffer's
+  bool beats_zbuffer_dense;  // fewer pixels off by > 0.5 m and more coverage than the z-buffer
+};
+
+// `dimkit gt --report` (true cameras) into `out_dir`, every view checked against `b`.
+void ExpectQuality(const std::string& truth_scene, const std::string& out_dir, const QualityBounds& b) {
   apps::GtRunArgs a;
-  a.scene = scene + "/truth/scene.json";
-  a.out = dir.Path("gt");
+  a.scene = truth_scene;
+  a.out = out_dir;
   a.report = true;
   std::ostringstream out;
   const apps::GtRunSummary s = apps::RunGt(a, out, out);
   ASSERT_EQ(s.quality.size(), 5u);
   for (const auto& [id, q] : s.quality) {
     SCOPED_TRACE(id);
-    EXPECT_GE(q.HiddenRemovedPct(), 90.0);
-    EXPECT_GE(q.VisibleKeptPct(), 95.0);
-    EXPECT_LE(q.dense.nmad_m, 0.03);
-    EXPECT_LE(q.dense.over_half_m_pct, 2.5);
-    EXPECT_GE(q.dense.coverage_pct, 85.0);
+    EXPECT_GE(q.HiddenRemovedPct(), b.hidden_removed);
+    EXPECT_GE(q.VisibleKeptPct(), b.visible_kept);
+    EXPECT_LE(q.dense.nmad_m, b.nmad_m);
+    EXPECT_LE(q.dense.over_half_m_pct, b.over_half_m);
+    EXPECT_GE(q.dense.coverage_pct, b.coverage);
     // The filter's value: far fewer hidden points in the sparse GT than a naive z-buffer.
-    EXPECT_LT(q.sparse_hidden * 3, q.zbuffer_hidden + 1);
+    EXPECT_LT(q.sparse_hidden * b.zbuffer_factor, q.zbuffer_hidden + 1);
+    if (b.beats_zbuffer_dense) {
+      EXPECT_LT(q.dense.over_half_m_pct, q.zbuffer_dense.over_half_m_pct);
+      EXPECT_GT(q.dense.coverage_pct, q.zbuffer_dense.coverage_pct);
+    }
   }
+}
+
+// Quality against the exact truth of a synthetic scene (true cameras). The tiny scene is
+// coarser than the default one (16 cm GSD, 6 pts/m^2), so thresholds are a little looser than
+// the figures docs/gt.md quotes for the default scene.
+TEST(GtCommand, QualityAgainstTruthOnTheTinyScene) {
+  testing::ScratchDir dir;
+  const std::string scene = TinyScene(dir);
+  ExpectQuality(scene + "/truth/scene.json", dir.Path("gt"), {90.0, 95.0, 0.03, 2.5, 85.0, 3, false});
   for (const char* f : {"v00/depth.tif", "v00/depth_sparse.tif", "v00/source.tif", "v00/visibility.json",
                         "gt.json", "report.md", "report.json"})
     EXPECT_TRUE(fs::exists(dir.Path("gt/") + f)) << f;
@@ -59,24 +75,8 @@ TEST(GtCommand, QualityAgainstTruthOnTheTinyScene) {
 // first and last goals are missed by a few tenths), so that a regression fails here.
 TEST(GtCommand, QualityAgainstTruthOnTheDefaultScene) {
   testing::ScratchDir dir;
-  apps::GtRunArgs a;
-  a.scene = std::string(DIMKIT_SOURCE_DIR) + "/data-samples/default/truth/scene.json";
-  a.out = dir.Path("gt");
-  a.report = true;
-  std::ostringstream out;
-  const apps::GtRunSummary s = apps::RunGt(a, out, out);
-  ASSERT_EQ(s.quality.size(), 5u);
-  for (const auto& [id, q] : s.quality) {
-    SCOPED_TRACE(id);
-    EXPECT_GE(q.HiddenRemovedPct(), 97.5);
-    EXPECT_GE(q.VisibleKeptPct(), 97.5);
-    EXPECT_LE(q.dense.nmad_m, 0.03);
-    EXPECT_LE(q.dense.over_half_m_pct, 1.0);
-    EXPECT_GE(q.dense.coverage_pct, 94.0);
-    EXPECT_LT(q.sparse_hidden * 10, q.zbuffer_hidden + 1);
-    EXPECT_LT(q.dense.over_half_m_pct, q.zbuffer_dense.over_half_m_pct);
-    EXPECT_GT(q.dense.coverage_pct, q.zbuffer_dense.coverage_pct);
-  }
+  ExpectQuality(std::string(DIMKIT_SOURCE_DIR) + "/data-samples/default/truth/scene.json", dir.Path("gt"),
+                {97.5, 97.5, 0.03, 1.0, 94.0, 10, true});
 }
 
 TEST(GtCommand, BadInputsAndEmptyImages) {
