@@ -6,6 +6,7 @@
 // nodata to NaN on read. Integer rasters have no invalid value of their own (masks use 0).
 #pragma once
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstddef>
@@ -74,6 +75,27 @@ class Raster {
   std::vector<T> data_;
   std::optional<GeoReference> geo_;
 };
+
+// Minimum over the (2 r + 1)^2 window around each pixel, windows clipped at the border
+// (separable: rows, then columns).
+template <typename T>
+Raster<T> MinFilter(const Raster<T>& in, int r) {
+  const int w = in.Width(), h = in.Height();
+  Raster<T> rows(w, h), out(w, h);
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x) {
+      T m = in.At(x, y);
+      for (int d = std::max(0, x - r); d <= std::min(w - 1, x + r); ++d) m = std::min(m, in.At(d, y));
+      rows.At(x, y) = m;
+    }
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x) {
+      T m = rows.At(x, y);
+      for (int d = std::max(0, y - r); d <= std::min(h - 1, y + r); ++d) m = std::min(m, rows.At(x, d));
+      out.At(x, y) = m;
+    }
+  return out;
+}
 
 // Depth (metres along the optical axis) or height (metres) per pixel; NaN = no value.
 using DepthMap = Raster<float>;

@@ -12,6 +12,7 @@
 
 #include "core/error.h"
 #include "core/memory.h"
+#include "core/raster.h"
 #include "gt/knn_grid.h"
 
 namespace dimkit::gt {
@@ -66,24 +67,6 @@ bool IsHidden(float d, const std::vector<float>& nr, const std::vector<float>& d
 }
 
 namespace {
-
-// Min over the (2 r + 1)^2 cells around each cell (separable).
-std::vector<float> MinFilter(const std::vector<float>& in, int nx, int ny, int r) {
-  std::vector<float> tmp(in.size()), out(in.size());
-  for (int y = 0; y < ny; ++y)
-    for (int x = 0; x < nx; ++x) {
-      float m = std::numeric_limits<float>::infinity();
-      for (int d = std::max(0, x - r); d <= std::min(nx - 1, x + r); ++d) m = std::min(m, in[static_cast<size_t>(y) * nx + d]);
-      tmp[static_cast<size_t>(y) * nx + x] = m;
-    }
-  for (int y = 0; y < ny; ++y)
-    for (int x = 0; x < nx; ++x) {
-      float m = std::numeric_limits<float>::infinity();
-      for (int d = std::max(0, y - r); d <= std::min(ny - 1, y + r); ++d) m = std::min(m, tmp[static_cast<size_t>(d) * nx + x]);
-      out[static_cast<size_t>(y) * nx + x] = m;
-    }
-  return out;
-}
 
 // Squared distance from (u, v) to the farthest corner of the block of cells cx +- r, cy +- r:
 // a bound on the distance to any point in the block (with slack for float cell assignment).
@@ -288,16 +271,16 @@ VisibilityResult FilterVisibility(const ProjectedPoints& pts, const VisibilityOp
   // there is nearer than d - gap_m, guard (a) fails and the point is visible without a search.
   // Most points of open surfaces end here. The 7 x 7 minimum is computed once: removals only
   // raise the true minimum, so the first one stays a valid lower bound.
-  std::vector<float> near3;     // min range over the 7 x 7 cells around each cell
+  Raster<float> near3;          // min range over the 7 x 7 cells around each cell
   std::vector<uint32_t> alive;  // surviving points per cell
   if (o.guards) {
-    std::vector<float> cmin(static_cast<size_t>(nx) * ny, std::numeric_limits<float>::infinity());
-    alive.resize(cmin.size());
-    for (size_t c = 0; c < cmin.size(); ++c) {
+    Raster<float> cmin(nx, ny, std::numeric_limits<float>::infinity());
+    alive.resize(cmin.Size());
+    for (size_t c = 0; c < cmin.Size(); ++c) {
       alive[c] = knn.Start(c + 1) - knn.Start(c);
-      for (uint32_t s = knn.Start(c); s < knn.Start(c + 1); ++s) cmin[c] = std::min(cmin[c], prange[s]);
+      for (uint32_t s = knn.Start(c); s < knn.Start(c + 1); ++s) cmin.Data()[c] = std::min(cmin.Data()[c], prange[s]);
     }
-    near3 = MinFilter(cmin, nx, ny, 3);
+    near3 = MinFilter(cmin, 3);
   }
   auto alive3 = [&](int cx, int cy) {
     uint32_t a = 0;
@@ -328,8 +311,7 @@ VisibilityResult FilterVisibility(const ProjectedPoints& pts, const VisibilityOp
           const uint32_t i = todo[t];
           int cx, cy;
           knn.CellOf(pu[i], pv[i], &cx, &cy);
-          const size_t c = static_cast<size_t>(cy) * nx + cx;
-          if (o.guards && near3[c] >= prange[i] - gap && alive3(cx, cy) >= static_cast<uint32_t>(o.k) + 1) {
+          if (o.guards && near3.At(cx, cy) >= prange[i] - gap && alive3(cx, cy) >= static_cast<uint32_t>(o.k) + 1) {
             kth[i] = static_cast<float>(BlockCornerReach2(knn, pu[i], pv[i], cx, cy, 1));
             removed_now[i] = 0;
             continue;

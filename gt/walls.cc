@@ -88,16 +88,7 @@ WallStats RemoveBehindWalls(const ProjectedPoints& p, const Camera& cam, int wid
 
   // Lowest point within 4 cells (the probes reach 3.2): a point above that by less than the drop
   // is no edge, and is passed over before any camera call (most roof points).
-  Raster<float> near_low(cw, ch, std::numeric_limits<float>::infinity());
-  {
-    Raster<float> rows(cw, ch, std::numeric_limits<float>::infinity());
-    for (int y = 0; y < ch; ++y)
-      for (int x = 0; x < cw; ++x)
-        for (int d = std::max(0, x - 4); d <= std::min(cw - 1, x + 4); ++d) rows.At(x, y) = std::min(rows.At(x, y), low.At(d, y));
-    for (int y = 0; y < ch; ++y)
-      for (int x = 0; x < cw; ++x)
-        for (int d = std::max(0, y - 4); d <= std::min(ch - 1, y + 4); ++d) near_low.At(x, y) = std::min(near_low.At(x, y), rows.At(x, d));
-  }
+  const Raster<float> near_low = MinFilter(low, 4);
 
   Raster<float> wall(w, h, -std::numeric_limits<float>::infinity());
   std::atomic<uint64_t> edges{0};
