@@ -5,8 +5,11 @@
 
 #include <sys/mman.h>
 
+#include <algorithm>
 #include <cstddef>
 #include <cstdint>
+#include <cstdlib>
+#include <new>
 #include <vector>
 
 namespace dimkit {
@@ -38,5 +41,86 @@ void ResizeHuge(std::vector<T>* v, size_t n, const T& value = T()) {
   ReserveHuge(v, n);
   v->resize(n, value);
 }
+
+// A bump allocator over 64 MB chunks on advised pages, freed all at once. For containers that
+// grow by many mid-sized blocks and free them only at the end (CGAL's Compact_container: 7 M
+// Delaunay faces fault ~0.5 GB of fresh 4 KB pages otherwise, about a second on this VM).
+class HugePageArena {
+ public:
+  HugePageArena() = default;
+  HugePageArena(const HugePageArena&) = delete;
+  HugePageArena& operator=(const HugePageArena&) = delete;
+  ~HugePageArena() {
+    for (const Chunk& c : chunks_) std::free(c.base);
+  }
+
+  void* Allocate(size_t bytes, size_t align) {
+    size_t at = (used_ + align - 1) & ~(align - 1);
+    if (chunks_.empty() || at + bytes > chunks_.back().size) {
+      constexpr size_t kHuge = size_t{2} << 20, kChunk = size_t{64} << 20;
+      const size_t size = std::max(kChunk, (bytes + kHuge - 1) & ~(kHuge - 1));
+      void* base = std::aligned_alloc(kHuge, size);
+      if (base == nullptr) throw std::bad_alloc();
+      madvise(base, size, MADV_HUGEPAGE);
+      chunks_.push_back({static_cast<char*>(base), size});
+      at = 0;
+    }
+    used_ = at + bytes;
+    return chunks_.back().base + at;
+  }
+
+  bool Owns(const void* p) const {
+    for (const Chunk& c : chunks_)
+      if (p >= c.base && p < c.base + c.size) return true;
+    return false;
+  }
+
+  // The arena ArenaAllocator draws from on this thread (nullptr: the heap).
+  static HugePageArena*& Current() {
+    thread_local HugePageArena* current = nullptr;
+    return current;
+  }
+
+ private:
+  struct Chunk {
+    char* base;
+    size_t size;
+  };
+  std::vector<Chunk> chunks_;
+  size_t used_ = 0;
+};
+
+// Sets the thread's current arena for a scope.
+class ScopedArena {
+ public:
+  explicit ScopedArena(HugePageArena* a) : previous_(HugePageArena::Current()) { HugePageArena::Current() = a; }
+  ~ScopedArena() { HugePageArena::Current() = previous_; }
+  ScopedArena(const ScopedArena&) = delete;
+  ScopedArena& operator=(const ScopedArena&) = delete;
+
+ private:
+  HugePageArena* previous_;
+};
+
+// Standard allocator drawing from the thread's current arena, or the heap when none is set.
+// Deallocation of arena memory is a no-op (the arena frees it); the container must be destroyed
+// on the thread, and inside the scope, that allocated it.
+template <class T>
+struct ArenaAllocator {
+  using value_type = T;
+  ArenaAllocator() = default;
+  template <class U>
+  ArenaAllocator(const ArenaAllocator<U>&) {}  // NOLINT: rebinding is implicit by design
+  T* allocate(size_t n) {
+    if (HugePageArena* a = HugePageArena::Current()) return static_cast<T*>(a->Allocate(n * sizeof(T), alignof(T)));
+    return static_cast<T*>(::operator new(n * sizeof(T)));
+  }
+  void deallocate(T* p, size_t) {
+    const HugePageArena* a = HugePageArena::Current();
+    if (a == nullptr || !a->Owns(p)) ::operator delete(p);
+  }
+  template <class U>
+  bool operator==(const ArenaAllocator<U>&) const { return true; }
+};
 
 }  // namespace dimkit

@@ -8,6 +8,11 @@
 
 #include "core/memory.h"
 
+// Every CGAL container of this file allocates from the strip's huge-page arena (see Densify). The
+// vertex info below is a type of this file only, so these CGAL instantiations cannot collide
+// with others built with CGAL's default allocator.
+#define CGAL_ALLOCATOR(T) dimkit::ArenaAllocator<T>
+
 #include <CGAL/Delaunay_triangulation_2.h>
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
 #include <CGAL/Triangulation_vertex_base_with_info_2.h>
@@ -16,7 +21,10 @@ namespace dimkit::gt {
 namespace {
 
 using Kernel = CGAL::Exact_predicates_inexact_constructions_kernel;
-using Vb = CGAL::Triangulation_vertex_base_with_info_2<uint32_t, Kernel>;
+struct SiteId {
+  uint32_t k = 0;
+};
+using Vb = CGAL::Triangulation_vertex_base_with_info_2<SiteId, Kernel>;
 using Tds = CGAL::Triangulation_data_structure_2<Vb>;
 using Delaunay = CGAL::Delaunay_triangulation_2<Kernel, Tds>;
 
@@ -82,6 +90,8 @@ DenseDepth Densify(const ProjectedPoints& p, const SparseDepth& s, double pixel_
     // or two. This is 20 % faster than CGAL's range insertion, whose spatial sort is the cost
     // this order makes unnecessary. The triangulation is the same (Delaunay is unique up to the
     // diagonal chosen among cocircular points).
+    HugePageArena arena;  // declared before, so destroyed after, the triangulation
+    const ScopedArena scope(&arena);
     Delaunay dt;
     Delaunay::Vertex_handle hint;
     for (size_t a = 0, row = 0; a < mine.size(); ++row) {
@@ -91,7 +101,7 @@ DenseDepth Densify(const ProjectedPoints& p, const SparseDepth& s, double pixel_
       if (row % 2) std::reverse(mine.begin() + a, mine.begin() + b);
       for (size_t k = a; k < b; ++k) {
         hint = hint == Delaunay::Vertex_handle() ? dt.insert(mine[k].first) : dt.insert(mine[k].first, hint->face());
-        hint->info() = mine[k].second;
+        hint->info().k = mine[k].second;
       }
       a = b;
     }
@@ -100,7 +110,7 @@ DenseDepth Densify(const ProjectedPoints& p, const SparseDepth& s, double pixel_
     for (auto f = dt.finite_faces_begin(); f != dt.finite_faces_end(); ++f) {
       double x[3], y[3], r[3], val[3];
       for (int k = 0; k < 3; ++k) {
-        const Site& q = site[f->vertex(k)->info()];
+        const Site& q = site[f->vertex(k)->info().k];
         x[k] = q.u; y[k] = q.v; r[k] = q.range; val[k] = q.value;
       }
       const int u0 = std::max({0, core_u0, static_cast<int>(std::ceil(std::min({x[0], x[1], x[2]})))});

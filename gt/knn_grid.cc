@@ -5,8 +5,10 @@
 #include <numeric>
 
 #include <tbb/parallel_for.h>
+#include <tbb/parallel_reduce.h>
 
 #include "core/error.h"
+#include "core/counting_sort.h"
 #include "core/memory.h"
 
 namespace dimkit::gt {
@@ -14,19 +16,27 @@ namespace dimkit::gt {
 ImageKnn::ImageKnn(const std::vector<float>& u, const std::vector<float>& v,
                    const std::vector<uint32_t>& active_in, double cell, bool coordinates)
     : u_(u), v_(v) {
-  std::vector<uint32_t> all;
-  const std::vector<uint32_t>* active = &active_in;
-  if (active_in.empty()) {
-    ResizeHuge(&all, u.size());
-    std::iota(all.begin(), all.end(), 0u);
-    active = &all;
-  }
-  const size_t n = active->size();
-  float umin = 1e30f, umax = -1e30f, vmin = 1e30f, vmax = -1e30f;
-  for (uint32_t i : *active) {
-    umin = std::min(umin, u[i]); umax = std::max(umax, u[i]);
-    vmin = std::min(vmin, v[i]); vmax = std::max(vmax, v[i]);
-  }
+  // No active list: every point, without materialising 0 .. n-1.
+  const bool every = active_in.empty();
+  const size_t n = every ? u.size() : active_in.size();
+  auto id = [&](size_t k) { return every ? static_cast<uint32_t>(k) : active_in[k]; };
+  struct Box { float umin = 1e30f, umax = -1e30f, vmin = 1e30f, vmax = -1e30f; };
+  const Box box = tbb::parallel_reduce(
+      tbb::blocked_range<size_t>(0, n, 1 << 16), Box(),
+      [&](const tbb::blocked_range<size_t>& r, Box b) {
+        for (size_t k = r.begin(); k < r.end(); ++k) {
+          const uint32_t i = id(k);
+          b.umin = std::min(b.umin, u[i]); b.umax = std::max(b.umax, u[i]);
+          b.vmin = std::min(b.vmin, v[i]); b.vmax = std::max(b.vmax, v[i]);
+        }
+        return b;
+      },
+      [](Box a, const Box& b) {
+        a.umin = std::min(a.umin, b.umin); a.umax = std::max(a.umax, b.umax);
+        a.vmin = std::min(a.vmin, b.vmin); a.vmax = std::max(a.vmax, b.vmax);
+        return a;
+      });
+  float umin = box.umin, umax = box.umax, vmin = box.vmin, vmax = box.vmax;
   if (n == 0) { umin = umax = vmin = vmax = 0; }
   const double area = std::max(1.0, double(umax - umin) * double(vmax - vmin));
   cell_ = cell > 0 ? cell : std::max(0.25, std::sqrt(4.0 * area / std::max<size_t>(1, n)));
@@ -40,20 +50,39 @@ ImageKnn::ImageKnn(const std::vector<float>& u, const std::vector<float>& v,
   ResizeHuge(&cell_of, n);
   tbb::parallel_for(tbb::blocked_range<size_t>(0, n, 1 << 16), [&](const tbb::blocked_range<size_t>& r) {
     for (size_t k = r.begin(); k < r.end(); ++k) {
-      const uint32_t i = (*active)[k];
+      const uint32_t i = id(k);
       const int cx = std::min(nx_ - 1, static_cast<int>((u[i] - u0_) / cell_));
       const int cy = std::min(ny_ - 1, static_cast<int>((v[i] - v0_) / cell_));
       cell_of[k] = static_cast<uint32_t>(cy) * nx_ + cx;
     }
   });
+  // Stable counting sort by cell, in two stable passes so that both run in parallel: by row of
+  // cells over the whole input, then by column within each row. The result is the serial
+  // counting sort by row-major cell index.
+  std::vector<uint32_t> by_row;
+  std::vector<size_t> row_start;
+  const uint32_t nx = static_cast<uint32_t>(nx_);
+  StableCountingSort(n, static_cast<uint32_t>(ny_), [&](size_t k) { return cell_of[k] / nx; }, &by_row, &row_start);
   ResizeHuge(&start_, static_cast<size_t>(nx_) * ny_ + 1, 0u);
-  for (size_t k = 0; k < n; ++k) ++start_[cell_of[k] + 1];
-  for (size_t c = 1; c < start_.size(); ++c) start_[c] += start_[c - 1];
   ResizeHuge(&items_, n);
-  {
-    std::vector<uint32_t> fill(start_.begin(), start_.end() - 1);
-    for (size_t k = 0; k < n; ++k) items_[fill[cell_of[k]]++] = (*active)[k];
-  }
+  tbb::parallel_for(tbb::blocked_range<int>(0, ny_, 8), [&](const tbb::blocked_range<int>& rows) {
+    std::vector<uint32_t> fill(nx_ + 1);
+    for (int y = rows.begin(); y < rows.end(); ++y) {
+      std::fill(fill.begin(), fill.end(), 0u);
+      const size_t a = row_start[y], b = row_start[y + 1];
+      for (size_t t = a; t < b; ++t) ++fill[cell_of[by_row[t]] % nx + 1];
+      uint32_t* st = &start_[static_cast<size_t>(y) * nx_];
+      for (uint32_t x = 0; x < nx; ++x) {
+        fill[x + 1] += fill[x];
+        st[x] = static_cast<uint32_t>(a + fill[x]);
+      }
+      for (size_t t = a; t < b; ++t) {
+        const uint32_t k = by_row[t];
+        items_[a + fill[cell_of[k] % nx]++] = id(k);
+      }
+    }
+  });
+  start_.back() = static_cast<uint32_t>(n);
   if (!coordinates) return;
   ResizeHuge(&su_, n);
   ResizeHuge(&sv_, n);

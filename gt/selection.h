@@ -33,4 +33,10 @@ SparseDepth SelectClosest(const ProjectedPoints& points, const std::vector<uint8
                           int width, int height, double pixel_angle,
                           const SelectionOptions& options, int margin = 0);
 
+// The same, serially and plainly (one pass over the points, one over the pixels): the
+// reference the parallel version is tested against.
+SparseDepth SelectClosestReference(const ProjectedPoints& points, const std::vector<uint8_t>& keep,
+                                   int width, int height, double pixel_angle,
+                                   const SelectionOptions& options, int margin = 0);
+
 }  // namespace dimkit::gt

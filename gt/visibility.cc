@@ -6,6 +6,7 @@
 #include <cmath>
 #include <functional>
 #include <limits>
+#include <mutex>
 #include <numeric>
 
 #include <tbb/parallel_for.h>
@@ -37,15 +38,14 @@ bool IsHidden(float d, const std::vector<float>& nr, const std::vector<float>& d
     dmax = std::max(dmax, r);
   }
   if (dmax - dmin <= 0) return false;
+  // V = exp(-x^2) < V_th  <=>  x^2 > -ln V_th (no exp per point).
   const double x = (d - dmin) / double(dmax - dmin);
-  const double V = std::exp(-x * x);
-  if (V >= o.v_threshold) return false;
+  if (x * x <= -std::log(o.v_threshold)) return false;
   if (!o.guards) return true;
   // (a) Walking down the sorted ranges from d, the first step larger than gap_m ends p's own
   // surface: everything nearer than that step is "in front" of p. (The largest gap would often
   // fall between two front surfaces, roof and facade, and leave a one-sided front group.)
   thread_local std::vector<float> below;
-  thread_local std::vector<double> angles;
   below.clear();
   for (float r : nr) if (r < d) below.push_back(r);
   std::sort(below.begin(), below.end(), std::greater<float>());
@@ -55,26 +55,37 @@ bool IsHidden(float d, const std::vector<float>& nr, const std::vector<float>& d
     prev = r;
   }
   if (split == -std::numeric_limits<float>::infinity()) return false;
-  // (b) The front group (ranges <= split) must surround p.
-  angles.clear();
-  for (size_t i = 0; i < nr.size(); ++i)
-    if (nr[i] <= split && (du[i] != 0 || dv[i] != 0)) angles.push_back(std::atan2(dv[i], du[i]));
-  if (angles.size() < 3) return false;
-  std::sort(angles.begin(), angles.end());
-  double max_gap = angles.front() + 2 * M_PI - angles.back();
-  for (size_t i = 1; i < angles.size(); ++i) max_gap = std::max(max_gap, angles[i] - angles[i - 1]);
-  return max_gap < o.surround_deg * M_PI / 180.0;
+  // (b) The front group (ranges <= split) must surround p: no angular gap of surround_deg or
+  // more between consecutive directions. The directions are ordered by a pseudo-angle (monotone
+  // in the true angle, one division) and each gap is compared with the threshold by its cross
+  // and dot products: no atan2.
+  struct Dir { float key, x, y; };
+  thread_local std::vector<Dir> dirs;
+  dirs.clear();
+  for (size_t i = 0; i < nr.size(); ++i) {
+    if (nr[i] > split || (du[i] == 0 && dv[i] == 0)) continue;
+    // Diamond angle in [0, 4): 0 along +u, increasing counter-clockwise as atan2(dv, du) does.
+    const float x = du[i], y = dv[i], t = y / (std::abs(x) + std::abs(y));
+    dirs.push_back({x >= 0 ? (y >= 0 ? t : 4 + t) : 2 - t, x, y});
+  }
+  if (dirs.size() < 3) return false;
+  std::sort(dirs.begin(), dirs.end(), [](const Dir& a, const Dir& b) { return a.key < b.key; });
+  if (dirs.front().key == dirs.back().key) return false;  // one direction: a 360 degree gap
+  const double limit = o.surround_deg * M_PI / 180.0, cos_limit = std::cos(limit);
+  // Whether the counter-clockwise angle from a to b (in [0, 2 pi)) is below the limit.
+  auto below_limit = [&](const Dir& a, const Dir& b) {
+    const double cross = double(a.x) * b.y - double(a.y) * b.x, dot = double(a.x) * b.x + double(a.y) * b.y;
+    const double c = cos_limit * std::sqrt((double(a.x) * a.x + double(a.y) * a.y) * (double(b.x) * b.x + double(b.y) * b.y));
+    const bool upper_half = cross >= 0;  // angle in [0, pi]
+    if (limit <= M_PI) return upper_half && dot > c;
+    return upper_half || dot < c;
+  };
+  for (size_t i = 0; i + 1 < dirs.size(); ++i)
+    if (!below_limit(dirs[i], dirs[i + 1])) return false;
+  return below_limit(dirs.back(), dirs.front());
 }
 
 namespace {
-
-// Squared distance from (u, v) to the farthest corner of the block of cells cx +- r, cy +- r:
-// a bound on the distance to any point in the block (with slack for float cell assignment).
-double BlockCornerReach2(const ImageKnn& g, float u, float v, int cx, int cy, int r) {
-  const double du = std::max(u - g.CellU0(cx - r), g.CellU0(cx + r + 1) - u) + 1e-3;
-  const double dv = std::max(v - g.CellV0(cy - r), g.CellV0(cy + r + 1) - v) + 1e-3;
-  return du * du + dv * dv;
-}
 
 // Batched exact K-NN for the points of one cell: the surviving points of the cells within
 // kBlock of it are gathered once; each query then scans that short contiguous list and selects
@@ -86,7 +97,7 @@ class BlockSearch {
   static constexpr int kBlock = 2;
 
   void Gather(const ImageKnn& g, const std::vector<float>& pu, const std::vector<float>& pv,
-              const std::vector<uint8_t>& gone, int cx, int cy) {
+              const std::vector<float>& pr, const std::vector<uint8_t>& gone, int cx, int cy) {
     const int x0 = std::max(0, cx - kBlock), x1 = std::min(g.Nx() - 1, cx + kBlock);
     const int y0 = std::max(0, cy - kBlock), y1 = std::min(g.Ny() - 1, cy + kBlock);
     size_t m = 0;
@@ -94,21 +105,22 @@ class BlockSearch {
       const size_t row = static_cast<size_t>(y) * g.Nx();
       m += g.Start(row + x1 + 1) - g.Start(row + x0);
     }
-    u_.resize(m); v_.resize(m); id_.resize(m);
+    u_.resize(m); v_.resize(m); r_.resize(m); id_.resize(m);
     m = 0;
     for (int y = y0; y <= y1; ++y) {
       const size_t row = static_cast<size_t>(y) * g.Nx();
       for (uint32_t s = g.Start(row + x0); s < g.Start(row + x1 + 1); ++s) {
-        u_[m] = pu[s]; v_[m] = pv[s]; id_[m] = s;
+        u_[m] = pu[s]; v_[m] = pv[s]; r_[m] = pr[s]; id_[m] = s;
         m += !gone[s];
       }
     }
-    u_.resize(m); v_.resize(m); id_.resize(m);  // ids increase: rows in order, runs contiguous
+    u_.resize(m); v_.resize(m); r_.resize(m); id_.resize(m);  // ids increase: rows in order, runs contiguous
   }
 
-  // The k nearest gathered points to point i (in cell cx, cy); false when not provably exact.
-  bool Knn(const ImageKnn& g, const std::vector<float>& pu, const std::vector<float>& pv, uint32_t i,
-           int cx, int cy, int k, std::vector<uint32_t>* out, std::vector<float>* dist2) {
+  // Selects the k nearest gathered points to point i (in cell cx, cy): their squared distances
+  // and the k-th, Kth(); false when the block cannot prove the answer exact.
+  bool Select(const ImageKnn& g, const std::vector<float>& pu, const std::vector<float>& pv, uint32_t i,
+              int cx, int cy, int k) {
     const size_t m = u_.size();
     if (m < static_cast<size_t>(k) + 1) return false;
     const float qu = pu[i], qv = pv[i];
@@ -152,24 +164,55 @@ class BlockSearch {
     if (b == kBins) return false;
     sel_.resize(m);
     size_t ns = 0;
-    for (size_t t = 0; t < m; ++t) { sel_[ns] = d2[t]; ns += bin[t] == b; }
+    for (size_t t = 0; t < m; ++t)  // a branch: few are in the bin, so it is well predicted
+      if (bin[t] == b) sel_[ns++] = d2[t];
     std::nth_element(sel_.begin(), sel_.begin() + (k - 1 - before), sel_.begin() + ns);
-    const float kth = sel_[k - 1 - before];
+    kth_ = sel_[k - 1 - before];
+    k_ = k;
+    return true;
+  }
+
+  float Kth() const { return kth_; }
+
+  // Whether a selected point may have a range below `limit`: 0 = none of the k nearest does,
+  // 1 = one does, 2 = undecided (a point tied at the k-th distance does; the index order decides
+  // whether it is among the k). Guard (a) of IsHidden in one vectorised pass, for most points the
+  // whole decision.
+  int AnyFront(float limit) const {
+    const size_t m = d2_.size();
+    const float* d2 = d2_.data();
+    const float* r = r_.data();
+    const float kth = kth_;  // a local: the loop then vectorises (no aliasing with the arrays)
+    int in = 0, tie = 0;
+    for (size_t t = 0; t < m; ++t) {
+      const int front = r[t] < limit;
+      in |= front & (d2[t] < kth);
+      tie |= front & (d2[t] == kth);
+    }
+    return in ? 1 : tie ? 2 : 0;
+  }
+
+  // The selected points: indices and squared distances (ties at the k-th broken by index).
+  void Output(std::vector<uint32_t>* out, std::vector<float>* dist2) const {
+    const size_t m = d2_.size();
+    const float* d2 = d2_.data();
+    const float kth = kth_;
     out->resize(m);
     dist2->resize(m);
     uint32_t* o = out->data();
     float* od = dist2->data();
     size_t no = 0;
     for (size_t t = 0; t < m; ++t) { o[no] = id_[t]; od[no] = d2[t]; no += d2[t] < kth; }
-    for (size_t t = 0; t < m && no < static_cast<size_t>(k); ++t)
+    for (size_t t = 0; t < m && no < static_cast<size_t>(k_); ++t)
       if (d2[t] == kth) { o[no] = id_[t]; od[no] = d2[t]; ++no; }
     out->resize(no);
     dist2->resize(no);
-    return true;
   }
 
  private:
-  std::vector<float> u_, v_, d2_, sel_;
+  std::vector<float> u_, v_, r_, d2_, sel_;
+  float kth_ = 0;
+  int k_ = 0;
   std::vector<uint32_t> id_;
   std::vector<uint8_t> bin_;
 };
@@ -177,21 +220,17 @@ class BlockSearch {
 // After a pass: marks the survivors whose K-NN held a point just removed, i.e. survivors p with
 // d(p, q) <= reach(p) for a removed q (reach = sqrt(kth[p])). Only they can change their
 // decision, so evaluating them alone gives what evaluating every survivor would. Survivors whose
-// reach is below kWindow cells are found from q's side in a (2 kWindow + 1)^2 cell window; the few
-// with a longer reach are checked against a grid of the removed points.
+// reach is below kWindow cells are found from q's side in a (2 kWindow + 1)^2 cell window
+// (cells whose largest reach, cell_reach2, cannot get to q are passed over); the few with a
+// longer reach (`far`) are checked against a grid of the removed points. Points passed by the
+// pre-test have kth < 0: they are never marked here (FilterVisibility handles them).
+constexpr int kWindow = 3;
+
 void MarkChanged(const ImageKnn& g, const std::vector<float>& pu, const std::vector<float>& pv,
                  const std::vector<uint8_t>& gone, const std::vector<float>& kth,
+                 const std::vector<float>& cell_reach2, const std::vector<uint32_t>& far,
                  const std::vector<uint32_t>& removed, std::vector<uint8_t>* dirty) {
-  constexpr int kWindow = 3;  // > 2 sqrt(2): the pre-test's bound always fits
-  const float far2 = static_cast<float>(kWindow * g.Cell() * kWindow * g.Cell() * 0.999);
   const int nx = g.Nx(), ny = g.Ny();
-  // Largest reach per cell: window cells farther from q than that hold no candidate.
-  std::vector<float> cell_reach2(static_cast<size_t>(nx) * ny, 0);
-  tbb::parallel_for(tbb::blocked_range<size_t>(0, cell_reach2.size(), 4096), [&](const tbb::blocked_range<size_t>& r) {
-    for (size_t c = r.begin(); c < r.end(); ++c)
-      for (uint32_t s = g.Start(c); s < g.Start(c + 1); ++s)
-        if (!gone[s]) cell_reach2[c] = std::max(cell_reach2[c], kth[s]);
-  });
   const double cell = g.Cell();
   tbb::parallel_for(tbb::blocked_range<size_t>(0, removed.size(), 512), [&](const tbb::blocked_range<size_t>& r) {
     for (size_t t = r.begin(); t < r.end(); ++t) {
@@ -217,15 +256,13 @@ void MarkChanged(const ImageKnn& g, const std::vector<float>& pu, const std::vec
       }
     }
   });
-  std::vector<uint32_t> far;
-  for (uint32_t s = 0; s < pu.size(); ++s)
-    if (!gone[s] && kth[s] >= far2) far.push_back(s);
   if (far.empty()) return;
   const ImageKnn removed_grid(pu, pv, removed);
   tbb::parallel_for(tbb::blocked_range<size_t>(0, far.size(), 256), [&](const tbb::blocked_range<size_t>& r) {
     std::vector<uint32_t> hits;
     for (size_t t = r.begin(); t < r.end(); ++t) {
       const uint32_t s = far[t];
+      if (gone[s]) continue;
       removed_grid.Radius(pu[s], pv[s], std::sqrt(kth[s]) * 1.0001f + 1e-6f, &hits);
       if (!hits.empty()) std::atomic_ref<uint8_t>((*dirty)[s]).store(1, std::memory_order_relaxed);
     }
@@ -258,30 +295,40 @@ VisibilityResult FilterVisibility(const ProjectedPoints& pts, const VisibilityOp
   const int nx = knn.Nx(), ny = knn.Ny();
   const float gap = static_cast<float>(o.gap_m);
 
-  std::vector<uint8_t> gone, removed_now, dirty;
-  ResizeHuge(&gone, n, uint8_t{0}); ResizeHuge(&removed_now, n, uint8_t{0}); ResizeHuge(&dirty, n, uint8_t{0});
-  // Squared reach of each point's K-NN when last evaluated: the exact k-th distance after a
-  // search, an upper bound after the pre-test. A later removal can change a point's decision only
-  // if the removed point lay within that reach.
-  std::vector<float> kth;
+  std::vector<uint8_t> gone, removed_now, dirty, is_far;
+  ResizeHuge(&gone, n, uint8_t{0}); ResizeHuge(&removed_now, n, uint8_t{0});
+  ResizeHuge(&dirty, n, uint8_t{0}); ResizeHuge(&is_far, n, uint8_t{0});
+  // Squared reach of each point's K-NN when last searched (the exact k-th distance); -1 for a
+  // point last passed by the pre-test. A later removal can change a searched point's decision
+  // only if the removed point lay within that reach. Per cell, the largest reach seen so far (an
+  // upper bound, which is all MarkChanged needs); the points reaching beyond kWindow cells.
+  std::vector<float> kth, cell_reach2(static_cast<size_t>(nx) * ny, 0.0f);
   ResizeHuge(&kth, n, 0.0f);
+  std::vector<uint32_t> far;
+  std::mutex far_mutex;
+  const float far2 = static_cast<float>(kWindow * knn.Cell() * kWindow * knn.Cell() * 0.999);
 
   // Exact pre-test: if a point's cell and its 8 neighbours hold >= k + 1 surviving points, its k
   // nearest neighbours lie within that 3 x 3 block, hence within 3 cells of its cell; if no point
   // there is nearer than d - gap_m, guard (a) fails and the point is visible without a search.
-  // Most points of open surfaces end here. The 7 x 7 minimum is computed once: removals only
-  // raise the true minimum, so the first one stays a valid lower bound.
+  // The 7 x 7 minimum is computed once: removals only raise the true minimum, so the first one
+  // stays a valid lower bound. A point passed so stays visible as long as its 3 x 3 block keeps
+  // k + 1 points, whatever is removed around it; it is evaluated again only when the block
+  // falls below that.
   Raster<float> near3;          // min range over the 7 x 7 cells around each cell
   std::vector<uint32_t> alive;  // surviving points per cell
   if (o.guards) {
     Raster<float> cmin(nx, ny, std::numeric_limits<float>::infinity());
     alive.resize(cmin.Size());
-    for (size_t c = 0; c < cmin.Size(); ++c) {
-      alive[c] = knn.Start(c + 1) - knn.Start(c);
-      for (uint32_t s = knn.Start(c); s < knn.Start(c + 1); ++s) cmin.Data()[c] = std::min(cmin.Data()[c], prange[s]);
-    }
+    tbb::parallel_for(tbb::blocked_range<size_t>(0, cmin.Size(), 4096), [&](const tbb::blocked_range<size_t>& r) {
+      for (size_t c = r.begin(); c < r.end(); ++c) {
+        alive[c] = knn.Start(c + 1) - knn.Start(c);
+        for (uint32_t s = knn.Start(c); s < knn.Start(c + 1); ++s) cmin.Data()[c] = std::min(cmin.Data()[c], prange[s]);
+      }
+    });
     near3 = MinFilter(cmin, 3);
   }
+  const uint32_t enough = static_cast<uint32_t>(o.k) + 1;
   auto alive3 = [&](int cx, int cy) {
     uint32_t a = 0;
     for (int y = std::max(0, cy - 1); y <= std::min(ny - 1, cy + 1); ++y)
@@ -289,20 +336,22 @@ VisibilityResult FilterVisibility(const ProjectedPoints& pts, const VisibilityOp
     return a;
   };
 
-  std::vector<uint32_t> todo;
+  // The points to evaluate, in cell order, and where each cell's run of them starts.
+  std::vector<uint32_t> todo, todo_cell;
+  std::vector<size_t> groups;
   ResizeHuge(&todo, n);
   std::iota(todo.begin(), todo.end(), 0u);  // first pass: every point, in cell order
+  for (size_t c = 0; c < static_cast<size_t>(nx) * ny; ++c)
+    if (knn.Start(c + 1) > knn.Start(c)) groups.push_back(knn.Start(c));
+  groups.push_back(n);
   for (int pass = 0; pass < std::max(1, o.max_iterations) && !todo.empty(); ++pass) {
     const auto t0 = std::chrono::steady_clock::now();
-    // Groups of todo points sharing a cell: one candidate gather serves the whole group.
-    std::vector<size_t> groups;
-    for (size_t t = 0; t < todo.size(); ++t)
-      if (t == 0 || knn.CellIndex(pu[todo[t]], pv[todo[t]]) != knn.CellIndex(pu[todo[t - 1]], pv[todo[t - 1]])) groups.push_back(t);
-    groups.push_back(todo.size());
     std::atomic<uint64_t> searched{0};
+    // One group = the todo points of one cell: one candidate gather serves them all, and one
+    // task owns the cell's reach bound.
     tbb::parallel_for(tbb::blocked_range<size_t>(0, groups.size() - 1, 16), [&](const tbb::blocked_range<size_t>& r) {
       BlockSearch block;
-      std::vector<uint32_t> nb;
+      std::vector<uint32_t> nb, my_far;
       std::vector<float> d2, nr, du, dv;
       uint64_t my_searched = 0;
       for (size_t g = r.begin(); g < r.end(); ++g) {
@@ -311,17 +360,36 @@ VisibilityResult FilterVisibility(const ProjectedPoints& pts, const VisibilityOp
           const uint32_t i = todo[t];
           int cx, cy;
           knn.CellOf(pu[i], pv[i], &cx, &cy);
-          if (o.guards && near3.At(cx, cy) >= prange[i] - gap && alive3(cx, cy) >= static_cast<uint32_t>(o.k) + 1) {
-            kth[i] = static_cast<float>(BlockCornerReach2(knn, pu[i], pv[i], cx, cy, 1));
+          if (o.guards && near3.At(cx, cy) >= prange[i] - gap && alive3(cx, cy) >= enough) {
+            kth[i] = -1;
+            is_far[i] = 0;
             removed_now[i] = 0;
             continue;
           }
           ++my_searched;
-          if (!gathered) { block.Gather(knn, pu, pv, gone, cx, cy); gathered = true; }
-          if (!block.Knn(knn, pu, pv, i, cx, cy, o.k, &nb, &d2)) knn.Query(i, o.k, &nb, &d2, &gone);
+          if (!gathered) { block.Gather(knn, pu, pv, prange, gone, cx, cy); gathered = true; }
           float reach2 = 0;
-          for (float x : d2) reach2 = std::max(reach2, x);
+          int front = 2;
+          if (block.Select(knn, pu, pv, i, cx, cy, o.k)) {
+            reach2 = block.Kth();
+            // Most searched points have no neighbour in front by gap_m: visible (IsHidden's
+            // first test), without building the neighbour list.
+            if (o.guards) front = block.AnyFront(prange[i] - gap);
+            if (front != 0) block.Output(&nb, &d2);
+          } else {
+            knn.Query(i, o.k, &nb, &d2, &gone);
+            for (float x : d2) reach2 = std::max(reach2, x);
+          }
           kth[i] = reach2;
+          float& cr = cell_reach2[static_cast<size_t>(cy) * nx + cx];
+          cr = std::max(cr, reach2);
+          const uint8_t f = reach2 >= far2;
+          if (f && !is_far[i]) my_far.push_back(i);
+          is_far[i] = f;
+          if (front == 0) {
+            removed_now[i] = 0;
+            continue;
+          }
           nr.resize(nb.size()); du.resize(nb.size()); dv.resize(nb.size());
           for (size_t j = 0; j < nb.size(); ++j) {
             nr[j] = prange[nb[j]];
@@ -332,6 +400,10 @@ VisibilityResult FilterVisibility(const ProjectedPoints& pts, const VisibilityOp
         }
       }
       searched += my_searched;
+      if (!my_far.empty()) {
+        const std::lock_guard<std::mutex> lock(far_mutex);
+        far.insert(far.end(), my_far.begin(), my_far.end());
+      }
     });
     VisibilityPass p;
     p.evaluated = todo.size();
@@ -341,16 +413,46 @@ VisibilityResult FilterVisibility(const ProjectedPoints& pts, const VisibilityOp
       if (removed_now[i]) newly.push_back(i);
     p.removed = newly.size();
     // Removals take effect together, after the pass (every point of a pass saw the same set).
+    std::vector<size_t> thinned;  // cells that lost points
     for (uint32_t i : newly) {
       gone[i] = 1;
       removed_now[i] = 0;
-      if (o.guards) --alive[knn.CellIndex(pu[i], pv[i])];
+      if (o.guards) {
+        const size_t c = knn.CellIndex(pu[i], pv[i]);
+        --alive[c];
+        thinned.push_back(c);
+      }
     }
     todo.clear();
     if (!newly.empty() && pass + 1 < std::max(1, o.max_iterations)) {
-      MarkChanged(knn, pu, pv, gone, kth, newly, &dirty);
+      far.erase(std::remove_if(far.begin(), far.end(), [&](uint32_t s) { return gone[s] || !is_far[s]; }), far.end());
+      std::sort(far.begin(), far.end());
+      far.erase(std::unique(far.begin(), far.end()), far.end());
+      MarkChanged(knn, pu, pv, gone, kth, cell_reach2, far, newly, &dirty);
+      // Pre-tested points whose 3 x 3 block fell below k + 1 points.
+      std::sort(thinned.begin(), thinned.end());
+      thinned.erase(std::unique(thinned.begin(), thinned.end()), thinned.end());
+      for (size_t c : thinned) {
+        const int cx = static_cast<int>(c % nx), cy = static_cast<int>(c / nx);
+        for (int y = std::max(0, cy - 1); y <= std::min(ny - 1, cy + 1); ++y)
+          for (int x = std::max(0, cx - 1); x <= std::min(nx - 1, cx + 1); ++x) {
+            if (alive3(x, y) >= enough) continue;
+            const size_t cc = static_cast<size_t>(y) * nx + x;
+            for (uint32_t s = knn.Start(cc); s < knn.Start(cc + 1); ++s)
+              if (!gone[s] && kth[s] < 0) dirty[s] = 1;
+          }
+      }
       for (uint32_t i = 0; i < n; ++i)
         if (dirty[i]) { todo.push_back(i); dirty[i] = 0; }
+      // Group the new todo points by cell (todo is in index order, hence cell order).
+      todo_cell.resize(todo.size());
+      tbb::parallel_for(tbb::blocked_range<size_t>(0, todo.size(), 1 << 14), [&](const tbb::blocked_range<size_t>& r) {
+        for (size_t t = r.begin(); t < r.end(); ++t) todo_cell[t] = static_cast<uint32_t>(knn.CellIndex(pu[todo[t]], pv[todo[t]]));
+      });
+      groups.clear();
+      for (size_t t = 0; t < todo.size(); ++t)
+        if (t == 0 || todo_cell[t] != todo_cell[t - 1]) groups.push_back(t);
+      groups.push_back(todo.size());
     }
     p.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     res.passes.push_back(p);

@@ -1,6 +1,7 @@
 # One gtest executable per source file under test, mirroring the source tree.
 dimkit_add_test(core_camera_test SRCS core/camera_test.cc
   DEPS dimkit_core opencv_core opencv_calib3d)
+dimkit_add_test(core_counting_sort_test SRCS core/counting_sort_test.cc DEPS dimkit_core)
 dimkit_add_test(core_rpc_camera_test SRCS core/rpc_camera_test.cc DEPS dimkit_core dimkit_io GDAL::GDAL)
 dimkit_add_test(io_las_test SRCS io/las_test.cc DEPS dimkit_io)
 dimkit_add_test(io_raster_io_test SRCS io/raster_io_test.cc DEPS dimkit_io GDAL::GDAL)
@@ -16,6 +17,7 @@ dimkit_add_test(apps_eval_command_test SRCS apps/eval_command_test.cc DEPS dimki
 dimkit_add_test(gt_knn_grid_test SRCS gt/knn_grid_test.cc DEPS dimkit_gt)
 dimkit_add_test(gt_visibility_test SRCS gt/visibility_test.cc DEPS dimkit_gt)
 dimkit_add_test(gt_walls_test SRCS gt/walls_test.cc DEPS dimkit_gt)
+dimkit_add_test(gt_selection_test SRCS gt/selection_test.cc DEPS dimkit_gt)
 dimkit_add_test(gt_densify_test SRCS gt/densify_test.cc DEPS dimkit_gt)
 dimkit_add_test(apps_gt_command_test SRCS apps/gt_command_test.cc DEPS dimkit_apps)
 dimkit_add_test(apps_coregister_command_test SRCS apps/coregister_command_test.cc DEPS dimkit_apps)

@@ -114,20 +114,5 @@ TEST(Densify, NoTriangleBridgesADiscontinuity) {
     }
 }
 
-TEST(Selection, NearestPerPixelAndFrontSurface) {
-  ProjectedPoints p;
-  p.Push(5.1f, 5.0f, 30, 30, 2);   // pixel (5, 5): two points, the nearer wins
-  p.Push(4.9f, 5.1f, 20, 20, 2);
-  p.Push(6.0f, 5.0f, 20.05f, 20.05f, 2);  // same surface next door
-  p.Push(8.0f, 8.0f, 35, 35, 2);   // behind a nearer neighbour in its window
-  p.Push(9.0f, 8.0f, 20, 20, 2);
-  const std::vector<uint8_t> keep(p.Size(), 1);
-  const SparseDepth s = SelectClosest(p, keep, 12, 12, 1e-3, SelectionOptions());
-  EXPECT_EQ(s.value.At(5, 5), 20);
-  EXPECT_EQ(s.value.At(6, 5), 20.05f);
-  EXPECT_FALSE(IsValid(s.value.At(8, 8)));
-  EXPECT_EQ(s.behind_front, 1u);
-}
-
 }  // namespace
 }  // namespace dimkit::gt
