@@ -42,13 +42,27 @@ DenseDepth Densify(const ProjectedPoints& p, const SparseDepth& s, double pixel_
   // faces roughly in its spatially sorted insertion order) are near each other in memory; the
   // projected points themselves are in Lidar order, where every vertex would be a cache miss.
   struct Site { float u, v, range, value; };
+  // Counted then filled per band of rows, in parallel (the reads into the points are random).
+  constexpr int kBand = 32;
+  const int bands = (ext_h + kBand - 1) / kBand;
+  std::vector<size_t> band_start(bands + 1, 0);
+  tbb::parallel_for(0, bands, [&](int b) {
+    size_t c = 0;
+    for (int v = b * kBand; v < std::min(ext_h, (b + 1) * kBand); ++v)
+      for (int u = 0; u < ext_w; ++u) c += s.index.At(u, v) >= 0;
+    band_start[b + 1] = c;
+  });
+  for (int b = 0; b < bands; ++b) band_start[b + 1] += band_start[b];
   std::vector<Site> site;
-  ReserveHuge(&site, static_cast<size_t>(ext_w) * ext_h / 2);
-  for (int v = 0; v < ext_h; ++v)
-    for (int u = 0; u < ext_w; ++u) {
-      const int32_t i = s.index.At(u, v);
-      if (i >= 0) site.push_back({p.u[i], p.v[i], p.range[i], p.value[i]});
-    }
+  ResizeHuge(&site, band_start[bands]);
+  tbb::parallel_for(0, bands, [&](int b) {
+    size_t k = band_start[b];
+    for (int v = b * kBand; v < std::min(ext_h, (b + 1) * kBand); ++v)
+      for (int u = 0; u < ext_w; ++u) {
+        const int32_t i = s.index.At(u, v);
+        if (i >= 0) site[k++] = {p.u[i], p.v[i], p.range[i], p.value[i]};
+      }
+  });
   const size_t n_sites = site.size();
   if (n_sites < 3) {
     for (int v = 0; v < h; ++v)

@@ -96,10 +96,7 @@ ImageKnn ImageKnn::Permuted(const std::vector<float>& u, const std::vector<float
   ImageKnn g(*this, u, v);
   ResizeHuge(&g.items_, items_.size());
   std::iota(g.items_.begin(), g.items_.end(), 0u);
-  ResizeHuge(&g.su_, u.size());
-  ResizeHuge(&g.sv_, v.size());
-  std::copy(u.begin(), u.end(), g.su_.begin());
-  std::copy(v.begin(), v.end(), g.sv_.begin());
+  g.permuted_ = true;
   return g;
 }
 
@@ -109,6 +106,8 @@ void ImageKnn::QueryPoint(float qu, float qv, int k, uint32_t exclude, std::vect
   thread_local std::vector<std::pair<float, uint32_t>> heap;  // no allocation per query
   heap.clear();
   heap.reserve(k + 1);
+  const float* su = SortedU();
+  const float* sv = SortedV();
   const int cx = std::clamp(static_cast<int>(std::floor((qu - u0_) / cell_)), 0, nx_ - 1);
   const int cy = std::clamp(static_cast<int>(std::floor((qv - v0_) / cell_)), 0, ny_ - 1);
   // Distance from the query to the outside of the searched block of rings 0..r is at least
@@ -124,7 +123,7 @@ void ImageKnn::QueryPoint(float qu, float qv, int k, uint32_t exclude, std::vect
         if (x < 0 || x >= nx_) continue;
         const size_t c = static_cast<size_t>(y) * nx_ + x;
         for (uint32_t s = start_[c]; s < start_[c + 1]; ++s) {
-          const float du = su_[s] - qu, dv = sv_[s] - qv;
+          const float du = su[s] - qu, dv = sv[s] - qv;
           const float d2 = du * du + dv * dv;
           const bool full = static_cast<int>(heap.size()) == k;
           if (full && d2 >= heap.front().first) continue;
@@ -172,11 +171,13 @@ void ImageKnn::Radius(float qu, float qv, float radius, std::vector<uint32_t>* o
   const int y0 = std::max(0, static_cast<int>(std::floor((qv - radius - v0_) / cell_)));
   const int y1 = std::min(ny_ - 1, static_cast<int>(std::floor((qv + radius - v0_) / cell_)));
   const float r2 = radius * radius;
+  const float* su = SortedU();
+  const float* sv = SortedV();
   for (int y = y0; y <= y1; ++y)
     for (int x = x0; x <= x1; ++x) {
       const size_t c = static_cast<size_t>(y) * nx_ + x;
       for (uint32_t s = start_[c]; s < start_[c + 1]; ++s) {
-        const float du = su_[s] - qu, dv = sv_[s] - qv;
+        const float du = su[s] - qu, dv = sv[s] - qv;
         if (du * du + dv * dv <= r2) out->push_back(items_[s]);
       }
     }

@@ -71,7 +71,12 @@ class ImageKnn {
   float u0_, v0_;
   int nx_, ny_;
   std::vector<uint32_t> start_, items_;
-  std::vector<float> su_, sv_;  // coordinates in cell order (cache-friendly candidate scans)
+  // Coordinates in cell order (cache-friendly candidate scans): own copies, or, for a permuted
+  // grid, u_ and v_ themselves (already in cell order).
+  std::vector<float> su_, sv_;
+  bool permuted_ = false;
+  const float* SortedU() const { return permuted_ ? u_.data() : su_.data(); }
+  const float* SortedV() const { return permuted_ ? v_.data() : sv_.data(); }
 };
 
 // Brute-force reference (tests).

@@ -232,6 +232,15 @@ void MarkChanged(const ImageKnn& g, const std::vector<float>& pu, const std::vec
                  const std::vector<uint32_t>& removed, std::vector<uint8_t>* dirty) {
   const int nx = g.Nx(), ny = g.Ny();
   const double cell = g.Cell();
+  // Per cell, the squared reach plus 1e-3 px of slack for float cell assignment: a window cell
+  // farther from q than that holds no point whose reach gets to q.
+  std::vector<float> reach_pad2(cell_reach2.size());
+  tbb::parallel_for(tbb::blocked_range<size_t>(0, reach_pad2.size(), 1 << 14), [&](const tbb::blocked_range<size_t>& r) {
+    for (size_t c = r.begin(); c < r.end(); ++c) {
+      const double pad = std::sqrt(double(cell_reach2[c])) + 1e-3;
+      reach_pad2[c] = static_cast<float>(pad * pad * (1 + 1e-6));  // rounded up, not down
+    }
+  });
   tbb::parallel_for(tbb::blocked_range<size_t>(0, removed.size(), 512), [&](const tbb::blocked_range<size_t>& r) {
     for (size_t t = r.begin(); t < r.end(); ++t) {
       const uint32_t q = removed[t];
@@ -245,9 +254,7 @@ void MarkChanged(const ImageKnn& g, const std::vector<float>& pu, const std::vec
         for (int x = std::max(0, cx - kWindow); x <= std::min(nx - 1, cx + kWindow); ++x) {
           const size_t c = static_cast<size_t>(y) * nx + x;
           const double dx = x < cx ? (cx - x - 1 + fx) * cell : x > cx ? (x - cx - fx) * cell : 0;
-          // 1e-3 px of slack for float cell assignment.
-          const double gap = std::max(0.0, std::sqrt(dx * dx + dy * dy) - 1e-3);
-          if (gap * gap > cell_reach2[c]) continue;
+          if (dx * dx + dy * dy > reach_pad2[c]) continue;
           for (uint32_t s = g.Start(c); s < g.Start(c + 1); ++s) {
             const float du = pu[s] - qu, dv = pv[s] - qv;
             if (!gone[s] && du * du + dv * dv <= kth[s]) std::atomic_ref<uint8_t>((*dirty)[s]).store(1, std::memory_order_relaxed);
