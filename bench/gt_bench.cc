@@ -5,7 +5,8 @@
 // Points are drawn on a procedural city heightfield (20 m blocks, buildings 0-30 m) under a
 // nadir camera at 600 m (f = 6000 px, 10 cm GSD), so perspective produces real occlusions. Each
 // size runs in a forked child (its own peak RSS). The peer, timed in the same child, is a naive
-// per-pixel z-buffer (nearest point per pixel, no visibility filter).
+// per-pixel z-buffer (nearest point per pixel, no visibility filter). "cpu" is the CPU time of
+// the whole GT run over both cores: total x cores / cpu is the parallel efficiency.
 //
 // Usage: gt_bench [sizes_in_millions=1,3,10] [runs=3]
 #include <sys/resource.h>
@@ -31,8 +32,16 @@ double Height(double x, double y) {
   return 30 * dimkit::sim::ToUnit(dimkit::sim::Hash(7, bx, by));
 }
 
+// CPU seconds of this process, all threads (user + system): the work done, which a shared
+// machine's stolen time does not inflate as it does wall time.
+double CpuSeconds() {
+  struct rusage ru {};
+  getrusage(RUSAGE_SELF, &ru);
+  return ru.ru_utime.tv_sec + ru.ru_utime.tv_usec * 1e-6 + ru.ru_stime.tv_sec + ru.ru_stime.tv_usec * 1e-6;
+}
+
 struct Figures {
-  double reproject, visibility, walls, select, densify, total, zbuffer;
+  double reproject, visibility, walls, select, densify, total, cpu, zbuffer;
   int passes;
   long peak_mb;
 };
@@ -49,9 +58,11 @@ Figures RunOnce(size_t n) {
   R << 1, 0, 0, 0, -1, 0, 0, 0, -1;
   const dimkit::PinholeCamera cam(6000, 4000, 6000, 6000, 2999.5, 1999.5, {}, R, {6e5, 6.8e6, 700});
   dimkit::MemoryPointStream stream(&cloud);
+  const double cpu0 = CpuSeconds();
   const auto t0 = std::chrono::steady_clock::now();
   const dimkit::gt::ImageGt g = dimkit::gt::ComputeImageGt(&stream, cam, dimkit::gt::GtOptions());
   const double total = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  const double cpu = CpuSeconds() - cpu0;
   const auto t1 = std::chrono::steady_clock::now();
   const std::vector<uint8_t> all(g.points.Size(), 1);
   dimkit::gt::SelectionOptions zo;
@@ -63,7 +74,7 @@ Figures RunOnce(size_t n) {
   struct rusage ru {};
   getrusage(RUSAGE_SELF, &ru);
   return {g.stats["reproject"]["seconds"], g.stats["visibility"]["seconds"], g.walls.seconds,
-          g.stats["selection"]["seconds"], g.stats["densify"]["seconds"], total, zbuffer,
+          g.stats["selection"]["seconds"], g.stats["densify"]["seconds"], total, cpu, zbuffer,
           static_cast<int>(g.visibility.passes.size()), ru.ru_maxrss / 1024};
 }
 
@@ -96,15 +107,15 @@ int main(int argc, char** argv) {
   }
   const int runs = argc > 2 ? std::stoi(argv[2]) : 3;
   std::printf("gt_bench: one 6000x4000 nadir image, medians of %d runs (seconds)\n", runs);
-  std::printf("%9s %9s %10s %8s %8s %8s %8s | %9s %6s %8s\n", "points", "reproject", "visibility",
-              "(walls)", "select", "densify", "total", "z-buffer", "passes", "peak MB");
+  std::printf("%9s %9s %10s %8s %8s %8s %8s %8s | %9s %6s %8s\n", "points", "reproject", "visibility",
+              "(walls)", "select", "densify", "total", "cpu", "z-buffer", "passes", "peak MB");
   for (size_t m : sizes) {
     std::vector<Figures> all;
     for (int r = 0; r < runs; ++r) all.push_back(InChild(m * 1000000));
     std::sort(all.begin(), all.end(), [](const Figures& a, const Figures& b) { return a.total < b.total; });
     const Figures& f = all[all.size() / 2];
-    std::printf("%8zuM %9.2f %10.2f %8.2f %8.2f %8.2f %8.2f | %9.2f %6d %8ld\n", m, f.reproject, f.visibility,
-                f.walls, f.select, f.densify, f.total, f.zbuffer, f.passes, f.peak_mb);
+    std::printf("%8zuM %9.2f %10.2f %8.2f %8.2f %8.2f %8.2f %8.2f | %9.2f %6d %8ld\n", m, f.reproject,
+                f.visibility, f.walls, f.select, f.densify, f.total, f.cpu, f.zbuffer, f.passes, f.peak_mb);
   }
   return 0;
 }

@@ -9,6 +9,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <cstdlib>
+#include <mutex>
 #include <new>
 #include <vector>
 
@@ -42,27 +43,68 @@ void ResizeHuge(std::vector<T>* v, size_t n, const T& value = T()) {
   v->resize(n, value);
 }
 
-// A bump allocator over 64 MB chunks on advised pages, freed all at once. For containers that
-// grow by many mid-sized blocks and free them only at the end (CGAL's Compact_container: 7 M
-// Delaunay faces fault ~0.5 GB of fresh 4 KB pages otherwise, about a second on this VM).
+// Chunks of 64 MB on advised pages, kept for reuse: a fresh page costs a kernel zeroing (about
+// 1 ms per MB here), a reused one nothing. Thread-safe; frees everything when destroyed.
+class ChunkPool {
+ public:
+  static constexpr size_t kHuge = size_t{2} << 20, kChunk = size_t{64} << 20;
+  ChunkPool() = default;
+  ChunkPool(const ChunkPool&) = delete;
+  ChunkPool& operator=(const ChunkPool&) = delete;
+  ~ChunkPool() {
+    for (void* c : free_) std::free(c);
+  }
+  // A chunk of kChunk bytes (2 MB aligned).
+  char* Take() {
+    {
+      const std::lock_guard<std::mutex> lock(mutex_);
+      if (!free_.empty()) {
+        void* c = free_.back();
+        free_.pop_back();
+        return static_cast<char*>(c);
+      }
+    }
+    return NewChunk(kChunk);
+  }
+  void Give(char* chunk) {
+    const std::lock_guard<std::mutex> lock(mutex_);
+    free_.push_back(chunk);
+  }
+  static char* NewChunk(size_t size) {
+    void* base = std::aligned_alloc(kHuge, size);
+    if (base == nullptr) throw std::bad_alloc();
+    madvise(base, size, MADV_HUGEPAGE);
+    return static_cast<char*>(base);
+  }
+
+ private:
+  std::mutex mutex_;
+  std::vector<void*> free_;
+};
+
+// A bump allocator over 64 MB chunks on advised pages, released all at once (to `pool` when
+// given, for the next arena, else to the system). For containers that grow by many mid-sized
+// blocks and free them only at the end (CGAL's Compact_container: 7 M Delaunay faces fault
+// about a gigabyte of fresh 4 KB pages otherwise, seconds on this VM).
 class HugePageArena {
  public:
-  HugePageArena() = default;
+  explicit HugePageArena(ChunkPool* pool = nullptr) : pool_(pool) {}
   HugePageArena(const HugePageArena&) = delete;
   HugePageArena& operator=(const HugePageArena&) = delete;
   ~HugePageArena() {
-    for (const Chunk& c : chunks_) std::free(c.base);
+    for (const Chunk& c : chunks_) {
+      if (pool_ != nullptr && c.size == ChunkPool::kChunk) pool_->Give(c.base);
+      else std::free(c.base);
+    }
   }
 
   void* Allocate(size_t bytes, size_t align) {
     size_t at = (used_ + align - 1) & ~(align - 1);
     if (chunks_.empty() || at + bytes > chunks_.back().size) {
-      constexpr size_t kHuge = size_t{2} << 20, kChunk = size_t{64} << 20;
-      const size_t size = std::max(kChunk, (bytes + kHuge - 1) & ~(kHuge - 1));
-      void* base = std::aligned_alloc(kHuge, size);
-      if (base == nullptr) throw std::bad_alloc();
-      madvise(base, size, MADV_HUGEPAGE);
-      chunks_.push_back({static_cast<char*>(base), size});
+      constexpr size_t kHuge = ChunkPool::kHuge;
+      const size_t size = std::max(ChunkPool::kChunk, (bytes + kHuge - 1) & ~(kHuge - 1));
+      char* base = size == ChunkPool::kChunk && pool_ != nullptr ? pool_->Take() : ChunkPool::NewChunk(size);
+      chunks_.push_back({base, size});
       at = 0;
     }
     used_ = at + bytes;
@@ -86,6 +128,7 @@ class HugePageArena {
     char* base;
     size_t size;
   };
+  ChunkPool* pool_;
   std::vector<Chunk> chunks_;
   size_t used_ = 0;
 };

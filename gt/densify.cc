@@ -88,7 +88,10 @@ DenseDepth Densify(const ProjectedPoints& p, const SparseDepth& s, double pixel_
   // only over the core's pixels. Delaunay is local: kept triangles (edges <= limit) of the core
   // are those of the whole triangulation away from density jumps. The strip count is fixed, so
   // the result does not depend on the number of cores.
-  const int strips = std::clamp(w / 256, 1, 4);
+  // Eight strips rather than one per core: the strips running at a time are what touches fresh
+  // memory (later ones reuse their arena chunks through the pool), at 3 % of sites in overlaps.
+  const int strips = std::clamp(w / 256, 1, 8);
+  ChunkPool pool;
   struct Counts { uint64_t triangles = 0, kept = 0, lng = 0, jump = 0, sliver = 0; };
   std::vector<Counts> counts(strips);
   tbb::parallel_for(0, strips, [&](int t) {
@@ -104,7 +107,7 @@ DenseDepth Densify(const ProjectedPoints& p, const SparseDepth& s, double pixel_
     // or two. This is 20 % faster than CGAL's range insertion, whose spatial sort is the cost
     // this order makes unnecessary. The triangulation is the same (Delaunay is unique up to the
     // diagonal chosen among cocircular points).
-    HugePageArena arena;  // declared before, so destroyed after, the triangulation
+    HugePageArena arena(&pool);  // declared before, so destroyed after, the triangulation
     const ScopedArena scope(&arena);
     Delaunay dt;
     Delaunay::Vertex_handle hint;

@@ -45,15 +45,20 @@ bool IsHidden(float d, const std::vector<float>& nr, const std::vector<float>& d
   // (a) Walking down the sorted ranges from d, the first step larger than gap_m ends p's own
   // surface: everything nearer than that step is "in front" of p. (The largest gap would often
   // fall between two front surfaces, roof and facade, and leave a one-sided front group.)
-  thread_local std::vector<float> below;
-  below.clear();
-  for (float r : nr) if (r < d) below.push_back(r);
-  std::sort(below.begin(), below.end(), std::greater<float>());
-  float prev = d, split = -std::numeric_limits<float>::infinity();
-  for (float r : below) {
-    if (prev - r > o.gap_m) { split = r; break; }
-    prev = r;
+  // Without sorting: every range in [floor - gap_m, floor) is reached by steps of at most gap_m
+  // (taken in descending order), so the walk's floor jumps to the lowest of them until none is
+  // left; the split is then the highest range below the floor. One to three scans of N_p.
+  float floor = d;
+  for (;;) {
+    float lowest = floor;
+    for (float r : nr)
+      if (r < floor && !(floor - r > o.gap_m)) lowest = std::min(lowest, r);
+    if (lowest == floor) break;
+    floor = lowest;
   }
+  float split = -std::numeric_limits<float>::infinity();
+  for (float r : nr)
+    if (r < floor) split = std::max(split, r);
   if (split == -std::numeric_limits<float>::infinity()) return false;
   // (b) The front group (ranges <= split) must surround p: no angular gap of surround_deg or
   // more between consecutive directions. The directions are ordered by a pseudo-angle (monotone
