@@ -8,7 +8,10 @@
 // per-pixel z-buffer (nearest point per pixel, no visibility filter). "cpu" is the CPU time of
 // the whole GT run over both cores: total x cores / cpu is the parallel efficiency.
 //
-// Usage: gt_bench [sizes_in_millions=1,3,10] [runs=3]
+// Points come in acquisition order (scan lines, as in a LAS file) or, with "random", shuffled:
+// every per-point raster access is then a cache miss, the worst case.
+//
+// Usage: gt_bench [sizes_in_millions=1,3,10] [runs=3] [scan|random]
 #include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -46,13 +49,28 @@ struct Figures {
   long peak_mb;
 };
 
+bool g_random_order = false;
+
 Figures RunOnce(size_t n) {
   dimkit::PointCloud cloud;
   cloud.Reserve(n);
-  for (size_t i = 0; i < n; ++i) {
-    const double x = -300 + 600 * dimkit::sim::ToUnit(dimkit::sim::Hash(1, i));
-    const double y = -200 + 400 * dimkit::sim::ToUnit(dimkit::sim::Hash(2, i));
-    cloud.PushBack(6e5 + x, 6.8e6 + y, 100 + Height(x, y), 2);
+  if (g_random_order) {
+    for (size_t i = 0; i < n; ++i) {
+      const double x = -300 + 600 * dimkit::sim::ToUnit(dimkit::sim::Hash(1, i));
+      const double y = -200 + 400 * dimkit::sim::ToUnit(dimkit::sim::Hash(2, i));
+      cloud.PushBack(6e5 + x, 6.8e6 + y, 100 + Height(x, y), 2);
+    }
+  } else {
+    // Acquisition order, as LAS files hold it: scan lines across the flight direction (y),
+    // swept back and forth, points jittered by a third of the spacing.
+    const double spacing = std::sqrt(600.0 * 400.0 / n);
+    const size_t per_line = static_cast<size_t>(600 / spacing);
+    for (size_t i = 0; i < n; ++i) {
+      const size_t line = i / per_line, k = i % per_line, along = line % 2 ? per_line - 1 - k : k;
+      const double jx = dimkit::sim::ToUnit(dimkit::sim::Hash(1, i)) - 0.5, jy = dimkit::sim::ToUnit(dimkit::sim::Hash(2, i)) - 0.5;
+      const double x = -300 + (along + 0.5 + 0.66 * jx) * spacing, y = -200 + (line + 0.5 + 0.66 * jy) * spacing;
+      cloud.PushBack(6e5 + x, 6.8e6 + y, 100 + Height(x, y), 2);
+    }
   }
   Eigen::Matrix3d R;
   R << 1, 0, 0, 0, -1, 0, 0, 0, -1;
@@ -70,6 +88,7 @@ Figures RunOnce(size_t n) {
   const auto zb = dimkit::gt::SelectClosest(g.points, all, 6000, 4000, 1.0 / 6000, zo);
   const double zbuffer = std::chrono::duration<double>(std::chrono::steady_clock::now() - t1).count();
   (void)zb;
+  if (getenv("GT_BENCH_PASSES")) std::fprintf(stderr, "walls: edge points %lu removed %lu\n", (unsigned long)g.walls.edge_points, (unsigned long)g.walls.removed);
   if (getenv("GT_BENCH_PASSES")) for (const auto& p : g.visibility.passes) std::fprintf(stderr, "pass: evaluated %lu searched %lu removed %lu %.2fs\n", (unsigned long)p.evaluated, (unsigned long)p.searched, (unsigned long)p.removed, p.seconds);
   struct rusage ru {};
   getrusage(RUSAGE_SELF, &ru);
@@ -106,7 +125,9 @@ int main(int argc, char** argv) {
     for (std::string t; std::getline(s, t, ',');) sizes.push_back(std::stoul(t));
   }
   const int runs = argc > 2 ? std::stoi(argv[2]) : 3;
-  std::printf("gt_bench: one 6000x4000 nadir image, medians of %d runs (seconds)\n", runs);
+  g_random_order = argc > 3 && std::string(argv[3]) == "random";
+  std::printf("gt_bench: one 6000x4000 nadir image, points in %s order, medians of %d runs (seconds)\n",
+              g_random_order ? "random" : "acquisition", runs);
   std::printf("%9s %9s %10s %8s %8s %8s %8s %8s | %9s %6s %8s\n", "points", "reproject", "visibility",
               "(walls)", "select", "densify", "total", "cpu", "z-buffer", "passes", "peak MB");
   for (size_t m : sizes) {

@@ -42,26 +42,23 @@ DenseDepth Densify(const ProjectedPoints& p, const SparseDepth& s, double pixel_
   // faces roughly in its spatially sorted insertion order) are near each other in memory; the
   // projected points themselves are in Lidar order, where every vertex would be a cache miss.
   struct Site { float u, v, range, value; };
-  // Counted then filled per band of rows, in parallel (the reads into the points are random).
-  constexpr int kBand = 32;
-  const int bands = (ext_h + kBand - 1) / kBand;
-  std::vector<size_t> band_start(bands + 1, 0);
-  tbb::parallel_for(0, bands, [&](int b) {
+  // Counted then filled per row, in parallel (the reads into the points are random). Within a
+  // row the sites are in increasing u (one per pixel).
+  std::vector<size_t> row_start(ext_h + 1, 0);
+  tbb::parallel_for(0, ext_h, [&](int v) {
     size_t c = 0;
-    for (int v = b * kBand; v < std::min(ext_h, (b + 1) * kBand); ++v)
-      for (int u = 0; u < ext_w; ++u) c += s.index.At(u, v) >= 0;
-    band_start[b + 1] = c;
+    for (int u = 0; u < ext_w; ++u) c += s.index.At(u, v) >= 0;
+    row_start[v + 1] = c;
   });
-  for (int b = 0; b < bands; ++b) band_start[b + 1] += band_start[b];
+  for (int v = 0; v < ext_h; ++v) row_start[v + 1] += row_start[v];
   std::vector<Site> site;
-  ResizeHuge(&site, band_start[bands]);
-  tbb::parallel_for(0, bands, [&](int b) {
-    size_t k = band_start[b];
-    for (int v = b * kBand; v < std::min(ext_h, (b + 1) * kBand); ++v)
-      for (int u = 0; u < ext_w; ++u) {
-        const int32_t i = s.index.At(u, v);
-        if (i >= 0) site[k++] = {p.u[i], p.v[i], p.range[i], p.value[i]};
-      }
+  ResizeHuge(&site, row_start[ext_h]);
+  tbb::parallel_for(0, ext_h, [&](int v) {
+    size_t k = row_start[v];
+    for (int u = 0; u < ext_w; ++u) {
+      const int32_t i = s.index.At(u, v);
+      if (i >= 0) site[k++] = {p.u[i], p.v[i], p.range[i], p.value[i]};
+    }
   });
   const size_t n_sites = site.size();
   if (n_sites < 3) {
@@ -97,10 +94,17 @@ DenseDepth Densify(const ProjectedPoints& p, const SparseDepth& s, double pixel_
   tbb::parallel_for(0, strips, [&](int t) {
     const double x0 = static_cast<double>(w) * t / strips - 0.5, x1 = static_cast<double>(w) * (t + 1) / strips - 0.5;
     const double margin = 3 * limit;
+    // The strip's sites, row by row: each row's run is found by binary search on u.
     std::vector<std::pair<Kernel::Point_2, uint32_t>> mine;
     mine.reserve(n_sites / strips + n_sites / 8);
-    for (size_t k = 0; k < n_sites; ++k)
-      if (site[k].u >= x0 - margin && site[k].u < x1 + margin) mine.emplace_back(Kernel::Point_2(site[k].u, site[k].v), static_cast<uint32_t>(k));
+    auto by_u = [](const Site& a, float u) { return a.u < u; };
+    for (int v = 0; v < ext_h; ++v) {
+      const Site* row = site.data() + row_start[v];
+      const Site* end = site.data() + row_start[v + 1];
+      const Site* lo = std::lower_bound(row, end, static_cast<float>(x0 - margin), by_u);
+      for (const Site* q = lo; q < end && q->u < x1 + margin; ++q)
+        mine.emplace_back(Kernel::Point_2(q->u, q->v), static_cast<uint32_t>(q - site.data()));
+    }
     if (mine.size() < 3) return;
     // Insertion in serpentine row order, each point located from the previous vertex: the
     // sites come in pixel order, so consecutive ones are neighbours and every locate is a step

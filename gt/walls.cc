@@ -7,6 +7,7 @@
 #include <limits>
 
 #include <tbb/parallel_for.h>
+#include <tbb/parallel_reduce.h>
 
 #include "core/memory.h"
 #include "core/raster.h"
@@ -27,6 +28,13 @@ void ForRange(size_t n, bool parallel, F body) {
   }
   tbb::parallel_for(tbb::blocked_range<size_t>(0, n, 4096),
                     [&](const tbb::blocked_range<size_t>& r) { body(r.begin(), r.end()); });
+}
+
+void AtomicMin(float* cell, float value) {
+  std::atomic_ref<float> a(*cell);
+  float old = a.load(std::memory_order_relaxed);
+  while (value < old && !a.compare_exchange_weak(old, value, std::memory_order_relaxed)) {
+  }
 }
 
 void AtomicMax(float* cell, float value) {
@@ -61,12 +69,18 @@ WallStats RemoveBehindWalls(const ProjectedPoints& p, const Camera& cam, int wid
       for (size_t i = a; i < b; ++i) z[i] = static_cast<float>(cam.Unproject(p.u[i], p.v[i], p.value[i]).z());
     });
   }
-  float floor_z = std::numeric_limits<float>::infinity();
-  size_t kept = 0;
-  for (size_t i = 0; i < n; ++i)
-    if ((*keep)[i]) { floor_z = std::min(floor_z, z[i]); ++kept; }
-  if (kept == 0) return st;
-  floor_z -= 1;  // columns reach below the lowest point: a point in front of a wall stays above it
+  struct Floor { float z = std::numeric_limits<float>::infinity(); size_t kept = 0; };
+  const Floor fl = tbb::parallel_reduce(
+      tbb::blocked_range<size_t>(0, n, 1 << 16), Floor(),
+      [&](const tbb::blocked_range<size_t>& r, Floor f) {
+        for (size_t i = r.begin(); i < r.end(); ++i)
+          if ((*keep)[i]) { f.z = std::min(f.z, z[i]); ++f.kept; }
+        return f;
+      },
+      [](Floor a, const Floor& b) { return Floor{std::min(a.z, b.z), a.kept + b.kept}; });
+  if (fl.kept == 0) return st;
+  const size_t kept = fl.kept;
+  const float floor_z = fl.z - 1;  // columns reach below the lowest point: a point in front of a wall stays above it
 
   // Lowest kept point per cell of about one point spacing: finds drops (edges) and supporting
   // surfaces whatever the density. Column half-width: columns stand about one spacing apart along
@@ -81,10 +95,12 @@ WallStats RemoveBehindWalls(const ProjectedPoints& p, const Camera& cam, int wid
     *y = static_cast<int>(std::floor((v + margin + 0.5) / cell));
     return *x >= 0 && *y >= 0 && *x < cw && *y < ch;
   };
-  for (size_t i = 0; i < n; ++i) {
-    int x, y;
-    if ((*keep)[i] && cell_of(p.u[i], p.v[i], &x, &y)) low.At(x, y) = std::min(low.At(x, y), z[i]);
-  }
+  tbb::parallel_for(tbb::blocked_range<size_t>(0, n, 1 << 16), [&](const tbb::blocked_range<size_t>& r) {
+    for (size_t i = r.begin(); i < r.end(); ++i) {
+      int x, y;
+      if ((*keep)[i] && cell_of(p.u[i], p.v[i], &x, &y)) AtomicMin(&low.At(x, y), z[i]);
+    }
+  });
 
   // Lowest point within 4 cells (the probes reach 3.2): a point above that by less than the drop
   // is no edge, and is passed over before any camera call (most roof points).
