@@ -17,7 +17,8 @@ namespace dimkit {
 
 // Sorts the items 0 .. n-1 by key(i) in [0, nkeys); items whose key is >= nkeys are left out.
 // On return (*start)[k] .. (*start)[k + 1] - 1 are the positions in *order of the items with
-// key k, in increasing item order. key must be callable concurrently.
+// key k, in increasing item order. key must be callable concurrently and give the same key
+// every time.
 template <class KeyFn>
 void StableCountingSort(size_t n, uint32_t nkeys, KeyFn key, std::vector<uint32_t>* order,
                         std::vector<size_t>* start) {
@@ -26,8 +27,8 @@ void StableCountingSort(size_t n, uint32_t nkeys, KeyFn key, std::vector<uint32_
   const size_t by_size = n / 65536;
   const size_t by_keys = std::max<size_t>(1, (n / 4) / std::max<uint32_t>(1, nkeys));
   const size_t blocks = std::clamp<size_t>(std::min(by_size, by_keys), 1, 64);
-  std::vector<uint32_t> keys;
-  ResizeHuge(&keys, n);
+  // Keys are computed twice (count, then fill) rather than stored: a key is a division or two,
+  // a stored key array is 4 bytes a point of fresh memory.
   std::vector<size_t> counts(blocks * (size_t{nkeys} + 1), 0);
   auto block_range = [&](size_t b, size_t* lo, size_t* hi) {
     *lo = n * b / blocks;
@@ -38,9 +39,7 @@ void StableCountingSort(size_t n, uint32_t nkeys, KeyFn key, std::vector<uint32_
     block_range(b, &lo, &hi);
     size_t* c = &counts[b * (size_t{nkeys} + 1)];
     for (size_t i = lo; i < hi; ++i) {
-      const uint32_t k = std::min<uint32_t>(key(i), nkeys);
-      keys[i] = k;
-      ++c[k];
+      ++c[std::min<uint32_t>(key(i), nkeys)];
     }
   });
   // Offsets: key-major, then block, so that the items of one key stay in item order.
@@ -61,8 +60,10 @@ void StableCountingSort(size_t n, uint32_t nkeys, KeyFn key, std::vector<uint32_
     size_t lo, hi;
     block_range(b, &lo, &hi);
     size_t* c = &counts[b * (size_t{nkeys} + 1)];
-    for (size_t i = lo; i < hi; ++i)
-      if (keys[i] < nkeys) (*order)[c[keys[i]]++] = static_cast<uint32_t>(i);
+    for (size_t i = lo; i < hi; ++i) {
+      const uint32_t k = key(i);
+      if (k < nkeys) (*order)[c[k]++] = static_cast<uint32_t>(i);
+    }
   });
 }
 

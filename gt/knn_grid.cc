@@ -94,8 +94,6 @@ ImageKnn::ImageKnn(const std::vector<float>& u, const std::vector<float>& v,
 ImageKnn ImageKnn::Permuted(const std::vector<float>& u, const std::vector<float>& v) const {
   DIMKIT_CHECK(u.size() == items_.size() && v.size() == items_.size());
   ImageKnn g(*this, u, v);
-  ResizeHuge(&g.items_, items_.size());
-  std::iota(g.items_.begin(), g.items_.end(), 0u);
   g.permuted_ = true;
   return g;
 }
@@ -127,7 +125,7 @@ void ImageKnn::QueryPoint(float qu, float qv, int k, uint32_t exclude, std::vect
           const float d2 = du * du + dv * dv;
           const bool full = static_cast<int>(heap.size()) == k;
           if (full && d2 >= heap.front().first) continue;
-          const uint32_t j = items_[s];
+          const uint32_t j = Item(s);
           if (j == exclude || (removed && (*removed)[j])) continue;
           if (!full) {
             heap.emplace_back(d2, j);
@@ -178,7 +176,7 @@ void ImageKnn::Radius(float qu, float qv, float radius, std::vector<uint32_t>* o
       const size_t c = static_cast<size_t>(y) * nx_ + x;
       for (uint32_t s = start_[c]; s < start_[c + 1]; ++s) {
         const float du = su[s] - qu, dv = sv[s] - qv;
-        if (du * du + dv * dv <= r2) out->push_back(items_[s]);
+        if (du * du + dv * dv <= r2) out->push_back(Item(s));
       }
     }
 }

@@ -56,6 +56,7 @@ class ImageKnn {
   double CellU0(int cx) const { return u0_ + cx * cell_; }
   double CellV0(int cy) const { return v0_ + cy * cell_; }
   // Active point indices in cell order: queries issued in this order touch memory in order.
+  // Empty for a permuted grid, whose cell order is the identity.
   const std::vector<uint32_t>& CellOrder() const { return items_; }
 
  private:
@@ -74,7 +75,8 @@ class ImageKnn {
   // Coordinates in cell order (cache-friendly candidate scans): own copies, or, for a permuted
   // grid, u_ and v_ themselves (already in cell order).
   std::vector<float> su_, sv_;
-  bool permuted_ = false;
+  bool permuted_ = false;  // items_ is then the identity, not stored
+  uint32_t Item(uint32_t s) const { return permuted_ ? s : items_[s]; }
   const float* SortedU() const { return permuted_ ? u_.data() : su_.data(); }
   const float* SortedV() const { return permuted_ ? v_.data() : sv_.data(); }
 };

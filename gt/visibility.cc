@@ -303,7 +303,6 @@ VisibilityResult FilterVisibility(const ProjectedPoints& pts, const VisibilityOp
   // One grid for all passes: removed points are skipped by the queries. Over the permuted points
   // its cell order is the identity (cell c holds indices [Start(c), Start(c + 1))).
   const ImageKnn knn = sorter.Permuted(pu, pv);
-  DIMKIT_CHECK(knn.CellOrder().empty() || knn.CellOrder().back() == n - 1);
   const int nx = knn.Nx(), ny = knn.Ny();
   const float gap = static_cast<float>(o.gap_m);
 
@@ -351,12 +350,14 @@ VisibilityResult FilterVisibility(const ProjectedPoints& pts, const VisibilityOp
   // The points to evaluate, in cell order, and where each cell's run of them starts.
   std::vector<uint32_t> todo, todo_cell;
   std::vector<size_t> groups;
-  ResizeHuge(&todo, n);
-  std::iota(todo.begin(), todo.end(), 0u);  // first pass: every point, in cell order
+  // The first pass evaluates every point, in cell order: todo is then implicit (0 .. n-1).
+  bool every = true;
+  size_t todo_n = n;
+  auto todo_at = [&](size_t t) { return every ? static_cast<uint32_t>(t) : todo[t]; };
   for (size_t c = 0; c < static_cast<size_t>(nx) * ny; ++c)
     if (knn.Start(c + 1) > knn.Start(c)) groups.push_back(knn.Start(c));
   groups.push_back(n);
-  for (int pass = 0; pass < std::max(1, o.max_iterations) && !todo.empty(); ++pass) {
+  for (int pass = 0; pass < std::max(1, o.max_iterations) && todo_n > 0; ++pass) {
     const auto t0 = std::chrono::steady_clock::now();
     std::atomic<uint64_t> searched{0};
     // One group = the todo points of one cell: one candidate gather serves them all, and one
@@ -369,7 +370,7 @@ VisibilityResult FilterVisibility(const ProjectedPoints& pts, const VisibilityOp
       for (size_t g = r.begin(); g < r.end(); ++g) {
         bool gathered = false;
         for (size_t t = groups[g]; t < groups[g + 1]; ++t) {
-          const uint32_t i = todo[t];
+          const uint32_t i = todo_at(t);
           int cx, cy;
           knn.CellOf(pu[i], pv[i], &cx, &cy);
           if (o.guards && near3.At(cx, cy) >= prange[i] - gap && alive3(cx, cy) >= enough) {
@@ -418,11 +419,11 @@ VisibilityResult FilterVisibility(const ProjectedPoints& pts, const VisibilityOp
       }
     });
     VisibilityPass p;
-    p.evaluated = todo.size();
+    p.evaluated = todo_n;
     p.searched = searched;
     std::vector<uint32_t> newly;
-    for (uint32_t i : todo)
-      if (removed_now[i]) newly.push_back(i);
+    for (size_t t = 0; t < todo_n; ++t)
+      if (removed_now[todo_at(t)]) newly.push_back(todo_at(t));
     p.removed = newly.size();
     // Removals take effect together, after the pass (every point of a pass saw the same set).
     std::vector<size_t> thinned;  // cells that lost points
@@ -436,6 +437,7 @@ VisibilityResult FilterVisibility(const ProjectedPoints& pts, const VisibilityOp
       }
     }
     todo.clear();
+    every = false;
     if (!newly.empty() && pass + 1 < std::max(1, o.max_iterations)) {
       far.erase(std::remove_if(far.begin(), far.end(), [&](uint32_t s) { return gone[s] || !is_far[s]; }), far.end());
       std::sort(far.begin(), far.end());
@@ -466,6 +468,7 @@ VisibilityResult FilterVisibility(const ProjectedPoints& pts, const VisibilityOp
         if (t == 0 || todo_cell[t] != todo_cell[t - 1]) groups.push_back(t);
       groups.push_back(todo.size());
     }
+    todo_n = todo.size();
     p.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     res.passes.push_back(p);
     if (newly.empty()) break;
