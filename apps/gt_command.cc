@@ -152,6 +152,9 @@ void SetupGt(CLI::App* sub, std::ostream* out, std::ostream* err) {
   sub->add_option("--wall-min-height", o.visibility.wall_min_height_m, "height drop (m) that makes a roof edge stand on a wall")->capture_default_str();
   sub->add_option("--max-edge", o.densify.max_edge_px, "longest triangle edge, px (0 = 3 x mean point spacing)")->capture_default_str();
   sub->add_option("--rim", o.densify.rim_spacings, "long triangles and slivers fill pixels this many point spacings from a vertex (0 = none)")->capture_default_str();
+  sub->add_option("--edge-fill", o.densify.edge_fill_spacings,
+                  "triangles across a discontinuity fill pixels this many point spacings from a vertex, with its value (0 = none)")
+      ->capture_default_str();
   sub->footer("Examples:\n"
               "  dimkit gt scene/scene.json --out gt\n"
               "  dimkit gt scene/truth/scene.json --out gt-true --report   # quality against exact truth");

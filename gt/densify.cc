@@ -76,7 +76,8 @@ DenseDepth Densify(const ProjectedPoints& p, const SparseDepth& s, double pixel_
     limit = std::max(2.0, 3.0 * spacing);
   }
   d.max_edge_px = limit;
-  const double rim = o.rim_spacings * std::sqrt(static_cast<double>(ext_w) * ext_h / n_sites);
+  const double spacing_px = std::sqrt(static_cast<double>(ext_w) * ext_h / n_sites);
+  const double rim = o.rim_spacings * spacing_px, edge = o.edge_fill_spacings * spacing_px;
   const double slope = std::tan(o.max_incidence_deg * M_PI / 180.0);
   const double min_sin = std::sin(o.min_angle_deg * M_PI / 180.0);
 
@@ -152,14 +153,18 @@ DenseDepth Densify(const ProjectedPoints& p, const SparseDepth& s, double pixel_
       const double longest = std::max({len[0], len[1], len[2]});
       // Long triangles and slivers on one surface (no jump) still fill their pixels within
       // `rim` of a vertex: those pixels are as near a Lidar point as any in a kept triangle.
-      bool rim_only = false;
+      // Triangles across a discontinuity fill only their pixels within `edge` of a vertex, each
+      // with its nearest vertex's value: the surface of the nearest Lidar point, never a blend.
+      bool rim_only = false, nearest_only = false;
       if (longest > limit) {
         c.lng += counted;
-        if (jump || rim <= 0) continue;
-        rim_only = true;
+        if (jump) { if (edge <= 0) continue; nearest_only = true; }
+        else if (rim <= 0) continue;
+        else rim_only = true;
       } else if (jump) {
         c.jump += counted;
-        continue;
+        if (edge <= 0) continue;
+        nearest_only = true;
       } else {
         const double area2 = std::abs((x[1] - x[0]) * (y[2] - y[0]) - (x[2] - x[0]) * (y[1] - y[0]));
         // Smallest angle's sine = 2 area / (product of the two longest edges).
@@ -188,6 +193,18 @@ DenseDepth Densify(const ProjectedPoints& p, const SparseDepth& s, double pixel_
             double near2 = 1e300;
             for (int k = 0; k < 3; ++k) near2 = std::min(near2, (u - x[k]) * (u - x[k]) + (v - y[k]) * (v - y[k]));
             if (near2 > rim * rim) continue;
+          }
+          if (nearest_only) {
+            int best = 0;
+            double near2 = 1e300;
+            for (int k = 0; k < 3; ++k) {
+              const double dd = (u - x[k]) * (u - x[k]) + (v - y[k]) * (v - y[k]);
+              if (dd < near2) { near2 = dd; best = k; }
+            }
+            if (near2 > edge * edge) continue;
+            d.value.At(u, v) = static_cast<float>(val[best]);
+            d.source.At(u, v) = 2;
+            continue;
           }
           double value;
           if (value_is_height) value = l0 * val[0] + l1 * val[1] + l2 * val[2];

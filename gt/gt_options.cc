@@ -36,6 +36,8 @@ void DensifyOptions::Check() const {
   DIMKIT_REQUIRE(jump_tolerance_m >= 0, "--jump-tolerance: expected metres >= 0");
   DIMKIT_REQUIRE(min_angle_deg >= 0 && min_angle_deg < 60, "--min-angle: expected [0, 60) degrees");
   DIMKIT_REQUIRE(rim_spacings >= 0 && rim_spacings <= 3, "--rim: expected 0 to 3 point spacings, got ", rim_spacings);
+  DIMKIT_REQUIRE(edge_fill_spacings >= 0 && edge_fill_spacings <= 1, "--edge-fill: expected 0 to 1 point spacings, got ",
+                 edge_fill_spacings);
 }
 
 void GtOptions::Check() const {
@@ -59,7 +61,8 @@ nlohmann::json GtOptions::ToJson() const {
                          {"max_incidence_deg", selection.max_incidence_deg}}},
           {"densify", {{"max_edge_px", densify.max_edge_px}, {"max_incidence_deg", densify.max_incidence_deg},
                        {"jump_tolerance_m", densify.jump_tolerance_m}, {"min_angle_deg", densify.min_angle_deg},
-                       {"rim_spacings", densify.rim_spacings}}}};
+                       {"rim_spacings", densify.rim_spacings},
+                       {"edge_fill_spacings", densify.edge_fill_spacings}}}};
 }
 
 }  // namespace dimkit::gt

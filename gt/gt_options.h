@@ -54,6 +54,13 @@ struct DensifyOptions {
   // spacings of a vertex (0 = not at all: on the default scene 0.75 adds 0.5 % coverage and
   // 0.1 % of pixels off by more than 0.5 m, near thin objects between two ground points).
   double rim_spacings = 0;
+  // Triangles across a depth discontinuity fill their pixels within this many mean point
+  // spacings of a vertex with that vertex's value (0 = not at all). Between the last roof point
+  // and the first ground point the true edge is unknown; the nearest point's surface is the
+  // unbiased guess, and this close to a point it is right nearly always: on the default scene
+  // 0.35 adds 0.7 % coverage (reaching 95 % on every view) for 0.1 % more pixels off by more
+  // than 0.5 m (docs/gt.md).
+  double edge_fill_spacings = 0.35;
   void Check() const;
 };
 

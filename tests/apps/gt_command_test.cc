@@ -25,7 +25,7 @@ std::string TinyScene(const testing::ScratchDir& dir) {
 struct QualityBounds {
   double hidden_removed, visible_kept, nmad_m, over_half_m, coverage;
   int zbuffer_factor;  // hidden points in the sparse GT x this < the z-buffer's
-  bool beats_zbuffer_dense;  // fewer pixels off by > 0.5 m and more coverage than the z-buffer
+  bool beats_zbuffer_dense;  // fewer pixels off by > 0.5 m than the z-buffer
 };
 
 // `dimkit gt --report` (true cameras) into `out_dir`, every view checked against `b`.
@@ -46,10 +46,9 @@ void ExpectQuality(const std::string& truth_scene, const std::string& out_dir, c
     EXPECT_GE(q.dense.coverage_pct, b.coverage);
     // The filter's value: far fewer hidden points in the sparse GT than a naive z-buffer.
     EXPECT_LT(q.sparse_hidden * b.zbuffer_factor, q.zbuffer_hidden + 1);
-    if (b.beats_zbuffer_dense) {
-      EXPECT_LT(q.dense.over_half_m_pct, q.zbuffer_dense.over_half_m_pct);
-      EXPECT_GT(q.dense.coverage_pct, q.zbuffer_dense.coverage_pct);
-    }
+    // (Coverage is not compared: the z-buffer triangulates more points, hidden ones included,
+    // and so covers about as much, wrongly in places.)
+    if (b.beats_zbuffer_dense) EXPECT_LT(q.dense.over_half_m_pct, q.zbuffer_dense.over_half_m_pct);
   }
 }
 
@@ -72,11 +71,11 @@ TEST(GtCommand, QualityAgainstTruthOnTheTinyScene) {
 // The figures on the default scene (the embedded sample's truth, true cameras). Goals:
 // hidden removed >= 98 %, visible kept >= 90 %, NMAD <= 3 cm, > 0.5 m on <= 1 %, coverage >= 95 %.
 // The bounds below are what dimkit reaches on every view (docs/gt.md says where and why the
-// first and last goals are missed by a few tenths), so that a regression fails here.
+// first goal is missed by a few tenths on one view), so that a regression fails here.
 TEST(GtCommand, QualityAgainstTruthOnTheDefaultScene) {
   testing::ScratchDir dir;
   ExpectQuality(std::string(DIMKIT_SOURCE_DIR) + "/data-samples/default/truth/scene.json", dir.Path("gt"),
-                {97.5, 97.5, 0.03, 1.0, 94.0, 10, true});
+                {97.5, 97.5, 0.03, 1.0, 95.0, 10, true});
 }
 
 TEST(GtCommand, BadInputsAndEmptyImages) {

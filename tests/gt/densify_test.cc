@@ -114,5 +114,45 @@ TEST(Densify, NoTriangleBridgesADiscontinuity) {
     }
 }
 
+// The same two surfaces: across the discontinuity, pixels within the edge-fill radius of a point
+// take that point's surface (the nearest point's), farther ones stay empty; without edge fill
+// the jump triangles leave their pixels empty.
+TEST(Densify, EdgeFillTakesTheNearestPointsSurface) {
+  std::mt19937 rng(8);
+  std::uniform_real_distribution<float> pu(0, 199), pv(0, 99);
+  ProjectedPoints p;
+  for (int i = 0; i < 1200; ++i) {
+    const float u = pu(rng), v = pv(rng);
+    if (std::abs(u - 100) < 3) continue;  // a gap along the edge, as at a roof's border
+    const float z = u < 100 ? 40.0f : 50.0f;
+    p.Push(u, v, z, z, 2);
+  }
+  const std::vector<uint8_t> keep(p.Size(), 1);
+  const SparseDepth s = SelectClosest(p, keep, 200, 100, 1e-3, SelectionOptions());
+  DensifyOptions o;
+  o.edge_fill_spacings = 0;
+  const DenseDepth off = Densify(p, s, 1e-3, false, o);
+  o.edge_fill_spacings = 1;
+  const DenseDepth on = Densify(p, s, 1e-3, false, o);
+  const double radius = 1 * std::sqrt(200.0 * 100.0 / s.selected);
+  int gap_off = 0, gap_on = 0;
+  for (int v = 0; v < 100; ++v)
+    for (int u = 98; u <= 101; ++u) {  // no point rounds to these columns
+      gap_off += IsValid(off.value.At(u, v));
+      if (!IsValid(on.value.At(u, v))) continue;
+      ++gap_on;
+      // The nearest point decides the value, and lies within the radius.
+      double best = 1e9, z = 0;
+      for (size_t i = 0; i < p.Size(); ++i) {
+        const double d = std::hypot(p.u[i] - u, p.v[i] - v);
+        if (d < best) { best = d; z = p.value[i]; }
+      }
+      EXPECT_LE(best, radius + 1e-6) << u << "," << v;
+      EXPECT_FLOAT_EQ(on.value.At(u, v), z) << u << "," << v;
+    }
+  EXPECT_EQ(gap_off, 0);
+  EXPECT_GT(gap_on, 100);  // of 400
+}
+
 }  // namespace
 }  // namespace dimkit::gt
