@@ -147,6 +147,9 @@ void SetupGt(CLI::App* sub, std::ostream* out, std::ostream* err) {
   sub->add_option("--max-iterations", o.visibility.max_iterations, "visibility passes")->capture_default_str();
   sub->add_option("--gap", o.visibility.gap_m, "range gap (m) that makes a point occludable")->capture_default_str();
   sub->add_option("--surround", o.visibility.surround_deg, "front points must leave no angular gap this large (degrees)")->capture_default_str();
+  sub->add_option("--near-front", o.visibility.near_front_px,
+                  "a point in front by more than the gap within this many pixels hides a point, surrounding or not (0 = off)")
+      ->capture_default_str();
   sub->add_flag("!--no-guards", o.visibility.guards, "Biasutti's score alone (no gap / surround guards)");
   sub->add_flag("!--no-walls", o.visibility.walls, "no 2.5-D wall test (points behind unsampled facades stay)");
   sub->add_option("--wall-min-height", o.visibility.wall_min_height_m, "height drop (m) that makes a roof edge stand on a wall")->capture_default_str();

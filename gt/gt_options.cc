@@ -21,6 +21,7 @@ void VisibilityOptions::Check() const {
   DIMKIT_REQUIRE(max_iterations >= 0 && max_iterations <= 100, "--max-iterations: expected 0 to 100, got ", max_iterations);
   DIMKIT_REQUIRE(gap_m >= 0, "--gap: expected metres >= 0, got ", gap_m);
   DIMKIT_REQUIRE(surround_deg > 0 && surround_deg <= 360, "--surround: expected (0, 360] degrees, got ", surround_deg);
+  DIMKIT_REQUIRE(near_front_px >= 0 && near_front_px <= 10, "--near-front: expected 0 to 10 pixels, got ", near_front_px);
   DIMKIT_REQUIRE(wall_min_height_m > 0, "--wall-min-height: expected metres > 0, got ", wall_min_height_m);
 }
 
@@ -54,7 +55,7 @@ nlohmann::json GtOptions::ToJson() const {
                          {"outlier_sigma", reproject.outlier_sigma}}},
           {"visibility", {{"k", visibility.k}, {"v_threshold", visibility.v_threshold},
                           {"max_iterations", visibility.max_iterations}, {"gap_m", visibility.gap_m},
-                          {"surround_deg", visibility.surround_deg}, {"guards", visibility.guards},
+                          {"surround_deg", visibility.surround_deg}, {"near_front_px", visibility.near_front_px}, {"guards", visibility.guards},
                           {"walls", visibility.walls}, {"wall_min_height_m", visibility.wall_min_height_m}}},
           {"selection", {{"window_radius_px", selection.window_radius_px},
                          {"front_tolerance_m", selection.front_tolerance_m},

@@ -28,6 +28,9 @@ struct VisibilityOptions {
   // it in the image plane (largest angular gap < surround_deg).
   double gap_m = 0.2;
   double surround_deg = 220;
+  // ... or when a point in front of that gap lies within this many pixels of it, surrounding or
+  // not (0 = off): a nearer surface through the same pixel neighbourhood covers it.
+  double near_front_px = 1.5;
   bool guards = true;               // false = Biasutti's score alone (for comparisons)
   // 2.5-D walls (docs/gt.md), after the passes: airborne Lidar samples roofs, not facades, yet
   // facades hide the ground behind them. Every roof-edge point stands on a vertical column; a

@@ -64,6 +64,16 @@ bool IsHidden(float d, const std::vector<float>& nr, const std::vector<float>& d
   // more between consecutive directions. The directions are ordered by a pseudo-angle (monotone
   // in the true angle, one division) and each gap is compared with the threshold by its cross
   // and dot products: no atan2.
+  // (c) A point of the front group within near_front_px of p shares p's pixel neighbourhood:
+  // its nearer surface covers p whether or not the group surrounds p. At a roof's border the
+  // front group is one-sided, and hidden ground just inside the border would otherwise stay;
+  // the selection would drop such a point from the GT anyway (its 3 x 3 front test), this
+  // decides it where the passes and the wall test can use it.
+  if (o.near_front_px > 0) {
+    const float near2 = static_cast<float>(o.near_front_px * o.near_front_px);
+    for (size_t i = 0; i < nr.size(); ++i)
+      if (nr[i] <= split && du[i] * du[i] + dv[i] * dv[i] <= near2) return true;
+  }
   struct Dir { float key, x, y; };
   thread_local std::vector<Dir> dirs;
   dirs.clear();

@@ -14,7 +14,9 @@
 //       points beyond it are the front group (something really is in front),
 //   (b) the points in front of that gap surround p in the image plane (their directions from p
 //       leave no angular gap >= surround_deg): p lies inside the foreground's image region, not
-//       beside its outline. Visible ground next to a roof edge fails (b) and is kept.
+//       beside its outline. Visible ground next to a roof edge fails (b) and is kept;
+//   or (c) a point of that front group lies within near_front_px of p in the image (a nearer
+//       surface through p's pixel neighbourhood, even at the foreground's border).
 #pragma once
 
 #include <cstdint>

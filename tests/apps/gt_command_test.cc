@@ -48,7 +48,9 @@ void ExpectQuality(const std::string& truth_scene, const std::string& out_dir, c
     EXPECT_LT(q.sparse_hidden * b.zbuffer_factor, q.zbuffer_hidden + 1);
     // (Coverage is not compared: the z-buffer triangulates more points, hidden ones included,
     // and so covers about as much, wrongly in places.)
-    if (b.beats_zbuffer_dense) EXPECT_LT(q.dense.over_half_m_pct, q.zbuffer_dense.over_half_m_pct);
+    if (b.beats_zbuffer_dense) {
+      EXPECT_LT(q.dense.over_half_m_pct, q.zbuffer_dense.over_half_m_pct);
+    }
   }
 }
 
@@ -70,12 +72,12 @@ TEST(GtCommand, QualityAgainstTruthOnTheTinyScene) {
 
 // The figures on the default scene (the embedded sample's truth, true cameras). Goals:
 // hidden removed >= 98 %, visible kept >= 90 %, NMAD <= 3 cm, > 0.5 m on <= 1 %, coverage >= 95 %.
-// The bounds below are what dimkit reaches on every view (docs/gt.md says where and why the
-// first goal is missed by a few tenths on one view), so that a regression fails here.
+// Every view meets them; visible kept is held to what dimkit reaches (97.9 % and up), so that a
+// regression fails here.
 TEST(GtCommand, QualityAgainstTruthOnTheDefaultScene) {
   testing::ScratchDir dir;
   ExpectQuality(std::string(DIMKIT_SOURCE_DIR) + "/data-samples/default/truth/scene.json", dir.Path("gt"),
-                {97.5, 97.5, 0.03, 1.0, 95.0, 10, true});
+                {98.0, 97.5, 0.03, 1.0, 95.0, 10, true});
 }
 
 TEST(GtCommand, BadInputsAndEmptyImages) {

@@ -68,6 +68,28 @@ TEST(IsHidden, TwoSurfacesAtADiscontinuity) {
   EXPECT_TRUE(IsHidden(110.0f, inside.range, inside.du, inside.dv, o));
 }
 
+// Just inside a roof's border the roof's points lie on one side only, yet one of them is a
+// pixel away: the ground point there is hidden (c). Two pixels away it is not.
+TEST(IsHidden, NearFrontPointHidesWithoutSurrounding) {
+  auto hood = [](float nearest) {
+    Hood h;
+    h.Add(90.0f, nearest, 0.0f);
+    for (int k = 0; k < 13; ++k) {
+      const float a = -1.04f + 0.16f * k;  // the roof: within +/- 60 degrees of +x
+      h.Add(90.0f, 3 * std::cos(a), 3 * std::sin(a));
+    }
+    for (int k = 0; k < 13; ++k) h.Add(110.0f + 0.01f * k, -2.0f - 0.1f * k, 0.5f * (k - 6));
+    return h;
+  };
+  VisibilityOptions o;
+  const Hood close = hood(1.0f), far = hood(2.0f);
+  EXPECT_TRUE(IsHidden(110.0f, close.range, close.du, close.dv, o));
+  EXPECT_FALSE(IsHidden(110.0f, far.range, far.du, far.dv, o));
+  VisibilityOptions off = o;
+  off.near_front_px = 0;
+  EXPECT_FALSE(IsHidden(110.0f, close.range, close.du, close.dv, off));
+}
+
 // A floor (range 120) seen around a plate (range 100) that covers the middle of the image: the
 // floor points under the plate are hidden and must go, every other point must stay.
 TEST(FilterVisibility, PlateOverFloor) {
