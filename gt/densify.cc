@@ -183,35 +183,47 @@ DenseDepth Densify(const ProjectedPoints& p, const SparseDepth& s, double pixel_
       const double det = (y[1] - y[2]) * (x[0] - x[2]) + (x[2] - x[1]) * (y[0] - y[2]);
       const double inv_det = 1 / det;
       const double inv_val[3] = {1 / val[0], 1 / val[1], 1 / val[2]};
-      for (int v = v0; v <= v1; ++v)
-        for (int u = u0; u <= u1; ++u) {
-          const double l0 = ((y[1] - y[2]) * (u - x[2]) + (x[2] - x[1]) * (v - y[2])) * inv_det;
-          const double l1 = ((y[2] - y[0]) * (u - x[2]) + (x[0] - x[2]) * (v - y[2])) * inv_det;
-          const double l2 = 1 - l0 - l1;
-          if (l0 < -1e-9 || l1 < -1e-9 || l2 < -1e-9) continue;
-          if (rim_only) {
-            double near2 = 1e300;
-            for (int k = 0; k < 3; ++k) near2 = std::min(near2, (u - x[k]) * (u - x[k]) + (v - y[k]) * (v - y[k]));
-            if (near2 > rim * rim) continue;
+      const double reach = nearest_only ? edge : rim;
+      auto fill = [&](int u, int v) {
+        const double l0 = ((y[1] - y[2]) * (u - x[2]) + (x[2] - x[1]) * (v - y[2])) * inv_det;
+        const double l1 = ((y[2] - y[0]) * (u - x[2]) + (x[0] - x[2]) * (v - y[2])) * inv_det;
+        const double l2 = 1 - l0 - l1;
+        if (l0 < -1e-9 || l1 < -1e-9 || l2 < -1e-9) return;
+        if (rim_only || nearest_only) {
+          int best = 0;
+          double near2 = 1e300;
+          for (int k = 0; k < 3; ++k) {
+            const double dd = (u - x[k]) * (u - x[k]) + (v - y[k]) * (v - y[k]);
+            if (dd < near2) { near2 = dd; best = k; }
           }
+          if (near2 > reach * reach) return;
           if (nearest_only) {
-            int best = 0;
-            double near2 = 1e300;
-            for (int k = 0; k < 3; ++k) {
-              const double dd = (u - x[k]) * (u - x[k]) + (v - y[k]) * (v - y[k]);
-              if (dd < near2) { near2 = dd; best = k; }
-            }
-            if (near2 > edge * edge) continue;
             d.value.At(u, v) = static_cast<float>(val[best]);
             d.source.At(u, v) = 2;
-            continue;
+            return;
           }
-          double value;
-          if (value_is_height) value = l0 * val[0] + l1 * val[1] + l2 * val[2];
-          else value = 1.0 / (l0 * inv_val[0] + l1 * inv_val[1] + l2 * inv_val[2]);
-          d.value.At(u, v) = static_cast<float>(value);
-          d.source.At(u, v) = 2;
         }
+        double value;
+        if (value_is_height) value = l0 * val[0] + l1 * val[1] + l2 * val[2];
+        else value = 1.0 / (l0 * inv_val[0] + l1 * inv_val[1] + l2 * inv_val[2]);
+        d.value.At(u, v) = static_cast<float>(value);
+        d.source.At(u, v) = 2;
+      };
+      if (!rim_only && !nearest_only) {
+        for (int v = v0; v <= v1; ++v)
+          for (int u = u0; u <= u1; ++u) fill(u, v);
+        continue;
+      }
+      // Only pixels near a vertex: the boxes around the vertices, not the (long) triangle's.
+      // A pixel in two boxes gets the same value twice.
+      for (int k = 0; k < 3; ++k) {
+        const int bu0 = std::max(u0, static_cast<int>(std::ceil(x[k] - reach)));
+        const int bu1 = std::min(u1, static_cast<int>(std::floor(x[k] + reach)));
+        const int bv0 = std::max(v0, static_cast<int>(std::ceil(y[k] - reach)));
+        const int bv1 = std::min(v1, static_cast<int>(std::floor(y[k] + reach)));
+        for (int v = bv0; v <= bv1; ++v)
+          for (int u = bu0; u <= bu1; ++u) fill(u, v);
+      }
     }
   });
   for (const Counts& c : counts) {
