@@ -157,11 +157,6 @@ void ImageKnn::Query(uint32_t i, int k, std::vector<uint32_t>* out, std::vector<
   QueryPoint(u_[i], v_[i], k, i, out, dist2, removed);
 }
 
-void ImageKnn::CellOf(float u, float v, int* cx, int* cy) const {
-  *cx = std::clamp(static_cast<int>(std::floor((u - u0_) / cell_)), 0, nx_ - 1);
-  *cy = std::clamp(static_cast<int>(std::floor((v - v0_) / cell_)), 0, ny_ - 1);
-}
-
 void ImageKnn::Radius(float qu, float qv, float radius, std::vector<uint32_t>* out) const {
   out->clear();
   const int x0 = std::max(0, static_cast<int>(std::floor((qu - radius - u0_) / cell_)));

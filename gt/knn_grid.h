@@ -3,6 +3,8 @@
 // increasing distance, the query point itself excluded.
 #pragma once
 
+#include <algorithm>
+#include <cmath>
 #include <cstddef>
 #include <cstdint>
 #include <vector>
@@ -35,8 +37,12 @@ class ImageKnn {
   double Cell() const { return cell_; }
   int Nx() const { return nx_; }
   int Ny() const { return ny_; }
-  // Grid cell (column, row) of a position, clamped to the grid.
-  void CellOf(float u, float v, int* cx, int* cy) const;
+  // Grid cell (column, row) of a position, clamped to the grid (inline: the visibility passes
+  // call it for every point).
+  void CellOf(float u, float v, int* cx, int* cy) const {
+    *cx = std::clamp(static_cast<int>(std::floor((u - u0_) / cell_)), 0, nx_ - 1);
+    *cy = std::clamp(static_cast<int>(std::floor((v - v0_) / cell_)), 0, ny_ - 1);
+  }
   // Linear cell index (row-major) of a position, clamped to the grid.
   size_t CellIndex(float u, float v) const {
     int cx, cy;
