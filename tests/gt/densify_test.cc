@@ -39,6 +39,34 @@ TEST(Densify, TiltedPlaneIsExactWithInverseDepth) {
   EXPECT_GT(checked, 20000);
 }
 
+// A wide image is triangulated in 8 strips (in parallel, their CGAL arenas passing chunks from
+// one strip to the next): across the seams the plane is as exact as inside a strip, and no pixel
+// between two strips is left empty.
+TEST(Densify, StripSeamsAreInvisible) {
+  const double f = 1000, cx = 1199.5;
+  const int w = 2400, h = 48;
+  std::mt19937 rng(6);
+  std::uniform_real_distribution<float> jitter(-0.4f, 0.4f);
+  ProjectedPoints p;
+  auto depth_at = [&](double u) { return 50.0 / (1 - 0.02 * (u - cx) / f); };
+  for (int v = 0; v < h; v += 2)
+    for (int u = 0; u < w; u += 2) {
+      const float pu = u + 0.5f + jitter(rng), pv = v + 0.5f + jitter(rng);
+      const double z = depth_at(pu);
+      p.Push(pu, pv, static_cast<float>(z), static_cast<float>(z), 2);
+    }
+  const std::vector<uint8_t> keep(p.Size(), 1);
+  const SparseDepth s = SelectClosest(p, keep, w, h, 1 / f, SelectionOptions());
+  const DenseDepth d = Densify(p, s, 1 / f, false, DensifyOptions());
+  for (int v = 2; v < h - 2; ++v)
+    for (int u = 2; u < w - 2; ++u) {
+      ASSERT_TRUE(IsValid(d.value.At(u, v))) << u << "," << v;
+      if (d.source.At(u, v) == 2) {
+        ASSERT_NEAR(d.value.At(u, v), depth_at(u), 2e-5) << u << "," << v;
+      }
+    }
+}
+
 // Points in a margin around the image are triangulated with the rest: with a margin the dense GT
 // reaches every border pixel, without it the outermost band stays empty.
 TEST(Densify, MarginPointsCarryTrianglesToTheBorder) {
