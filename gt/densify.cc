@@ -140,7 +140,10 @@ DenseDepth Densify(const ProjectedPoints& p, const SparseDepth& s, double pixel_
       const double cx = (x[0] + x[1] + x[2]) / 3;
       const bool counted = cx >= x0 && cx < x1;  // each triangle counted by one strip
       if (counted) ++c.triangles;
-      if (u0 > u1) continue;  // covers no pixel of this core
+      // Rows too, before any classification: most small triangles hold no pixel centre.
+      const int v0 = std::max(0, static_cast<int>(std::ceil(std::min({y[0], y[1], y[2]}))));
+      const int v1 = std::min(h - 1, static_cast<int>(std::floor(std::max({y[0], y[1], y[2]}))));
+      if (u0 > u1 || v0 > v1) continue;  // covers no pixel of this core
       double len[3];
       bool jump = false;
       for (int k = 0; k < 3; ++k) {
@@ -178,8 +181,6 @@ DenseDepth Densify(const ProjectedPoints& p, const SparseDepth& s, double pixel_
         }
       }
       // Rasterise: pixel centres inside the triangle (barycentric), inverse depth for pinhole.
-      const int v0 = std::max(0, static_cast<int>(std::ceil(std::min({y[0], y[1], y[2]}))));
-      const int v1 = std::min(h - 1, static_cast<int>(std::floor(std::max({y[0], y[1], y[2]}))));
       const double det = (y[1] - y[2]) * (x[0] - x[2]) + (x[2] - x[1]) * (y[0] - y[2]);
       const double inv_det = 1 / det;
       const double inv_val[3] = {1 / val[0], 1 / val[1], 1 / val[2]};

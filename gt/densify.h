@@ -18,6 +18,8 @@ namespace dimkit::gt {
 struct DenseDepth {
   DepthMap value;    // NaN = no value
   Raster<uint8_t> source;  // 1 = a Lidar point, 2 = interpolated, 0 = none
+  // triangles: every finite Delaunay triangle; kept / rejected_*: of those holding a pixel
+  // centre of the image (the others are never classified).
   uint64_t triangles = 0, kept_triangles = 0, rejected_long = 0, rejected_jump = 0,
            rejected_sliver = 0, lidar_pixels = 0, interpolated_pixels = 0;
   double max_edge_px = 0;  // the limit used
