@@ -95,18 +95,21 @@ DenseDepth Densify(const ProjectedPoints& p, const SparseDepth& s, double pixel_
   tbb::parallel_for(0, strips, [&](int t) {
     const double x0 = static_cast<double>(w) * t / strips - 0.5, x1 = static_cast<double>(w) * (t + 1) / strips - 0.5;
     const double margin = 3 * limit;
-    // The strip's sites, row by row: each row's run is found by binary search on u.
-    std::vector<std::pair<Kernel::Point_2, uint32_t>> mine;
-    mine.reserve(n_sites / strips + n_sites / 8);
+    // The strip's sites, row by row: each row's run is found by binary search on u. The runs
+    // index the shared site array: no copy of the points per strip.
+    std::vector<std::pair<size_t, size_t>> runs;  // [begin, end) into site, non-empty rows only
+    size_t mine = 0;
     auto by_u = [](const Site& a, float u) { return a.u < u; };
     for (int v = 0; v < ext_h; ++v) {
       const Site* row = site.data() + row_start[v];
       const Site* end = site.data() + row_start[v + 1];
       const Site* lo = std::lower_bound(row, end, static_cast<float>(x0 - margin), by_u);
-      for (const Site* q = lo; q < end && q->u < x1 + margin; ++q)
-        mine.emplace_back(Kernel::Point_2(q->u, q->v), static_cast<uint32_t>(q - site.data()));
+      const Site* hi = std::lower_bound(lo, end, static_cast<float>(x1 + margin), by_u);
+      if (hi == lo) continue;
+      runs.emplace_back(lo - site.data(), hi - site.data());
+      mine += hi - lo;
     }
-    if (mine.size() < 3) return;
+    if (mine < 3) return;
     // Insertion in serpentine row order, each point located from the previous vertex: the
     // sites come in pixel order, so consecutive ones are neighbours and every locate is a step
     // or two. This is 20 % faster than CGAL's range insertion, whose spatial sort is the cost
@@ -116,16 +119,17 @@ DenseDepth Densify(const ProjectedPoints& p, const SparseDepth& s, double pixel_
     const ScopedArena scope(&arena);
     Delaunay dt;
     Delaunay::Vertex_handle hint;
-    for (size_t a = 0, row = 0; a < mine.size(); ++row) {
-      size_t b = a;
-      const long r = std::lround(mine[a].first.y());
-      while (b < mine.size() && std::lround(mine[b].first.y()) == r) ++b;
-      if (row % 2) std::reverse(mine.begin() + a, mine.begin() + b);
-      for (size_t k = a; k < b; ++k) {
-        hint = hint == Delaunay::Vertex_handle() ? dt.insert(mine[k].first) : dt.insert(mine[k].first, hint->face());
-        hint->info().k = mine[k].second;
+    auto insert = [&](size_t k) {
+      const Kernel::Point_2 q(site[k].u, site[k].v);
+      hint = hint == Delaunay::Vertex_handle() ? dt.insert(q) : dt.insert(q, hint->face());
+      hint->info().k = static_cast<uint32_t>(k);
+    };
+    for (size_t r = 0; r < runs.size(); ++r) {
+      if (r % 2 == 0) {
+        for (size_t k = runs[r].first; k < runs[r].second; ++k) insert(k);
+      } else {
+        for (size_t k = runs[r].second; k-- > runs[r].first;) insert(k);
       }
-      a = b;
     }
     Counts& c = counts[t];
     const int core_u0 = static_cast<int>(std::ceil(x0)), core_u1 = static_cast<int>(std::ceil(x1)) - 1;
