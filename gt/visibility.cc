@@ -364,22 +364,25 @@ VisibilityResult FilterVisibility(const ProjectedPoints& pts, const VisibilityOp
   bool every = true;
   size_t todo_n = n;
   auto todo_at = [&](size_t t) { return every ? static_cast<uint32_t>(t) : todo[t]; };
-  for (size_t c = 0; c < static_cast<size_t>(nx) * ny; ++c)
-    if (knn.Start(c + 1) > knn.Start(c)) groups.push_back(knn.Start(c));
-  groups.push_back(n);
+  // Groups: in the first pass the cells themselves (group c = todo positions Start(c) ..
+  // Start(c + 1), empty for empty cells); later, the runs of todo points sharing a cell.
+  const size_t cells = static_cast<size_t>(nx) * ny;
+  auto group_count = [&] { return every ? cells : groups.size() - 1; };
+  auto group_begin = [&](size_t g) { return every ? size_t{knn.Start(g)} : groups[g]; };
+  auto group_end = [&](size_t g) { return every ? size_t{knn.Start(g + 1)} : groups[g + 1]; };
   for (int pass = 0; pass < std::max(1, o.max_iterations) && todo_n > 0; ++pass) {
     const auto t0 = std::chrono::steady_clock::now();
     std::atomic<uint64_t> searched{0};
     // One group = the todo points of one cell: one candidate gather serves them all, and one
     // task owns the cell's reach bound.
-    tbb::parallel_for(tbb::blocked_range<size_t>(0, groups.size() - 1, 16), [&](const tbb::blocked_range<size_t>& r) {
+    tbb::parallel_for(tbb::blocked_range<size_t>(0, group_count(), 16), [&](const tbb::blocked_range<size_t>& r) {
       BlockSearch block;
       std::vector<uint32_t> nb, my_far;
       std::vector<float> d2, nr, du, dv;
       uint64_t my_searched = 0;
       for (size_t g = r.begin(); g < r.end(); ++g) {
         bool gathered = false;
-        for (size_t t = groups[g]; t < groups[g + 1]; ++t) {
+        for (size_t t = group_begin(g), end = group_end(g); t < end; ++t) {
           const uint32_t i = todo_at(t);
           int cx, cy;
           knn.CellOf(pu[i], pv[i], &cx, &cy);
