@@ -45,7 +45,7 @@ ImageKnn::ImageKnn(const std::vector<float>& u, const std::vector<float>& v,
   nx_ = std::max(1, static_cast<int>((umax - umin) / cell_) + 1);
   ny_ = std::max(1, static_cast<int>((vmax - vmin) / cell_) + 1);
   DIMKIT_CHECK_MSG(static_cast<double>(nx_) * ny_ < 4e9, "grid too large");
-  // Counting sort by cell; the cell of each point is computed once, in parallel.
+  // The cell of each point, computed once, in parallel.
   std::vector<uint32_t> cell_of;
   ResizeHuge(&cell_of, n);
   tbb::parallel_for(tbb::blocked_range<size_t>(0, n, 1 << 16), [&](const tbb::blocked_range<size_t>& r) {

@@ -30,19 +30,16 @@ void ForRange(size_t n, bool parallel, F body) {
                     [&](const tbb::blocked_range<size_t>& r) { body(r.begin(), r.end()); });
 }
 
-void AtomicMin(float* cell, float value) {
+// Lowers (Min) or raises (Max) *cell to value when value is beyond it; safe under concurrency.
+template <bool kMax>
+void AtomicExtreme(float* cell, float value) {
   std::atomic_ref<float> a(*cell);
   float old = a.load(std::memory_order_relaxed);
-  while (value < old && !a.compare_exchange_weak(old, value, std::memory_order_relaxed)) {
+  while ((kMax ? value > old : value < old) && !a.compare_exchange_weak(old, value, std::memory_order_relaxed)) {
   }
 }
-
-void AtomicMax(float* cell, float value) {
-  std::atomic_ref<float> a(*cell);
-  float old = a.load(std::memory_order_relaxed);
-  while (value > old && !a.compare_exchange_weak(old, value, std::memory_order_relaxed)) {
-  }
-}
+void AtomicMin(float* cell, float value) { AtomicExtreme<false>(cell, value); }
+void AtomicMax(float* cell, float value) { AtomicExtreme<true>(cell, value); }
 
 }  // namespace
 
