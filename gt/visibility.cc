@@ -14,6 +14,7 @@
 #include "core/error.h"
 #include "core/memory.h"
 #include "core/raster.h"
+#include "gt/block_search.h"
 #include "gt/knn_grid.h"
 
 namespace dimkit::gt {
@@ -102,136 +103,6 @@ bool IsHidden(float d, const std::vector<float>& nr, const std::vector<float>& d
 
 namespace {
 
-// Batched exact K-NN for the points of one cell: the surviving points of the cells within
-// kBlock of it are gathered once; each query then scans that short contiguous list and selects
-// its k nearest. The answer is exact when the k-th distance is shorter than the distance from
-// the query to the outside of the block; otherwise (sparse places) the caller falls back to the
-// grid's ring search. Ties are broken by index, as ImageKnn does, so both give the same set.
-class BlockSearch {
- public:
-  static constexpr int kBlock = 2;
-
-  void Gather(const ImageKnn& g, const std::vector<float>& pu, const std::vector<float>& pv,
-              const std::vector<float>& pr, const std::vector<uint8_t>& gone, int cx, int cy) {
-    const int x0 = std::max(0, cx - kBlock), x1 = std::min(g.Nx() - 1, cx + kBlock);
-    const int y0 = std::max(0, cy - kBlock), y1 = std::min(g.Ny() - 1, cy + kBlock);
-    size_t m = 0;
-    for (int y = y0; y <= y1; ++y) {
-      const size_t row = static_cast<size_t>(y) * g.Nx();
-      m += g.Start(row + x1 + 1) - g.Start(row + x0);
-    }
-    u_.resize(m); v_.resize(m); r_.resize(m); id_.resize(m);
-    m = 0;
-    for (int y = y0; y <= y1; ++y) {
-      const size_t row = static_cast<size_t>(y) * g.Nx();
-      for (uint32_t s = g.Start(row + x0); s < g.Start(row + x1 + 1); ++s) {
-        u_[m] = pu[s]; v_[m] = pv[s]; r_[m] = pr[s]; id_[m] = s;
-        m += !gone[s];
-      }
-    }
-    u_.resize(m); v_.resize(m); r_.resize(m); id_.resize(m);  // ids increase: rows in order, runs contiguous
-  }
-
-  // Selects the k nearest gathered points to point i (in cell cx, cy): their squared distances
-  // and the k-th, Kth(); false when the block cannot prove the answer exact.
-  bool Select(const ImageKnn& g, const std::vector<float>& pu, const std::vector<float>& pv, uint32_t i,
-              int cx, int cy, int k) {
-    const size_t m = u_.size();
-    if (m < static_cast<size_t>(k) + 1) return false;
-    const float qu = pu[i], qv = pv[i];
-    const double fx = (qu - g.CellU0(cx)) / g.Cell(), fy = (qv - g.CellV0(cy)) / g.Cell();
-    const double margin = std::max(0.0, std::min({fx, 1 - fx, fy, 1 - fy}) - 1e-6);
-    const double reach = (kBlock + margin) * g.Cell();
-    const float reach2 = static_cast<float>(reach * reach);
-    // Selection of the k-th distance by a histogram over [0, reach^2) (bins of equal area, so
-    // of similar counts): branch-free counting, then only the bin holding the k-th is sorted.
-    // Distances >= reach^2 go to the last bin: if the k-th falls there, the block cannot prove
-    // the answer and the caller searches the grid.
-    constexpr int kBins = 32;
-    // Slightly over kBins / reach^2, so that every distance >= reach^2 maps to >= kBins (float
-    // rounding is 1e-7 relative); distances just under reach^2 may land there too, which merely
-    // costs a grid search.
-    const float scale = kBins / reach2 * (1 + 1e-5f);
-    d2_.resize(m);
-    bin_.resize(m);
-    float* d2 = d2_.data();
-    uint8_t* bin = bin_.data();
-    const float* cu = u_.data();
-    const float* cv = v_.data();
-    for (size_t s = 0; s < m; ++s) {  // vectorised
-      const float du = cu[s] - qu, dv = cv[s] - qv;
-      d2[s] = du * du + dv * dv;
-    }
-    // The query itself is in the list (ids increase): out of reach.
-    d2[std::lower_bound(id_.begin(), id_.end(), i) - id_.begin()] = std::numeric_limits<float>::infinity();
-    for (size_t s = 0; s < m; ++s)  // vectorised: min and truncation, no branch
-      bin[s] = static_cast<uint8_t>(static_cast<int>(std::min(d2[s] * scale, float{kBins})));
-    // Four interleaved histograms: consecutive equal bins do not wait on each other's stores.
-    int count[4][kBins + 1] = {};
-    size_t s = 0;
-    for (; s + 4 <= m; s += 4) {
-      ++count[0][bin[s]]; ++count[1][bin[s + 1]]; ++count[2][bin[s + 2]]; ++count[3][bin[s + 3]];
-    }
-    for (; s < m; ++s) ++count[0][bin[s]];
-    int b = 0, before = 0;
-    auto in_bin = [&](int x) { return count[0][x] + count[1][x] + count[2][x] + count[3][x]; };
-    while (b < kBins && before + in_bin(b) < k) before += in_bin(b++);
-    if (b == kBins) return false;
-    sel_.resize(m);
-    size_t ns = 0;
-    for (size_t t = 0; t < m; ++t)  // a branch: few are in the bin, so it is well predicted
-      if (bin[t] == b) sel_[ns++] = d2[t];
-    std::nth_element(sel_.begin(), sel_.begin() + (k - 1 - before), sel_.begin() + ns);
-    kth_ = sel_[k - 1 - before];
-    k_ = k;
-    return true;
-  }
-
-  float Kth() const { return kth_; }
-
-  // Whether a selected point may have a range below `limit`: 0 = none of the k nearest does,
-  // 1 = one does, 2 = undecided (a point tied at the k-th distance does; the index order decides
-  // whether it is among the k). Guard (a) of IsHidden in one vectorised pass, for most points the
-  // whole decision.
-  int AnyFront(float limit) const {
-    const size_t m = d2_.size();
-    const float* d2 = d2_.data();
-    const float* r = r_.data();
-    const float kth = kth_;  // a local: the loop then vectorises (no aliasing with the arrays)
-    int in = 0, tie = 0;
-    for (size_t t = 0; t < m; ++t) {
-      const int front = r[t] < limit;
-      in |= front & (d2[t] < kth);
-      tie |= front & (d2[t] == kth);
-    }
-    return in ? 1 : tie ? 2 : 0;
-  }
-
-  // The selected points: indices and squared distances (ties at the k-th broken by index).
-  void Output(std::vector<uint32_t>* out, std::vector<float>* dist2) const {
-    const size_t m = d2_.size();
-    const float* d2 = d2_.data();
-    const float kth = kth_;
-    out->resize(m);
-    dist2->resize(m);
-    uint32_t* o = out->data();
-    float* od = dist2->data();
-    size_t no = 0;
-    for (size_t t = 0; t < m; ++t) { o[no] = id_[t]; od[no] = d2[t]; no += d2[t] < kth; }
-    for (size_t t = 0; t < m && no < static_cast<size_t>(k_); ++t)
-      if (d2[t] == kth) { o[no] = id_[t]; od[no] = d2[t]; ++no; }
-    out->resize(no);
-    dist2->resize(no);
-  }
-
- private:
-  std::vector<float> u_, v_, r_, d2_, sel_;
-  float kth_ = 0;
-  int k_ = 0;
-  std::vector<uint32_t> id_;
-  std::vector<uint8_t> bin_;
-};
-
 // After a pass: marks the survivors whose K-NN held a point just removed, i.e. survivors p with
 // d(p, q) <= reach(p) for a removed q (reach = sqrt(kth[p])). Only they can change their
 // decision, so evaluating them alone gives what evaluating every survivor would. Survivors whose
@@ -319,9 +190,10 @@ VisibilityResult FilterVisibility(const ProjectedPoints& pts, const VisibilityOp
   std::vector<uint8_t> gone, removed_now, dirty, is_far;
   ResizeHuge(&gone, n, uint8_t{0}); ResizeHuge(&removed_now, n, uint8_t{0});
   ResizeHuge(&dirty, n, uint8_t{0}); ResizeHuge(&is_far, n, uint8_t{0});
-  // Squared reach of each point's K-NN when last searched (the exact k-th distance); -1 for a
-  // point last passed by the pre-test. A later removal can change a searched point's decision
-  // only if the removed point lay within that reach. Per cell, the largest reach seen so far (an
+  // Squared reach of each point's K-NN when last searched (the k-th distance, or the upper bound
+  // of it that NoFrontWithin proved); -1 for a point last passed by the pre-test. A later removal
+  // can change a searched point's decision only if the removed point lay within that reach (a
+  // bound marks a few more points for evaluation: 2.14 M instead of 2.13 M in the second pass). Per cell, the largest reach seen so far (an
   // upper bound, which is all MarkChanged needs); the points reaching beyond kWindow cells.
   std::vector<float> kth, cell_reach2(static_cast<size_t>(nx) * ny, 0.0f);
   ResizeHuge(&kth, n, 0.0f);
@@ -382,6 +254,7 @@ VisibilityResult FilterVisibility(const ProjectedPoints& pts, const VisibilityOp
       uint64_t my_searched = 0;
       for (size_t g = r.begin(); g < r.end(); ++g) {
         bool gathered = false;
+        float guess = 0;
         for (size_t t = group_begin(g), end = group_end(g); t < end; ++t) {
           const uint32_t i = todo_at(t);
           int cx, cy;
@@ -393,10 +266,18 @@ VisibilityResult FilterVisibility(const ProjectedPoints& pts, const VisibilityOp
             continue;
           }
           ++my_searched;
-          if (!gathered) { block.Gather(knn, pu, pv, prange, gone, cx, cy); gathered = true; }
+          if (!gathered) {
+            block.Gather(knn, pu, pv, prange, gone, cx, cy);
+            guess = block.Guess(knn, o.k);
+            gathered = true;
+          }
           float reach2 = 0;
           int front = 2;
-          if (block.Select(knn, pu, pv, i, cx, cy, o.k)) {
+          const float block_reach2 = BlockSearch::Reach2(knn, pu[i], pv[i], cx, cy);
+          if (o.guards && block.NoFrontWithin(pu[i], pv[i], prange[i] - gap, std::min(guess, block_reach2), o.k)) {
+            reach2 = std::min(guess, block_reach2);  // a bound, not the k-th: enough for MarkChanged
+            front = 0;
+          } else if (block.Select(pu, pv, i, block_reach2, o.k)) {
             reach2 = block.Kth();
             // Most searched points have no neighbour in front by gap_m: visible (IsHidden's
             // first test), without building the neighbour list.

@@ -183,5 +183,38 @@ TEST(FilterVisibility, EqualsReference) {
   }
 }
 
+// Rings of near points around patches of far ones, at the benchmark's density, inner radii on
+// both sides of the K-NN radius (about 4.5 px): whether ring points are among a patch point's k
+// nearest is decided at the k-th distance, where the block search's counting test must be exact,
+// and the passes erode each patch inwards, so points passed as visible early become hidden once
+// their neighbours go (the re-evaluation must find them from the reach it stored).
+TEST(FilterVisibility, NearLayersEqualReference) {
+  std::mt19937 g(11);
+  std::uniform_real_distribution<float> unit(0, 1), noise(-0.02f, 0.02f);
+  ProjectedPoints p;
+  const float size = 150;
+  for (int i = 0; i < static_cast<int>(0.45f * size * size); ++i)
+    p.Push(size * unit(g), size * unit(g), 150, 150 + noise(g), 2);
+  for (int ring = 0; ring < 9; ++ring) {
+    const float cu = 25 + 50 * (ring % 3), cv = 25 + 50 * (ring / 3), inner = 3 + 1.5f * ring;
+    const float outer = inner + 3;
+    const int n = static_cast<int>(0.6f * M_PI * (outer * outer - inner * inner));
+    for (int i = 0; i < n; ++i) {
+      const float a = 2 * static_cast<float>(M_PI) * unit(g);
+      const float r = std::sqrt(inner * inner + (outer * outer - inner * inner) * unit(g));
+      p.Push(cu + r * std::cos(a), cv + r * std::sin(a), 120, 120 + noise(g), 6);
+    }
+  }
+  ExpectEqualsReference(p);
+  // A sparse near layer over a dense far patch: in the first pass most far points have no near
+  // point among their k nearest and are passed by the counting test; each removal widens its
+  // neighbours' k nearest towards more near points, so the later passes hide many of them,
+  // which only works if the re-evaluation finds them from the reach bound it stored.
+  ProjectedPoints q;
+  for (int i = 0; i < 5000; ++i) q.Push(60 * unit(g), 60 * unit(g), 150, 150 + noise(g), 2);
+  for (int i = 0; i < 400; ++i) q.Push(60 * unit(g), 60 * unit(g), 120, 120 + noise(g), 6);
+  ExpectEqualsReference(q);
+}
+
 }  // namespace
 }  // namespace dimkit::gt
