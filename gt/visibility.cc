@@ -6,7 +6,6 @@
 #include <cmath>
 #include <functional>
 #include <limits>
-#include <mutex>
 #include <numeric>
 
 #include <tbb/parallel_for.h>
@@ -105,61 +104,99 @@ namespace {
 
 // After a pass: marks the survivors whose K-NN held a point just removed, i.e. survivors p with
 // d(p, q) <= reach(p) for a removed q (reach = sqrt(kth[p])). Only they can change their
-// decision, so evaluating them alone gives what evaluating every survivor would. Survivors whose
-// reach is below kWindow cells are found from q's side in a (2 kWindow + 1)^2 cell window
-// (cells whose largest reach, cell_reach2, cannot get to q are passed over); the few with a
-// longer reach (`far`) are checked against a grid of the removed points. Points passed by the
-// pre-test have kth < 0: they are never marked here (FilterVisibility handles them).
-constexpr int kWindow = 3;
-
+// decision, so evaluating them alone gives what evaluating every survivor would. Checked from
+// the survivors' side: a summed-area table of the removed points per cell says in O(1) whether
+// any lies in the cell box a reach spans, so whole cells (with their largest reach,
+// cell_reach2) and then single points far from every removal are passed over; the others test
+// the removed points of their box. (From the removed points' side, each survivor near a cluster
+// of removals was tested once per removal around it: twice the time of the first pass.) Points
+// passed by the pre-test have kth < 0: they are never marked here (FilterVisibility handles
+// them). `removed` is in index order, which is cell order.
 void MarkChanged(const ImageKnn& g, const std::vector<float>& pu, const std::vector<float>& pv,
                  const std::vector<uint8_t>& gone, const std::vector<float>& kth,
-                 const std::vector<float>& cell_reach2, const std::vector<uint32_t>& far,
-                 const std::vector<uint32_t>& removed, std::vector<uint8_t>* dirty) {
+                 const std::vector<float>& cell_reach2, const std::vector<uint32_t>& removed,
+                 std::vector<uint8_t>* dirty) {
   const int nx = g.Nx(), ny = g.Ny();
-  const double cell = g.Cell();
-  // Per cell, the squared reach plus 1e-3 px of slack for float cell assignment: a window cell
-  // farther from q than that holds no point whose reach gets to q.
-  std::vector<float> reach_pad2(cell_reach2.size());
-  tbb::parallel_for(tbb::blocked_range<size_t>(0, reach_pad2.size(), 1 << 14), [&](const tbb::blocked_range<size_t>& r) {
+  const size_t cells = static_cast<size_t>(nx) * ny;
+  // The removed points of cell c: removed[first[c]] .. removed[first[c + 1] - 1].
+  std::vector<uint32_t> first(cells + 1);
+  tbb::parallel_for(tbb::blocked_range<size_t>(0, cells + 1, 1 << 14), [&](const tbb::blocked_range<size_t>& r) {
+    size_t k = std::lower_bound(removed.begin(), removed.end(), g.Start(r.begin())) - removed.begin();
     for (size_t c = r.begin(); c < r.end(); ++c) {
-      const double pad = std::sqrt(double(cell_reach2[c])) + 1e-3;
-      reach_pad2[c] = static_cast<float>(pad * pad * (1 + 1e-6));  // rounded up, not down
+      const uint32_t begin = c < cells ? g.Start(c) : std::numeric_limits<uint32_t>::max();
+      while (k < removed.size() && removed[k] < begin) ++k;
+      first[c] = static_cast<uint32_t>(k);
     }
   });
-  tbb::parallel_for(tbb::blocked_range<size_t>(0, removed.size(), 512), [&](const tbb::blocked_range<size_t>& r) {
-    for (size_t t = r.begin(); t < r.end(); ++t) {
-      const uint32_t q = removed[t];
-      const float qu = pu[q], qv = pv[q];
-      int cx, cy;
-      g.CellOf(qu, qv, &cx, &cy);
-      const double fx = (qu - g.CellU0(cx)) / cell, fy = (qv - g.CellV0(cy)) / cell;
-      for (int y = std::max(0, cy - kWindow); y <= std::min(ny - 1, cy + kWindow); ++y) {
-        // Distance from q to row y's cells, then to each cell of the row.
-        const double dy = y < cy ? (cy - y - 1 + fy) * cell : y > cy ? (y - cy - fy) * cell : 0;
-        for (int x = std::max(0, cx - kWindow); x <= std::min(nx - 1, cx + kWindow); ++x) {
-          const size_t c = static_cast<size_t>(y) * nx + x;
-          const double dx = x < cx ? (cx - x - 1 + fx) * cell : x > cx ? (x - cx - fx) * cell : 0;
-          if (dx * dx + dy * dy > reach_pad2[c]) continue;
-          for (uint32_t s = g.Start(c); s < g.Start(c + 1); ++s) {
-            const float du = pu[s] - qu, dv = pv[s] - qv;
-            if (!gone[s] && du * du + dv * dv <= kth[s]) std::atomic_ref<uint8_t>((*dirty)[s]).store(1, std::memory_order_relaxed);
+  // sat[(y + 1) * (nx + 1) + x + 1] = removed points in cells [0, x] x [0, y].
+  const size_t sw = static_cast<size_t>(nx) + 1;
+  std::vector<uint32_t> sat(sw * (ny + 1), 0);
+  tbb::parallel_for(0, ny, [&](int y) {
+    uint32_t run = 0;
+    for (int x = 0; x < nx; ++x) {
+      const size_t c = static_cast<size_t>(y) * nx + x;
+      run += first[c + 1] - first[c];
+      sat[(y + 1) * sw + x + 1] = run;
+    }
+  });
+  tbb::parallel_for(tbb::blocked_range<size_t>(1, sw, 512), [&](const tbb::blocked_range<size_t>& r) {
+    for (int y = 1; y < ny; ++y)
+      for (size_t x = r.begin(); x < r.end(); ++x) sat[(y + 1) * sw + x] += sat[y * sw + x];
+  });
+  // Cells [x0, x1] x [y0, y1] of the box of radius `reach` around a position (the slack covers
+  // points sitting up to 1e-4 px outside their cell), and whether it holds a removed point.
+  struct Box { int x0, y0, x1, y1; };
+  auto box_of = [&](double u0, double v0, double u1, double v1, double reach) {
+    Box b;
+    const double pad = reach + 1e-3;
+    g.CellOf(static_cast<float>(u0 - pad), static_cast<float>(v0 - pad), &b.x0, &b.y0);
+    g.CellOf(static_cast<float>(u1 + pad), static_cast<float>(v1 + pad), &b.x1, &b.y1);
+    return b;
+  };
+  auto any_in = [&](const Box& b) {
+    return sat[(b.y1 + 1) * sw + b.x1 + 1] - sat[b.y0 * sw + b.x1 + 1] - sat[(b.y1 + 1) * sw + b.x0] +
+               sat[b.y0 * sw + b.x0] != 0;
+  };
+  tbb::parallel_for(tbb::blocked_range<size_t>(0, cells, 1 << 12), [&](const tbb::blocked_range<size_t>& r) {
+    for (size_t c = r.begin(); c < r.end(); ++c) {
+      if (g.Start(c) == g.Start(c + 1) || cell_reach2[c] <= 0) continue;
+      const int cx = static_cast<int>(c % nx), cy = static_cast<int>(c / nx);
+      const double cell_reach = std::sqrt(double(cell_reach2[c])) * (1 + 1e-6);
+      if (!any_in(box_of(g.CellU0(cx), g.CellV0(cy), g.CellU0(cx + 1), g.CellV0(cy + 1), cell_reach))) continue;
+      for (uint32_t s = g.Start(c); s < g.Start(c + 1); ++s) {
+        if (gone[s] || kth[s] < 0) continue;
+        const Box b = box_of(pu[s], pv[s], pu[s], pv[s], std::sqrt(double(kth[s])) * (1 + 1e-6));
+        if (!any_in(b)) continue;
+        bool hit = false;
+        for (int y = b.y0; y <= b.y1 && !hit; ++y) {
+          const size_t row = static_cast<size_t>(y) * nx;
+          for (uint32_t t = first[row + b.x0]; t < first[row + b.x1 + 1]; ++t) {
+            const float du = pu[s] - pu[removed[t]], dv = pv[s] - pv[removed[t]];
+            if (du * du + dv * dv <= kth[s]) { hit = true; break; }
           }
         }
+        if (hit) (*dirty)[s] = 1;
       }
     }
   });
-  if (far.empty()) return;
-  const ImageKnn removed_grid(pu, pv, removed);
-  tbb::parallel_for(tbb::blocked_range<size_t>(0, far.size(), 256), [&](const tbb::blocked_range<size_t>& r) {
-    std::vector<uint32_t> hits;
-    for (size_t t = r.begin(); t < r.end(); ++t) {
-      const uint32_t s = far[t];
-      if (gone[s]) continue;
-      removed_grid.Radius(pu[s], pv[s], std::sqrt(kth[s]) * 1.0001f + 1e-6f, &hits);
-      if (!hits.empty()) std::atomic_ref<uint8_t>((*dirty)[s]).store(1, std::memory_order_relaxed);
-    }
+}
+
+// The positions t in [0, n) with take(t), in increasing order, gathered in parallel blocks
+// (take may have side effects on position t alone).
+template <class Take>
+std::vector<uint32_t> CollectInOrder(size_t n, Take take) {
+  const size_t blocks = std::clamp<size_t>(n >> 16, 1, 256);
+  std::vector<std::vector<uint32_t>> part(blocks);
+  tbb::parallel_for(size_t{0}, blocks, [&](size_t b) {
+    for (size_t t = n * b / blocks, end = n * (b + 1) / blocks; t < end; ++t)
+      if (take(t)) part[b].push_back(static_cast<uint32_t>(t));
   });
+  std::vector<uint32_t> out;
+  size_t total = 0;
+  for (const auto& q : part) total += q.size();
+  out.reserve(total);
+  for (const auto& q : part) out.insert(out.end(), q.begin(), q.end());
+  return out;
 }
 
 }  // namespace
@@ -187,19 +224,16 @@ VisibilityResult FilterVisibility(const ProjectedPoints& pts, const VisibilityOp
   const int nx = knn.Nx(), ny = knn.Ny();
   const float gap = static_cast<float>(o.gap_m);
 
-  std::vector<uint8_t> gone, removed_now, dirty, is_far;
+  std::vector<uint8_t> gone, removed_now, dirty;
   ResizeHuge(&gone, n, uint8_t{0}); ResizeHuge(&removed_now, n, uint8_t{0});
-  ResizeHuge(&dirty, n, uint8_t{0}); ResizeHuge(&is_far, n, uint8_t{0});
+  ResizeHuge(&dirty, n, uint8_t{0});
   // Squared reach of each point's K-NN when last searched (the k-th distance, or the upper bound
   // of it that NoFrontWithin proved); -1 for a point last passed by the pre-test. A later removal
   // can change a searched point's decision only if the removed point lay within that reach (a
-  // bound marks a few more points for evaluation: 2.14 M instead of 2.13 M in the second pass). Per cell, the largest reach seen so far (an
-  // upper bound, which is all MarkChanged needs); the points reaching beyond kWindow cells.
+  // bound marks a few more points for evaluation: 2.14 M instead of 2.13 M in the second pass).
+  // Per cell, the largest reach seen so far (an upper bound, which is all MarkChanged needs).
   std::vector<float> kth, cell_reach2(static_cast<size_t>(nx) * ny, 0.0f);
   ResizeHuge(&kth, n, 0.0f);
-  std::vector<uint32_t> far;
-  std::mutex far_mutex;
-  const float far2 = static_cast<float>(kWindow * knn.Cell() * kWindow * knn.Cell() * 0.999);
 
   // Exact pre-test: if a point's cell and its 8 neighbours hold >= k + 1 surviving points, its k
   // nearest neighbours lie within that 3 x 3 block, hence within 3 cells of its cell; if no point
@@ -249,7 +283,7 @@ VisibilityResult FilterVisibility(const ProjectedPoints& pts, const VisibilityOp
     // task owns the cell's reach bound.
     tbb::parallel_for(tbb::blocked_range<size_t>(0, group_count(), 16), [&](const tbb::blocked_range<size_t>& r) {
       BlockSearch block;
-      std::vector<uint32_t> nb, my_far;
+      std::vector<uint32_t> nb;
       std::vector<float> d2, nr, du, dv;
       uint64_t my_searched = 0;
       for (size_t g = r.begin(); g < r.end(); ++g) {
@@ -261,7 +295,6 @@ VisibilityResult FilterVisibility(const ProjectedPoints& pts, const VisibilityOp
           knn.CellOf(pu[i], pv[i], &cx, &cy);
           if (o.guards && near3.At(cx, cy) >= prange[i] - gap && alive3(cx, cy) >= enough) {
             kth[i] = -1;
-            is_far[i] = 0;
             removed_now[i] = 0;
             continue;
           }
@@ -290,9 +323,6 @@ VisibilityResult FilterVisibility(const ProjectedPoints& pts, const VisibilityOp
           kth[i] = reach2;
           float& cr = cell_reach2[static_cast<size_t>(cy) * nx + cx];
           cr = std::max(cr, reach2);
-          const uint8_t f = reach2 >= far2;
-          if (f && !is_far[i]) my_far.push_back(i);
-          is_far[i] = f;
           if (front == 0) {
             removed_now[i] = 0;
             continue;
@@ -307,51 +337,50 @@ VisibilityResult FilterVisibility(const ProjectedPoints& pts, const VisibilityOp
         }
       }
       searched += my_searched;
-      if (!my_far.empty()) {
-        const std::lock_guard<std::mutex> lock(far_mutex);
-        far.insert(far.end(), my_far.begin(), my_far.end());
-      }
     });
     VisibilityPass p;
     p.evaluated = todo_n;
     p.searched = searched;
-    std::vector<uint32_t> newly;
-    for (size_t t = 0; t < todo_n; ++t)
-      if (removed_now[todo_at(t)]) newly.push_back(todo_at(t));
+    std::vector<uint32_t> newly = CollectInOrder(todo_n, [&](size_t t) { return removed_now[todo_at(t)] != 0; });
+    if (!every)
+      for (uint32_t& t : newly) t = todo[t];  // positions in todo to point indices
     p.removed = newly.size();
     // Removals take effect together, after the pass (every point of a pass saw the same set).
-    std::vector<size_t> thinned;  // cells that lost points
-    for (uint32_t i : newly) {
-      gone[i] = 1;
-      removed_now[i] = 0;
-      if (o.guards) {
-        const size_t c = knn.CellIndex(pu[i], pv[i]);
-        --alive[c];
-        thinned.push_back(c);
+    tbb::parallel_for(tbb::blocked_range<size_t>(0, newly.size(), 1 << 12), [&](const tbb::blocked_range<size_t>& r) {
+      for (size_t t = r.begin(); t < r.end(); ++t) {
+        const uint32_t i = newly[t];
+        gone[i] = 1;
+        removed_now[i] = 0;
+        if (o.guards) std::atomic_ref<uint32_t>(alive[knn.CellIndex(pu[i], pv[i])]).fetch_sub(1, std::memory_order_relaxed);
       }
-    }
+    });
     todo.clear();
     every = false;
     if (!newly.empty() && pass + 1 < std::max(1, o.max_iterations)) {
-      far.erase(std::remove_if(far.begin(), far.end(), [&](uint32_t s) { return gone[s] || !is_far[s]; }), far.end());
-      std::sort(far.begin(), far.end());
-      far.erase(std::unique(far.begin(), far.end()), far.end());
-      MarkChanged(knn, pu, pv, gone, kth, cell_reach2, far, newly, &dirty);
-      // Pre-tested points whose 3 x 3 block fell below k + 1 points.
-      std::sort(thinned.begin(), thinned.end());
-      thinned.erase(std::unique(thinned.begin(), thinned.end()), thinned.end());
-      for (size_t c : thinned) {
-        const int cx = static_cast<int>(c % nx), cy = static_cast<int>(c / nx);
-        for (int y = std::max(0, cy - 1); y <= std::min(ny - 1, cy + 1); ++y)
-          for (int x = std::max(0, cx - 1); x <= std::min(nx - 1, cx + 1); ++x) {
-            if (alive3(x, y) >= enough) continue;
-            const size_t cc = static_cast<size_t>(y) * nx + x;
-            for (uint32_t s = knn.Start(cc); s < knn.Start(cc + 1); ++s)
-              if (!gone[s] && kth[s] < 0) dirty[s] = 1;
+      MarkChanged(knn, pu, pv, gone, kth, cell_reach2, newly, &dirty);
+      // Pre-tested points whose 3 x 3 block fell below k + 1 points: around the cells that
+      // lost points (newly is in cell order, so each such cell comes as one run).
+      if (o.guards) {
+        tbb::parallel_for(tbb::blocked_range<size_t>(0, newly.size(), 1 << 12), [&](const tbb::blocked_range<size_t>& r) {
+          for (size_t t = r.begin(); t < r.end(); ++t) {
+            const size_t c = knn.CellIndex(pu[newly[t]], pv[newly[t]]);
+            if (t > 0 && knn.CellIndex(pu[newly[t - 1]], pv[newly[t - 1]]) == c) continue;
+            const int cx = static_cast<int>(c % nx), cy = static_cast<int>(c / nx);
+            for (int y = std::max(0, cy - 1); y <= std::min(ny - 1, cy + 1); ++y)
+              for (int x = std::max(0, cx - 1); x <= std::min(nx - 1, cx + 1); ++x) {
+                if (alive3(x, y) >= enough) continue;
+                const size_t cc = static_cast<size_t>(y) * nx + x;
+                for (uint32_t s = knn.Start(cc); s < knn.Start(cc + 1); ++s)
+                  if (!gone[s] && kth[s] < 0) std::atomic_ref<uint8_t>(dirty[s]).store(1, std::memory_order_relaxed);
+              }
           }
+        });
       }
-      for (uint32_t i = 0; i < n; ++i)
-        if (dirty[i]) { todo.push_back(i); dirty[i] = 0; }
+      todo = CollectInOrder(n, [&](size_t i) {
+        if (!dirty[i]) return false;
+        dirty[i] = 0;
+        return true;
+      });
       // Group the new todo points by cell (todo is in index order, hence cell order).
       todo_cell.resize(todo.size());
       tbb::parallel_for(tbb::blocked_range<size_t>(0, todo.size(), 1 << 14), [&](const tbb::blocked_range<size_t>& r) {
@@ -367,8 +396,11 @@ VisibilityResult FilterVisibility(const ProjectedPoints& pts, const VisibilityOp
     res.passes.push_back(p);
     if (newly.empty()) break;
   }
-  for (size_t k = 0; k < n; ++k) res.keep[order[k]] = !gone[k];
-  for (uint8_t k : res.keep) (k ? res.kept : res.removed)++;
+  tbb::parallel_for(tbb::blocked_range<size_t>(0, n, 1 << 16), [&](const tbb::blocked_range<size_t>& r) {
+    for (size_t k = r.begin(); k < r.end(); ++k) res.keep[order[k]] = !gone[k];
+  });
+  for (const VisibilityPass& p : res.passes) res.removed += p.removed;
+  res.kept = n - res.removed;
   return res;
 }
 
