@@ -36,10 +36,19 @@ void ReserveHuge(std::vector<T>* v, size_t n) {
   v->swap(fresh);
 }
 
-// resize(n, value) on advised pages.
+// Makes the pages of [data, data + bytes) present, faulting them in from several threads
+// (MADV_POPULATE_WRITE on 2 MB pieces): the kernel's zeroing of fresh pages is most of what
+// filling a new buffer costs here, and one thread does it at a fraction of the memory's speed.
+// Buffers under 8 MB, and kernels without the advice (before Linux 5.14), are left alone.
+void PrefaultParallel(void* data, size_t bytes);
+
+// resize(n, value) on advised pages; a fresh tail is faulted in in parallel first, so that the
+// (serial) fill only writes.
 template <class T>
 void ResizeHuge(std::vector<T>* v, size_t n, const T& value = T()) {
+  const size_t old = v->size();
   ReserveHuge(v, n);
+  if (n > old) PrefaultParallel(v->data() + old, (n - old) * sizeof(T));
   v->resize(n, value);
 }
 

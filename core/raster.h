@@ -36,9 +36,7 @@ class Raster {
   Raster() = default;
   Raster(int width, int height, T fill = T{}) : width_(width), height_(height) {
     const size_t n = CheckedSize(width, height);
-    data_.reserve(n);  // not yet touched: huge pages can still be asked for
-    AdviseHugePages(data_.data(), n * sizeof(T));
-    data_.assign(n, fill);
+    ResizeHuge(&data_, n, fill);  // advised pages, faulted in in parallel
   }
 
   int Width() const { return width_; }

@@ -238,13 +238,18 @@ DenseDepth Densify(const ProjectedPoints& p, const SparseDepth& s, double pixel_
   // Pixels holding a Lidar point are marked as such. Their value stays the interpolated one at
   // the pixel centre when a triangle covers it (the point itself sits up to half a pixel away,
   // which on a tilted roof is centimetres); isolated points give their own value.
-  for (int v = 0; v < h; ++v)
-    for (int u = 0; u < w; ++u)
+  std::vector<uint64_t> row_lidar(h, 0), row_interpolated(h, 0);
+  tbb::parallel_for(0, h, [&](int v) {
+    for (int u = 0; u < w; ++u) {
       if (s.IndexAt(u, v) >= 0) {
         if (!IsValid(d.value.At(u, v))) d.value.At(u, v) = s.value.At(u + m, v + m);
         d.source.At(u, v) = 1;
       }
-  for (uint8_t c : d.source.Vector()) { d.lidar_pixels += c == 1; d.interpolated_pixels += c == 2; }
+      row_lidar[v] += d.source.At(u, v) == 1;
+      row_interpolated[v] += d.source.At(u, v) == 2;
+    }
+  });
+  for (int v = 0; v < h; ++v) { d.lidar_pixels += row_lidar[v]; d.interpolated_pixels += row_interpolated[v]; }
   return d;
 }
 
