@@ -134,10 +134,12 @@ DenseDepth Densify(const ProjectedPoints& p, const SparseDepth& s, double pixel_
     Counts& c = counts[t];
     const int core_u0 = static_cast<int>(std::ceil(x0)), core_u1 = static_cast<int>(std::ceil(x1)) - 1;
     for (auto f = dt.finite_faces_begin(); f != dt.finite_faces_end(); ++f) {
+      // Positions from the vertices themselves: the site (range, value) is read only for the
+      // triangles that hold a pixel centre, about half of them.
       double x[3], y[3], r[3], val[3];
       for (int k = 0; k < 3; ++k) {
-        const Site& q = site[f->vertex(k)->info().k];
-        x[k] = q.u; y[k] = q.v; r[k] = q.range; val[k] = q.value;
+        const Kernel::Point_2& q = f->vertex(k)->point();
+        x[k] = q.x(); y[k] = q.y();
       }
       const int u0 = std::max({0, core_u0, static_cast<int>(std::ceil(std::min({x[0], x[1], x[2]})))});
       const int u1 = std::min({w - 1, core_u1, static_cast<int>(std::floor(std::max({x[0], x[1], x[2]})))});
@@ -148,6 +150,10 @@ DenseDepth Densify(const ProjectedPoints& p, const SparseDepth& s, double pixel_
       const int v0 = std::max(0, static_cast<int>(std::ceil(std::min({y[0], y[1], y[2]}))));
       const int v1 = std::min(h - 1, static_cast<int>(std::floor(std::max({y[0], y[1], y[2]}))));
       if (u0 > u1 || v0 > v1) continue;  // covers no pixel of this core
+      for (int k = 0; k < 3; ++k) {
+        const Site& q = site[f->vertex(k)->info().k];
+        r[k] = q.range; val[k] = q.value;
+      }
       double len[3];
       bool jump = false;
       for (int k = 0; k < 3; ++k) {

@@ -61,9 +61,7 @@ bool IsHidden(float d, const std::vector<float>& nr, const std::vector<float>& d
     if (r < floor) split = std::max(split, r);
   if (split == -std::numeric_limits<float>::infinity()) return false;
   // (b) The front group (ranges <= split) must surround p: no angular gap of surround_deg or
-  // more between consecutive directions. The directions are ordered by a pseudo-angle (monotone
-  // in the true angle, one division) and each gap is compared with the threshold by its cross
-  // and dot products: no atan2.
+  // more between consecutive directions (Surrounds: no atan2, and no sort for the default).
   // (c) A point of the front group within near_front_px of p shares p's pixel neighbourhood:
   // its nearer surface covers p whether or not the group surrounds p. At a roof's border the
   // front group is one-sided, and hidden ground just inside the border would otherwise stay;
@@ -74,30 +72,79 @@ bool IsHidden(float d, const std::vector<float>& nr, const std::vector<float>& d
     for (size_t i = 0; i < nr.size(); ++i)
       if (nr[i] <= split && du[i] * du[i] + dv[i] * dv[i] <= near2) return true;
   }
-  struct Dir { float key, x, y; };
-  thread_local std::vector<Dir> dirs;
-  dirs.clear();
+  thread_local std::vector<float> fx, fy;
+  fx.clear();
+  fy.clear();
   for (size_t i = 0; i < nr.size(); ++i) {
     if (nr[i] > split || (du[i] == 0 && dv[i] == 0)) continue;
-    // Diamond angle in [0, 4): 0 along +u, increasing counter-clockwise as atan2(dv, du) does.
-    const float x = du[i], y = dv[i], t = y / (std::abs(x) + std::abs(y));
-    dirs.push_back({x >= 0 ? (y >= 0 ? t : 4 + t) : 2 - t, x, y});
+    fx.push_back(du[i]);
+    fy.push_back(dv[i]);
   }
+  return Surrounds(fx, fy, o.surround_deg);
+}
+
+namespace {
+
+// Diamond angle in [0, 4): 0 along +x, increasing counter-clockwise as atan2(y, x) does, one
+// division.
+float PseudoAngle(float x, float y) {
+  const float t = y / (std::abs(x) + std::abs(y));
+  return x >= 0 ? (y >= 0 ? t : 4 + t) : 2 - t;
+}
+
+// Whether the counter-clockwise angle from a to b is below `limit` (radians, cos_limit its
+// cosine), given whether that angle is at most 180 degrees: then by the dot product alone. The
+// half comes from the pseudo-angles (antipodes differ by exactly 2 there), not from the sign of
+// the cross product, which rounding flips for two points in the same direction: a zero angle
+// then read as a full turn and denied the surround.
+bool BelowLimit(float ax, float ay, float bx, float by, bool upper_half, double limit, double cos_limit) {
+  const double dot = double(ax) * bx + double(ay) * by;
+  const double c = cos_limit * std::sqrt((double(ax) * ax + double(ay) * ay) * (double(bx) * bx + double(by) * by));
+  if (limit <= M_PI) return upper_half && dot > c;
+  return upper_half || dot < c;
+}
+
+}  // namespace
+
+bool SurroundsReference(const std::vector<float>& x, const std::vector<float>& y, double limit_deg) {
+  struct Dir { float key, x, y; };
+  std::vector<Dir> dirs;
+  for (size_t i = 0; i < x.size(); ++i) dirs.push_back({PseudoAngle(x[i], y[i]), x[i], y[i]});
   if (dirs.size() < 3) return false;
   std::sort(dirs.begin(), dirs.end(), [](const Dir& a, const Dir& b) { return a.key < b.key; });
   if (dirs.front().key == dirs.back().key) return false;  // one direction: a 360 degree gap
-  const double limit = o.surround_deg * M_PI / 180.0, cos_limit = std::cos(limit);
-  // Whether the counter-clockwise angle from a to b (in [0, 2 pi)) is below the limit.
-  auto below_limit = [&](const Dir& a, const Dir& b) {
-    const double cross = double(a.x) * b.y - double(a.y) * b.x, dot = double(a.x) * b.x + double(a.y) * b.y;
-    const double c = cos_limit * std::sqrt((double(a.x) * a.x + double(a.y) * a.y) * (double(b.x) * b.x + double(b.y) * b.y));
-    const bool upper_half = cross >= 0;  // angle in [0, pi]
-    if (limit <= M_PI) return upper_half && dot > c;
-    return upper_half || dot < c;
-  };
-  for (size_t i = 0; i + 1 < dirs.size(); ++i)
-    if (!below_limit(dirs[i], dirs[i + 1])) return false;
-  return below_limit(dirs.back(), dirs.front());
+  const double limit = limit_deg * M_PI / 180.0, cos_limit = std::cos(limit);
+  for (size_t i = 0; i + 1 < dirs.size(); ++i) {
+    const Dir &a = dirs[i], &b = dirs[i + 1];
+    if (!BelowLimit(a.x, a.y, b.x, b.y, b.key - a.key < 2, limit, cos_limit)) return false;
+  }
+  const Dir &a = dirs.back(), &b = dirs.front();
+  return BelowLimit(a.x, a.y, b.x, b.y, b.key + 4 - a.key < 2, limit, cos_limit);
+}
+
+bool Surrounds(const std::vector<float>& x, const std::vector<float>& y, double limit_deg) {
+  const size_t n = x.size();
+  if (n < 3) return false;
+  if (limit_deg <= 180) return SurroundsReference(x, y, limit_deg);
+  // A gap >= limit leaves the directions in an arc of at most 360 - limit < 180 degrees, which
+  // holds the first direction: relative to it they then span less than 180 degrees, and the gap
+  // is the one from the last (counter-clockwise) to the first of them. Their order relative to
+  // direction 0 is that of the pseudo-angle of (dot, cross) with it, shifted to (-2, 2].
+  const float x0 = x[0], y0 = y[0];
+  size_t lo = 0, hi = 0;
+  float key_lo = 0, key_hi = 0;
+  for (size_t i = 1; i < n; ++i) {
+    const float dot = x0 * x[i] + y0 * y[i], cross = x0 * y[i] - y0 * x[i];
+    float key = PseudoAngle(dot, cross);
+    if (key > 2) key -= 4;
+    if (key < key_lo) { key_lo = key; lo = i; }
+    if (key > key_hi) { key_hi = key; hi = i; }
+  }
+  if (key_lo == key_hi) return false;  // one direction: a 360 degree gap
+  // The gap from hi round to lo is 360 degrees minus their span, so at most 180 when the span
+  // is 180 or more.
+  const double limit = limit_deg * M_PI / 180.0;
+  return BelowLimit(x[hi], y[hi], x[lo], y[lo], key_hi - key_lo >= 2, limit, std::cos(limit));
 }
 
 namespace {

@@ -54,4 +54,13 @@ bool IsHidden(float range, const std::vector<float>& neighbour_range,
               const std::vector<float>& du, const std::vector<float>& dv,
               const VisibilityOptions& options);
 
+// Guard (b): whether the directions (x[i], y[i]) from a point, none of them zero, leave no
+// angular gap of limit_deg or more between consecutive ones. False for fewer than 3 directions
+// or a single one repeated. For limits above 180 degrees (the default 220) in one pass: a gap
+// that large exists only when all directions fit in an arc narrower than 180 degrees, so the
+// extreme directions relative to any one of them decide.
+bool Surrounds(const std::vector<float>& x, const std::vector<float>& y, double limit_deg);
+// The same by sorting the directions and testing every gap (reference for tests).
+bool SurroundsReference(const std::vector<float>& x, const std::vector<float>& y, double limit_deg);
+
 }  // namespace dimkit::gt

@@ -124,6 +124,43 @@ TEST(FilterVisibility, PlateOverFloor) {
   EXPECT_EQ(r.kept + r.removed, p.Size());
 }
 
+// The one-pass surround test against sorting every direction, on random direction sets: all
+// around, within arcs on both sides of the gap limit, clustered, with repeats and opposites.
+TEST(Surrounds, EqualsReference) {
+  std::mt19937 g(3);
+  std::uniform_real_distribution<float> unit(0, 1);
+  int surrounded = 0, open = 0;
+  for (double limit : {90.0, 150.0, 180.0, 200.0, 220.0, 270.0, 330.0}) {
+    for (int trial = 0; trial < 4000; ++trial) {
+      const int n = 3 + trial % 25;
+      const float start = 2 * static_cast<float>(M_PI) * unit(g);
+      // Arc width: anything up to 360 degrees, often close to the one that leaves a gap equal
+      // to the limit.
+      const float width = trial % 2 ? 2 * static_cast<float>(M_PI) * unit(g)
+                                    : static_cast<float>((360 - limit) * M_PI / 180) * (0.9f + 0.2f * unit(g));
+      std::vector<float> x, y;
+      for (int i = 0; i < n; ++i) {
+        float a = start + width * unit(g);
+        if (trial % 7 == 0 && i > 0 && unit(g) < 0.3f) a = std::atan2(y[0], x[0]);       // repeated
+        if (trial % 11 == 0 && i > 0 && unit(g) < 0.3f) a = std::atan2(-y[0], -x[0]);  // opposite
+        const float r = 0.5f + 4 * unit(g);
+        x.push_back(r * std::cos(a));
+        y.push_back(r * std::sin(a));
+      }
+      const bool want = SurroundsReference(x, y, limit);
+      ASSERT_EQ(Surrounds(x, y, limit), want) << "limit " << limit << " trial " << trial;
+      (want ? surrounded : open)++;
+    }
+  }
+  // Both answers are common.
+  EXPECT_GT(surrounded, 5000);
+  EXPECT_GT(open, 5000);
+  // Fewer than three directions, or one repeated, never surround.
+  EXPECT_FALSE(Surrounds({1, -1}, {0, 0}, 220));
+  EXPECT_FALSE(Surrounds({1, 2, 3}, {1, 2, 3}, 220));
+  EXPECT_TRUE(Surrounds({1, -0.5f, -0.5f}, {0, 0.8f, -0.8f}, 220));
+}
+
 void ExpectEqualsReference(const ProjectedPoints& p) {
   for (int iterations : {1, 10}) {
     VisibilityOptions o;
