@@ -19,11 +19,16 @@ void ProjectedPoints::ReserveHuge(size_t n) {
   dimkit::ReserveHuge(&range, n); dimkit::ReserveHuge(&cls, n);
 }
 
-void ProjectedPoints::Append(const ProjectedPoints& o) {
-  u.insert(u.end(), o.u.begin(), o.u.end()); v.insert(v.end(), o.v.begin(), o.v.end());
-  value.insert(value.end(), o.value.begin(), o.value.end());
-  range.insert(range.end(), o.range.begin(), o.range.end());
-  cls.insert(cls.end(), o.cls.begin(), o.cls.end());
+void ProjectedPoints::ResizeHuge(size_t n) {
+  dimkit::ResizeHuge(&u, n); dimkit::ResizeHuge(&v, n); dimkit::ResizeHuge(&value, n);
+  dimkit::ResizeHuge(&range, n); dimkit::ResizeHuge(&cls, n);
+}
+
+void ProjectedPoints::CopyIn(size_t at, const ProjectedPoints& o) {
+  std::copy(o.u.begin(), o.u.end(), u.begin() + at); std::copy(o.v.begin(), o.v.end(), v.begin() + at);
+  std::copy(o.value.begin(), o.value.end(), value.begin() + at);
+  std::copy(o.range.begin(), o.range.end(), range.begin() + at);
+  std::copy(o.cls.begin(), o.cls.end(), cls.begin() + at);
 }
 
 void ProjectedPoints::Push(float pu, float pv, float val, float rng, uint8_t c) {
@@ -139,12 +144,21 @@ ProjectedPoints Reproject(PointStream* stream, const Camera& cam, const Reprojec
     } else {
       for (size_t b = 0; b < blocks.size(); ++b) process(b);
     }
-    for (const Block& blk : blocks) {
-      st.dropped_class += blk.dropped;
-      st.behind_or_outside += blk.outside;
-      out.Append(blk.p);
-      kept_xyz.insert(kept_xyz.end(), blk.xyz.begin(), blk.xyz.end());
+    // Appended in parallel at offsets summed in block order: the output's fresh pages are
+    // faulted in in parallel (ResizeHuge), then each block copies its points in.
+    std::vector<size_t> at(blocks.size() + 1, out.Size());
+    for (size_t b = 0; b < blocks.size(); ++b) {
+      st.dropped_class += blocks[b].dropped;
+      st.behind_or_outside += blocks[b].outside;
+      at[b + 1] = at[b] + blocks[b].p.Size();
     }
+    const size_t xyz_at = kept_xyz.size();
+    out.ResizeHuge(at.back());
+    if (want_xyz) ResizeHuge(&kept_xyz, xyz_at + 3 * (at.back() - at.front()));
+    tbb::parallel_for(size_t{0}, blocks.size(), [&](size_t b) {
+      out.CopyIn(at[b], blocks[b].p);
+      if (want_xyz) std::copy(blocks[b].xyz.begin(), blocks[b].xyz.end(), kept_xyz.begin() + xyz_at + 3 * (at[b] - at[0]));
+    });
   }
   if (o.remove_outliers && out.Size() > 0) {
     const std::vector<uint8_t> keep = StatisticalOutliers(kept_xyz, o.outlier_neighbours, o.outlier_sigma);

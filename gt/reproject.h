@@ -22,7 +22,9 @@ struct ProjectedPoints {
   size_t Size() const { return u.size(); }
   void Reserve(size_t n);
   void ReserveHuge(size_t n);  // on huge pages (core/memory.h)
-  void Append(const ProjectedPoints& other);  // u, v, value, range, cls
+  void ResizeHuge(size_t n);   // u, v, value, range, cls; fresh pages faulted in in parallel
+  // Copies other's u, v, value, range, cls over positions at .. at + other.Size() - 1.
+  void CopyIn(size_t at, const ProjectedPoints& other);
   void Push(float pu, float pv, float val, float rng, uint8_t c);
 };
 
