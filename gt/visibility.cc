@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <atomic>
+#include <bit>
 #include <chrono>
 #include <cmath>
 #include <functional>
@@ -18,25 +19,41 @@
 
 namespace dimkit::gt {
 
+namespace {
+
+// Order-preserving integer image of a float (any value but NaN), and back: integer min / max
+// reductions vectorise, float ones do not without -ffast-math. Neighbourhoods are scanned
+// several times per candidate point, so these scans are what IsHidden spends its time on.
+int32_t Ordered(float x) {
+  const int32_t b = std::bit_cast<int32_t>(x);
+  return b ^ ((b >> 31) & 0x7fffffff);
+}
+float FromOrdered(int32_t k) { return std::bit_cast<float>(k ^ ((k >> 31) & 0x7fffffff)); }
+
+}  // namespace
+
 bool IsHidden(float d, const std::vector<float>& nr, const std::vector<float>& du,
               const std::vector<float>& dv, const VisibilityOptions& o) {
   // Nothing nearer than d - gap_m: nothing can hide p. Most points of any surface end here, so
   // this test comes first (it changes no decision: guard (a) below would fail too).
   if (o.guards) {
-    bool front = false;
-    for (float r : nr) front |= r < d - static_cast<float>(o.gap_m);
+    const float limit = d - static_cast<float>(o.gap_m);
+    int front = 0;
+    for (float r : nr) front |= r < limit;
     if (!front) return false;
   }
   // Biasutti's range interval over N_p and p. With the guards on, neighbours behind p by more
   // than gap_m are left out: they cannot hide p, and a third, farther layer (ground beyond a
   // building) stretches dmax - dmin until a hidden facade point scores as visible.
-  float dmin = d, dmax = d;
   const float behind_limit = o.guards ? d + static_cast<float>(o.gap_m) : std::numeric_limits<float>::infinity();
+  const int32_t own = Ordered(d);
+  int32_t kmin = own, kmax = own;
   for (float r : nr) {
-    if (r > behind_limit) continue;
-    dmin = std::min(dmin, r);
-    dmax = std::max(dmax, r);
+    const bool in = r <= behind_limit;
+    kmin = std::min(kmin, in ? Ordered(r) : own);
+    kmax = std::max(kmax, in ? Ordered(r) : own);
   }
+  const float dmin = FromOrdered(kmin), dmax = FromOrdered(kmax);
   if (dmax - dmin <= 0) return false;
   // V = exp(-x^2) < V_th  <=>  x^2 > -ln V_th (no exp per point).
   const double x = (d - dmin) / double(dmax - dmin);
@@ -48,18 +65,30 @@ bool IsHidden(float d, const std::vector<float>& nr, const std::vector<float>& d
   // Without sorting: every range in [floor - gap_m, floor) is reached by steps of at most gap_m
   // (taken in descending order), so the walk's floor jumps to the lowest of them until none is
   // left; the split is then the highest range below the floor. One to three scans of N_p.
+  // The last scan (no step left) also gives the split.
+  const float gap = static_cast<float>(o.gap_m);
+  constexpr int32_t kNone = std::numeric_limits<int32_t>::min();  // below Ordered(-inf)
   float floor = d;
+  int32_t split_key = kNone;
   for (;;) {
-    float lowest = floor;
-    for (float r : nr)
-      if (r < floor && !(floor - r > o.gap_m)) lowest = std::min(lowest, r);
-    if (lowest == floor) break;
-    floor = lowest;
+    const int32_t at = Ordered(floor);
+    int32_t lowest = at, highest = kNone;
+    for (float r : nr) {
+      const int32_t k = Ordered(r);
+      // Selections as masks: GCC vectorises these reductions, not their ?: forms.
+      const int32_t below = -static_cast<int32_t>(r < floor);
+      const int32_t step = below & -static_cast<int32_t>(floor - r <= gap);
+      lowest = std::min(lowest, (k & step) | (at & ~step));
+      highest = std::max(highest, (k & below) | (kNone & ~below));
+    }
+    if (lowest == at) {
+      split_key = highest;
+      break;
+    }
+    floor = FromOrdered(lowest);
   }
-  float split = -std::numeric_limits<float>::infinity();
-  for (float r : nr)
-    if (r < floor) split = std::max(split, r);
-  if (split == -std::numeric_limits<float>::infinity()) return false;
+  if (split_key == kNone) return false;
+  const float split = FromOrdered(split_key);
   // (b) The front group (ranges <= split) must surround p: no angular gap of surround_deg or
   // more between consecutive directions (Surrounds: no atan2, and no sort for the default).
   // (c) A point of the front group within near_front_px of p shares p's pixel neighbourhood:
