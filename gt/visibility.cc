@@ -188,14 +188,20 @@ namespace {
 // of removals was tested once per removal around it: twice the time of the first pass.) Points
 // passed by the pre-test have kth < 0: they are never marked here (FilterVisibility handles
 // them). `removed` is in index order, which is cell order.
+// Per-cell tables of MarkChanged, kept from pass to pass (fresh pages are what new ones cost).
+struct MarkScratch {
+  std::vector<uint32_t> first, sat;
+};
+
 void MarkChanged(const ImageKnn& g, const std::vector<float>& pu, const std::vector<float>& pv,
                  const std::vector<uint8_t>& gone, const std::vector<float>& kth,
                  const std::vector<float>& cell_reach2, const std::vector<uint32_t>& removed,
-                 std::vector<uint8_t>* dirty) {
+                 MarkScratch* scratch, std::vector<uint8_t>* dirty) {
   const int nx = g.Nx(), ny = g.Ny();
   const size_t cells = static_cast<size_t>(nx) * ny;
   // The removed points of cell c: removed[first[c]] .. removed[first[c + 1] - 1].
-  std::vector<uint32_t> first(cells + 1);
+  std::vector<uint32_t>& first = scratch->first;
+  ResizeHuge(&first, cells + 1);
   tbb::parallel_for(tbb::blocked_range<size_t>(0, cells + 1, 1 << 14), [&](const tbb::blocked_range<size_t>& r) {
     size_t k = std::lower_bound(removed.begin(), removed.end(), g.Start(r.begin())) - removed.begin();
     for (size_t c = r.begin(); c < r.end(); ++c) {
@@ -205,8 +211,10 @@ void MarkChanged(const ImageKnn& g, const std::vector<float>& pu, const std::vec
     }
   });
   // sat[(y + 1) * (nx + 1) + x + 1] = removed points in cells [0, x] x [0, y].
+  // Row 0 and column 0 stay zero; the rest is rewritten every time.
   const size_t sw = static_cast<size_t>(nx) + 1;
-  std::vector<uint32_t> sat(sw * (ny + 1), 0);
+  std::vector<uint32_t>& sat = scratch->sat;
+  ResizeHuge(&sat, sw * (ny + 1), 0u);
   tbb::parallel_for(0, ny, [&](int y) {
     uint32_t run = 0;
     for (int x = 0; x < nx; ++x) {
@@ -281,7 +289,7 @@ VisibilityResult FilterVisibility(const ProjectedPoints& pts, const VisibilityOp
   o.Check();
   const size_t n = pts.Size();
   VisibilityResult res;
-  res.keep.assign(n, 1);
+  ResizeHuge(&res.keep, n, uint8_t{1});
   if (n == 0) return res;
   // Work on the points permuted into grid-cell order: image-plane neighbours are then also
   // neighbours in memory, and the points of one grid row of cells are one contiguous range.
@@ -308,8 +316,10 @@ VisibilityResult FilterVisibility(const ProjectedPoints& pts, const VisibilityOp
   // can change a searched point's decision only if the removed point lay within that reach (a
   // bound marks a few more points for evaluation: 2.14 M instead of 2.13 M in the second pass).
   // Per cell, the largest reach seen so far (an upper bound, which is all MarkChanged needs).
-  std::vector<float> kth, cell_reach2(static_cast<size_t>(nx) * ny, 0.0f);
+  std::vector<float> kth, cell_reach2;
   ResizeHuge(&kth, n, 0.0f);
+  ResizeHuge(&cell_reach2, static_cast<size_t>(nx) * ny, 0.0f);
+  MarkScratch mark_scratch;
 
   // Exact pre-test: if a point's cell and its 8 neighbours hold >= k + 1 surviving points, its k
   // nearest neighbours lie within that 3 x 3 block, hence within 3 cells of its cell; if no point
@@ -322,7 +332,7 @@ VisibilityResult FilterVisibility(const ProjectedPoints& pts, const VisibilityOp
   std::vector<uint32_t> alive;  // surviving points per cell
   if (o.guards) {
     Raster<float> cmin(nx, ny, std::numeric_limits<float>::infinity());
-    alive.resize(cmin.Size());
+    ResizeHuge(&alive, cmin.Size());
     tbb::parallel_for(tbb::blocked_range<size_t>(0, cmin.Size(), 4096), [&](const tbb::blocked_range<size_t>& r) {
       for (size_t c = r.begin(); c < r.end(); ++c) {
         alive[c] = knn.Start(c + 1) - knn.Start(c);
@@ -433,7 +443,7 @@ VisibilityResult FilterVisibility(const ProjectedPoints& pts, const VisibilityOp
     todo.clear();
     every = false;
     if (!newly.empty() && pass + 1 < std::max(1, o.max_iterations)) {
-      MarkChanged(knn, pu, pv, gone, kth, cell_reach2, newly, &dirty);
+      MarkChanged(knn, pu, pv, gone, kth, cell_reach2, newly, &mark_scratch, &dirty);
       // Pre-tested points whose 3 x 3 block fell below k + 1 points: around the cells that
       // lost points (newly is in cell order, so each such cell comes as one run).
       if (o.guards) {
@@ -458,7 +468,7 @@ VisibilityResult FilterVisibility(const ProjectedPoints& pts, const VisibilityOp
         return true;
       });
       // Group the new todo points by cell (todo is in index order, hence cell order).
-      todo_cell.resize(todo.size());
+      ResizeHuge(&todo_cell, todo.size());
       tbb::parallel_for(tbb::blocked_range<size_t>(0, todo.size(), 1 << 14), [&](const tbb::blocked_range<size_t>& r) {
         for (size_t t = r.begin(); t < r.end(); ++t) todo_cell[t] = static_cast<uint32_t>(knn.CellIndex(pu[todo[t]], pv[todo[t]]));
       });
