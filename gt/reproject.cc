@@ -19,6 +19,10 @@ void ProjectedPoints::ReserveHuge(size_t n) {
   dimkit::ReserveHuge(&range, n); dimkit::ReserveHuge(&cls, n);
 }
 
+void ProjectedPoints::Clear() {
+  u.clear(); v.clear(); value.clear(); range.clear(); cls.clear(); xyz.clear();
+}
+
 void ProjectedPoints::ResizeHuge(size_t n) {
   dimkit::ResizeHuge(&u, n); dimkit::ResizeHuge(&v, n); dimkit::ResizeHuge(&value, n);
   dimkit::ResizeHuge(&range, n); dimkit::ResizeHuge(&cls, n);
@@ -110,7 +114,7 @@ ProjectedPoints Reproject(PointStream* stream, const Camera& cam, const Reprojec
     thread_local std::vector<double> xyz, uvd;
     thread_local std::vector<uint32_t> src;
     Block& blk = blocks[b];
-    blk.p = ProjectedPoints();
+    blk.p.Clear();  // capacity kept from chunk to chunk: no fresh pages
     blk.xyz.clear();
     blk.dropped = blk.outside = 0;
     const size_t begin = b * kBlock, end = std::min(chunk.Size(), begin + kBlock);

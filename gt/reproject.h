@@ -21,6 +21,7 @@ struct ProjectedPoints {
   std::vector<double> xyz;       // world coordinates, only when asked for (truth reports)
   size_t Size() const { return u.size(); }
   void Reserve(size_t n);
+  void Clear();  // keeps the capacity
   void ReserveHuge(size_t n);  // on huge pages (core/memory.h)
   void ResizeHuge(size_t n);   // u, v, value, range, cls; fresh pages faulted in in parallel
   // Copies other's u, v, value, range, cls over positions at .. at + other.Size() - 1.

@@ -265,21 +265,25 @@ void MarkChanged(const ImageKnn& g, const std::vector<float>& pu, const std::vec
   });
 }
 
-// The positions t in [0, n) with take(t), in increasing order, gathered in parallel blocks
-// (take may have side effects on position t alone).
+// The positions t in [0, n) with take(t), in increasing order, in parallel blocks: counted,
+// then written at their offsets (no growing per-block lists). take is called twice per position.
 template <class Take>
 std::vector<uint32_t> CollectInOrder(size_t n, Take take) {
   const size_t blocks = std::clamp<size_t>(n >> 16, 1, 256);
-  std::vector<std::vector<uint32_t>> part(blocks);
+  std::vector<size_t> at(blocks + 1, 0);
   tbb::parallel_for(size_t{0}, blocks, [&](size_t b) {
-    for (size_t t = n * b / blocks, end = n * (b + 1) / blocks; t < end; ++t)
-      if (take(t)) part[b].push_back(static_cast<uint32_t>(t));
+    size_t c = 0;
+    for (size_t t = n * b / blocks, end = n * (b + 1) / blocks; t < end; ++t) c += take(t) ? 1 : 0;
+    at[b + 1] = c;
   });
+  for (size_t b = 0; b < blocks; ++b) at[b + 1] += at[b];
   std::vector<uint32_t> out;
-  size_t total = 0;
-  for (const auto& q : part) total += q.size();
-  out.reserve(total);
-  for (const auto& q : part) out.insert(out.end(), q.begin(), q.end());
+  ResizeHuge(&out, at[blocks]);
+  tbb::parallel_for(size_t{0}, blocks, [&](size_t b) {
+    size_t k = at[b];
+    for (size_t t = n * b / blocks, end = n * (b + 1) / blocks; t < end; ++t)
+      if (take(t)) out[k++] = static_cast<uint32_t>(t);
+  });
   return out;
 }
 
@@ -462,10 +466,9 @@ VisibilityResult FilterVisibility(const ProjectedPoints& pts, const VisibilityOp
           }
         });
       }
-      todo = CollectInOrder(n, [&](size_t i) {
-        if (!dirty[i]) return false;
-        dirty[i] = 0;
-        return true;
+      todo = CollectInOrder(n, [&](size_t i) { return dirty[i] != 0; });
+      tbb::parallel_for(tbb::blocked_range<size_t>(0, todo.size(), 1 << 14), [&](const tbb::blocked_range<size_t>& r) {
+        for (size_t t = r.begin(); t < r.end(); ++t) dirty[todo[t]] = 0;
       });
       // Group the new todo points by cell (todo is in index order, hence cell order).
       ResizeHuge(&todo_cell, todo.size());
