@@ -43,11 +43,12 @@ void ReserveHuge(std::vector<T>* v, size_t n) {
 void PrefaultParallel(void* data, size_t bytes);
 
 // resize(n, value) on advised pages; a fresh tail is faulted in in parallel first, so that the
-// (serial) fill only writes.
+// (serial) fill only writes. Capacity grows at least twofold when it must grow, so that a vector
+// grown chunk by chunk is not copied once per chunk.
 template <class T>
 void ResizeHuge(std::vector<T>* v, size_t n, const T& value = T()) {
   const size_t old = v->size();
-  ReserveHuge(v, n);
+  if (n > v->capacity()) ReserveHuge(v, std::max(n, 2 * v->capacity()));
   if (n > old) PrefaultParallel(v->data() + old, (n - old) * sizeof(T));
   v->resize(n, value);
 }

@@ -178,6 +178,11 @@ bool Surrounds(const std::vector<float>& x, const std::vector<float>& y, double 
 
 namespace {
 
+// Per-cell tables of MarkChanged, kept from pass to pass (fresh pages are what new ones cost).
+struct MarkScratch {
+  std::vector<uint32_t> first, sat;
+};
+
 // After a pass: marks the survivors whose K-NN held a point just removed, i.e. survivors p with
 // d(p, q) <= reach(p) for a removed q (reach = sqrt(kth[p])). Only they can change their
 // decision, so evaluating them alone gives what evaluating every survivor would. Checked from
@@ -188,11 +193,6 @@ namespace {
 // of removals was tested once per removal around it: twice the time of the first pass.) Points
 // passed by the pre-test have kth < 0: they are never marked here (FilterVisibility handles
 // them). `removed` is in index order, which is cell order.
-// Per-cell tables of MarkChanged, kept from pass to pass (fresh pages are what new ones cost).
-struct MarkScratch {
-  std::vector<uint32_t> first, sat;
-};
-
 void MarkChanged(const ImageKnn& g, const std::vector<float>& pu, const std::vector<float>& pv,
                  const std::vector<uint8_t>& gone, const std::vector<float>& kth,
                  const std::vector<float>& cell_reach2, const std::vector<uint32_t>& removed,
@@ -243,7 +243,8 @@ void MarkChanged(const ImageKnn& g, const std::vector<float>& pu, const std::vec
   };
   tbb::parallel_for(tbb::blocked_range<size_t>(0, cells, 1 << 12), [&](const tbb::blocked_range<size_t>& r) {
     for (size_t c = r.begin(); c < r.end(); ++c) {
-      if (g.Start(c) == g.Start(c + 1) || cell_reach2[c] <= 0) continue;
+      // (A reach of 0 is real: K points at the query's own position. It still needs the test.)
+      if (g.Start(c) == g.Start(c + 1)) continue;
       const int cx = static_cast<int>(c % nx), cy = static_cast<int>(c / nx);
       const double cell_reach = std::sqrt(double(cell_reach2[c])) * (1 + 1e-6);
       if (!any_in(box_of(g.CellU0(cx), g.CellV0(cy), g.CellU0(cx + 1), g.CellV0(cy + 1), cell_reach))) continue;

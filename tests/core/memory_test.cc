@@ -19,6 +19,15 @@ TEST(ResizeHuge, KeepsContentsAndFillsTheTail) {
   ASSERT_EQ(v.size(), size_t{6} << 20);
   for (uint32_t i = 0; i < 1000; ++i) ASSERT_EQ(v[i], i);
   for (size_t i = 1000; i < v.size(); ++i) ASSERT_EQ(v[i], 9u) << i;
+  // Growing step by step does not reallocate at every step.
+  std::vector<uint32_t> g;
+  int reallocations = 0;
+  for (size_t n = 1000; n <= 1000000; n += 1000) {
+    const uint32_t* before = g.data();
+    ResizeHuge(&g, n, 1u);
+    reallocations += g.data() != before;
+  }
+  EXPECT_LE(reallocations, 12);
   ResizeHuge(&v, 10);  // shrinking keeps the head
   ASSERT_EQ(v.size(), 10u);
   EXPECT_EQ(v[9], 9u);
