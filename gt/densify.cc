@@ -110,11 +110,16 @@ DenseDepth Densify(const ProjectedPoints& p, const SparseDepth& s, double pixel_
       mine += hi - lo;
     }
     if (mine < 3) return;
-    // Insertion in serpentine row order, each point located from the previous vertex: the
-    // sites come in pixel order, so consecutive ones are neighbours and every locate is a step
-    // or two. This is 20 % faster than CGAL's range insertion, whose spatial sort is the cost
-    // this order makes unnecessary. The triangulation is the same (Delaunay is unique up to the
-    // diagonal chosen among cocircular points).
+    // Insertion row by row, each point located from the previous vertex: the sites come in
+    // pixel order, so consecutive ones are neighbours and every locate is a step or two. This is
+    // 20 % faster than CGAL's range insertion, whose spatial sort is the cost this order makes
+    // unnecessary. The rows go in four interleaved sweeps (0, 4, 8, ..., then 1, 5, 9, ...),
+    // each serpentine: in a plain top-to-bottom sweep every point falls outside the convex hull
+    // built so far, and inserting there costs more than inside a triangle between two inserted
+    // rows (measured at 10 M points, CPU over the strips: insertion 5.3 -> 4.6 s, the faces'
+    // rasterisation 1.7 -> 1.8 s as the faces' memory order loosens; 2 sweeps gave 4.9 s, 8 gave
+    // 4.8 s). The triangulation is the same (Delaunay is unique up to the diagonal chosen among
+    // cocircular points).
     HugePageArena arena(&pool);  // declared before, so destroyed after, the triangulation
     const ScopedArena scope(&arena);
     Delaunay dt;
@@ -124,13 +129,15 @@ DenseDepth Densify(const ProjectedPoints& p, const SparseDepth& s, double pixel_
       hint = hint == Delaunay::Vertex_handle() ? dt.insert(q) : dt.insert(q, hint->face());
       hint->info().k = static_cast<uint32_t>(k);
     };
-    for (size_t r = 0; r < runs.size(); ++r) {
-      if (r % 2 == 0) {
-        for (size_t k = runs[r].first; k < runs[r].second; ++k) insert(k);
-      } else {
-        for (size_t k = runs[r].second; k-- > runs[r].first;) insert(k);
+    constexpr size_t kSweeps = 4;
+    for (size_t sweep = 0; sweep < kSweeps; ++sweep)
+      for (size_t r = sweep; r < runs.size(); r += kSweeps) {
+        if ((r / kSweeps) % 2 == 0) {
+          for (size_t k = runs[r].first; k < runs[r].second; ++k) insert(k);
+        } else {
+          for (size_t k = runs[r].second; k-- > runs[r].first;) insert(k);
+        }
       }
-    }
     Counts& c = counts[t];
     const int core_u0 = static_cast<int>(std::ceil(x0)), core_u1 = static_cast<int>(std::ceil(x1)) - 1;
     for (auto f = dt.finite_faces_begin(); f != dt.finite_faces_end(); ++f) {
