@@ -11,6 +11,7 @@
 
 #include <tbb/parallel_for.h>
 
+#include "core/counting_sort.h"
 #include "core/error.h"
 #include "core/memory.h"
 #include "core/raster.h"
@@ -266,25 +267,13 @@ void MarkChanged(const ImageKnn& g, const std::vector<float>& pu, const std::vec
   });
 }
 
-// The positions t in [0, n) with take(t), in increasing order, in parallel blocks: counted,
-// then written at their offsets (no growing per-block lists). take is called twice per position.
+// The positions t in [0, n) with take(t), in increasing order: the parallel stable counting
+// sort with a single key, positions without it left out. take is called twice per position.
 template <class Take>
 std::vector<uint32_t> CollectInOrder(size_t n, Take take) {
-  const size_t blocks = std::clamp<size_t>(n >> 16, 1, 256);
-  std::vector<size_t> at(blocks + 1, 0);
-  tbb::parallel_for(size_t{0}, blocks, [&](size_t b) {
-    size_t c = 0;
-    for (size_t t = n * b / blocks, end = n * (b + 1) / blocks; t < end; ++t) c += take(t) ? 1 : 0;
-    at[b + 1] = c;
-  });
-  for (size_t b = 0; b < blocks; ++b) at[b + 1] += at[b];
   std::vector<uint32_t> out;
-  ResizeHuge(&out, at[blocks]);
-  tbb::parallel_for(size_t{0}, blocks, [&](size_t b) {
-    size_t k = at[b];
-    for (size_t t = n * b / blocks, end = n * (b + 1) / blocks; t < end; ++t)
-      if (take(t)) out[k++] = static_cast<uint32_t>(t);
-  });
+  std::vector<size_t> start;
+  StableCountingSort(n, 1, [&](size_t t) { return take(t) ? 0u : 1u; }, &out, &start);
   return out;
 }
 
