@@ -8,7 +8,10 @@ dimkit_add_library(dimkit_apps
     gt_command.cc
     gt_report.cc
     info_command.cc
+    match_command.cc
+    match_common.cc
     report_command.cc
+    stereo_command.cc
     synth_command.cc
   PUBLIC_DEPS
     dimkit_core
@@ -16,6 +19,7 @@ dimkit_add_library(dimkit_apps
     dimkit_sim
     dimkit_eval
     dimkit_gt
+    dimkit_matching
     CLI11::CLI11
     nlohmann_json::nlohmann_json
 )

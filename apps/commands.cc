@@ -15,6 +15,8 @@ const std::vector<CommandSpec>& Commands() {
       {"synth", "generate a synthetic scene with exact truth", SetupSynth},
       {"coregister", "GCP bundle co-registration of images to the Lidar", SetupCoregister},
       {"gt", "ground-truth depth maps from Lidar", SetupGt},
+      {"match", "multi-view depth (or height) map of a reference image", SetupMatch},
+      {"stereo", "disparity map of a rectified pair", SetupStereo},
       {"eval", "metrics of one prediction against ground truth", SetupEval},
       {"report", "compare many eval runs in one report (HTML, Markdown, CSV)", SetupReport},
       {"info", "describe a scene, point cloud, raster or camera file", SetupInfo},

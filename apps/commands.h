@@ -42,5 +42,7 @@ void SetupEval(CLI::App* sub, std::ostream* out, std::ostream* err);
 void SetupGt(CLI::App* sub, std::ostream* out, std::ostream* err);
 void SetupCoregister(CLI::App* sub, std::ostream* out, std::ostream* err);
 void SetupReport(CLI::App* sub, std::ostream* out, std::ostream* err);
+void SetupMatch(CLI::App* sub, std::ostream* out, std::ostream* err);
+void SetupStereo(CLI::App* sub, std::ostream* out, std::ostream* err);
 
 }  // namespace dimkit::apps

@@ -1,5 +1,18 @@
-# The matching module has no sources yet (see matching.h); its target exists so the layering is
-# declared once.
-add_library(dimkit_matching INTERFACE)
-target_include_directories(dimkit_matching INTERFACE "${PROJECT_SOURCE_DIR}")
-target_link_libraries(dimkit_matching INTERFACE dimkit_core)
+dimkit_add_library(dimkit_matching
+  SRCS
+    cost_volume.cc
+    geometry.cc
+    options.cc
+    pyramid.cc
+    sgm.cc
+    similarity.cc
+    sweep.cc
+    views.cc
+  PUBLIC_DEPS
+    dimkit_core
+    nlohmann_json::nlohmann_json
+  PRIVATE_DEPS
+    TBB::tbb
+    opencv_core
+    opencv_features2d
+)

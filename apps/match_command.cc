@@ -1,0 +1,250 @@
+// dimkit match SCENE.json --ref ID --out DEPTH.tif [--views id,id] ...
+#include <chrono>
+#include <filesystem>
+#include <iomanip>
+#include <sstream>
+
+#include <CLI/CLI.hpp>
+
+#include "apps/commands.h"
+#include "apps/gt_report.h"
+#include "apps/match_common.h"
+#include "core/error.h"
+#include "core/progress.h"
+#include "io/cloud_io.h"
+#include "io/raster_io.h"
+#include "io/scene_io.h"
+#include "matching/pyramid.h"
+#include "matching/views.h"
+
+namespace dimkit::apps {
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+namespace {
+
+struct MatchArgs {
+  std::string scene, ref, out, views, confidence, sidecar, depth_range;
+  std::string prior = "none", similarity = "ncc", model, aggregation = "mean";
+  int window = 5;
+  double max_memory_gb = 0;
+  matching::MatchOptions options;
+  matching::ViewSelectionOptions selection;
+  std::string bh = "0.05,0.6";
+};
+
+std::pair<double, double> ParsePair(const std::string& s, const std::string& flag) {
+  const size_t comma = s.find(',');
+  try {
+    DIMKIT_REQUIRE(comma != std::string::npos, "");
+    size_t a = 0, b = 0;
+    const double x = std::stod(s.substr(0, comma), &a), y = std::stod(s.substr(comma + 1), &b);
+    DIMKIT_REQUIRE(a == comma && b == s.size() - comma - 1, "");
+    return {x, y};
+  } catch (const std::exception&) {
+    throw InputError(StrCat(flag, ": expected MIN,MAX, got '", s, "'"));
+  }
+}
+
+// The world box of the scene's Lidar (robust z percentiles: header bounds hold the outliers).
+std::optional<std::pair<Eigen::Vector3d, Eigen::Vector3d>> LidarBox(const Scene& scene) {
+  if (scene.lidar.empty()) return std::nullopt;
+  for (const std::string& path : scene.lidar)
+    DIMKIT_REQUIRE(fs::exists(path), path, ": no such file (listed in the scene's 'lidar')");
+  auto stream = io::OpenPointStreams(scene.lidar);
+  return matching::RobustCloudBox(stream.get());
+}
+
+void RunMatch(MatchArgs& a, std::ostream& out, std::ostream& err) {
+  const auto t_start = std::chrono::steady_clock::now();
+  FinishMatcherOptions(&a.options, a.aggregation, a.window);
+  std::tie(a.selection.min_base_to_height, a.selection.max_base_to_height) = ParsePair(a.bh, "--bh");
+  a.selection.Check();
+  DIMKIT_REQUIRE(a.prior == "none" || a.prior == "epipolar" || a.prior == "homography",
+                 "--prior: expected epipolar, homography or none, got '", a.prior, "'");
+  DIMKIT_REQUIRE(a.prior == "none", "--prior ", a.prior,
+                 ": geometry priors are not built in this version of dimkit; use --prior none");
+  DIMKIT_REQUIRE(a.similarity == "ncc" || a.similarity == "cosine" || a.similarity == "mlp",
+                 "--similarity: expected ncc, cosine or mlp, got '", a.similarity, "'");
+  DIMKIT_REQUIRE(a.similarity == "ncc", "--similarity ", a.similarity,
+                 ": learned similarities are not built in this version of dimkit; use ncc");
+  const std::string ext = fs::path(a.out).extension().string();
+  DIMKIT_REQUIRE(ext == ".tif" || ext == ".tiff" || ext == ".pfm", "--out ", a.out,
+                 ": expected a .tif or .pfm file name");
+
+  const Scene scene = io::ReadScene(a.scene);
+  const int ref = scene.FindImage(a.ref);
+  DIMKIT_REQUIRE(ref >= 0, "--ref: '", a.ref, "' is not an image of ", a.scene);
+  // Every camera, and every image's size against its camera, before any heavy work.
+  std::vector<std::unique_ptr<Camera>> cams;
+  for (const SceneImage& im : scene.images) {
+    cams.push_back(io::ReadCamera(im.camera_path, scene.crs));
+    DIMKIT_REQUIRE(fs::exists(im.image_path), im.image_path, ": no such file (image '", im.id,
+                   "' of ", a.scene, ")");
+    const io::RasterInfo info = io::ReadRasterInfo(im.image_path);
+    DIMKIT_REQUIRE(info.width == cams.back()->Width() && info.height == cams.back()->Height(),
+                   im.camera_path, ": camera is ", cams.back()->Width(), "x",
+                   cams.back()->Height(), " but its image ", im.image_path, " is ", info.width,
+                   "x", info.height);
+  }
+  const Camera& ref_cam = *cams[ref];
+  const char* unit = ref_cam.ValueIsHeight() ? "height" : "depth";
+
+  // The range of values to search.
+  std::pair<double, double> range;
+  std::string range_source;
+  std::optional<std::vector<int>> explicit_views;
+  if (!a.views.empty()) {
+    explicit_views.emplace();
+    for (const std::string& id : SplitIds(a.views)) {
+      const int i = scene.FindImage(id);
+      DIMKIT_REQUIRE(i >= 0, "--views: '", id, "' is not an image of ", a.scene);
+      DIMKIT_REQUIRE(i != ref, "--views: '", id, "' is the reference itself");
+      explicit_views->push_back(i);
+    }
+    DIMKIT_REQUIRE(!explicit_views->empty(), "--views: no image id given");
+  }
+  if (!a.depth_range.empty()) {
+    range = ParsePair(a.depth_range, "--depth-range");
+    range_source = "--depth-range";
+  } else if (auto box = LidarBox(scene); box && matching::ValueRangeFromBox(ref_cam, box->first, box->second)) {
+    range = *matching::ValueRangeFromBox(ref_cam, box->first, box->second);
+    range_source = "lidar z percentiles 0.1-99.9";
+  } else {
+    // Sparse SIFT matches with the first explicit view, else the best-overlapping image.
+    int other = explicit_views ? explicit_views->front() : -1;
+    if (other < 0)
+      for (size_t i = 0; i < scene.images.size(); ++i)
+        if (int(i) != ref) { other = int(i); break; }
+    DIMKIT_REQUIRE(other >= 0, a.scene, ": the scene has no image besides the reference");
+    int n = 0;
+    range = matching::ValueRangeFromMatches(io::ReadGrey8(scene.images[ref].image_path), ref_cam,
+                                            io::ReadGrey8(scene.images[other].image_path),
+                                            *cams[other], StrCat(a.ref, "-", scene.images[other].id), &n);
+    range_source = StrCat("sift (", n, " matches with ", scene.images[other].id, ")");
+  }
+  DIMKIT_REQUIRE(range.first < range.second, "--depth-range: empty or inverted range [",
+                 range.first, ", ", range.second, "]");
+  if (!ref_cam.ValueIsHeight())
+    DIMKIT_REQUIRE(range.first > 0, "--depth-range: depths must be > 0, got [", range.first, ", ",
+                   range.second, "]");
+
+  // The queries.
+  const double mid = ref_cam.ValueIsHeight() ? 0.5 * (range.first + range.second)
+                                             : 2.0 / (1.0 / range.first + 1.0 / range.second);
+  std::vector<const Camera*> others;
+  std::vector<int> other_index;
+  for (size_t i = 0; i < scene.images.size(); ++i)
+    if (int(i) != ref && (!explicit_views || std::count(explicit_views->begin(), explicit_views->end(), int(i)))) {
+      others.push_back(cams[i].get());
+      other_index.push_back(int(i));
+    }
+  matching::ViewSelectionOptions sel = a.selection;
+  if (explicit_views) {
+    // Given views are all used, whatever their B/H; they must still overlap.
+    sel.count = static_cast<int>(others.size());
+    sel.min_base_to_height = 0;
+    sel.max_base_to_height = 1e9;
+  }
+  std::vector<matching::ViewCandidate> ranked = matching::ChooseViews(ref_cam, others, mid, sel);
+  std::vector<int> chosen;
+  json views_json = json::array();
+  for (const auto& c : ranked) {
+    views_json.push_back(c.ToJson(scene.images[other_index[c.index]].id));
+    if (c.chosen) chosen.push_back(other_index[c.index]);
+    else if (explicit_views)
+      throw InputError(StrCat("--views: '", scene.images[other_index[c.index]].id,
+                              "' does not overlap the reference ", a.ref, " (", c.reason, ")"));
+  }
+  DIMKIT_REQUIRE(!chosen.empty(), "no query overlaps the reference ", a.ref, " within the B/H window [",
+                 sel.min_base_to_height, ", ", sel.max_base_to_height, "] and overlap >= ",
+                 sel.min_overlap, ": give --views or widen --bh");
+  std::vector<const Camera*> qcams;
+  for (int i : chosen) qcams.push_back(cams[i].get());
+  const matching::Hypotheses finest =
+      matching::MakeHypotheses(ref_cam, qcams, range.first, range.second, a.options.hypotheses);
+  CheckMemory(matching::EstimateMatchBytes(ref_cam.Width(), ref_cam.Height(), int(chosen.size()),
+                                           finest.count, a.options),
+              a.max_memory_gb, StrCat("matching ", a.ref, " with ", chosen.size(), " queries"));
+
+  // The work.
+  const RasterF ref_img = io::ReadGreyImage(scene.images[ref].image_path);
+  const double scale = io::ReadRasterInfo(scene.images[ref].image_path).type == "UInt16" ? 255.0 / 65535 : 1.0;
+  auto to8 = [&](RasterF r) {
+    if (scale != 1.0) for (float& v : r.Vector()) v = static_cast<float>(v * scale);
+    return r;
+  };
+  const RasterF ref8 = to8(ref_img);
+  std::vector<RasterF> qimgs;
+  for (int i : chosen) qimgs.push_back(to8(io::ReadGreyImage(scene.images[i].image_path)));
+  std::vector<matching::View> qviews;
+  for (size_t k = 0; k < chosen.size(); ++k) qviews.push_back({&qimgs[k], cams[chosen[k]].get()});
+  const matching::MatchResult r = matching::MatchMultiView(
+      {&ref8, &ref_cam}, qviews, range.first, range.second, a.options, nullptr,
+      LevelPrinter(&err, "match"), Progress::DefaultEnabled());
+
+  // Outputs, each written whole or not at all.
+  RasterF value = r.value;
+  value.SetGeo(io::ReadRasterInfo(scene.images[ref].image_path).geo);
+  io::WriteFloatRaster(a.out, value);
+  if (!a.confidence.empty()) io::WriteFloatRaster(a.confidence, r.confidence);
+  int64_t valid = 0;
+  for (float v : r.value.Vector()) valid += IsValid(v);
+  const double seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
+  json chosen_ids = json::array();
+  for (int i : chosen) chosen_ids.push_back(scene.images[i].id);
+  json j = {{"dimkit", "match"}, {"version", "0.1.0"},
+            {"scene", fs::absolute(a.scene).string()}, {"reference", a.ref},
+            {"value", unit}, {"output", fs::absolute(a.out).string()},
+            {"prior", a.prior}, {"similarity", a.similarity},
+            {"aggregation", matching::ToString(a.options.sweep.aggregation)},
+            {"queries", chosen_ids}, {"view_candidates", views_json},
+            {"range", {{"min", range.first}, {"max", range.second}, {"source", range_source}}},
+            {"hypotheses", finest.count}, {"options", a.options.ToJson()},
+            {"view_selection", {{"num_views", a.selection.count},
+                                {"bh", {a.selection.min_base_to_height, a.selection.max_base_to_height}},
+                                {"min_overlap", a.selection.min_overlap}}},
+            {"levels", LevelsJson(r)}, {"valid_pixels", valid},
+            {"pixels", int64_t(value.Width()) * value.Height()}, {"seconds", seconds},
+            {"inputs", {{"scene", HashFile(a.scene)}}}};
+  if (!a.confidence.empty()) j["confidence"] = fs::absolute(a.confidence).string();
+  const std::string sidecar = a.sidecar.empty() ? fs::path(a.out).replace_extension(".json").string() : a.sidecar;
+  io::WriteJsonFile(sidecar, j);
+  out << "match " << a.ref << ": " << chosen.size() << " queries, " << unit << " " << range.first
+      << "-" << range.second << " m (" << range_source << "), " << finest.count << " hypotheses, "
+      << std::fixed << std::setprecision(1) << 100.0 * valid / (double(value.Width()) * value.Height())
+      << " % valid, " << std::setprecision(2) << seconds << " s -> " << a.out << "\n";
+}
+
+}  // namespace
+
+void SetupMatch(CLI::App* sub, std::ostream* out, std::ostream* err) {
+  auto a = std::make_shared<MatchArgs>();
+  sub->add_option("scene", a->scene, "scene manifest (JSON)")->required();
+  sub->add_option("--ref", a->ref, "id of the reference image")->required();
+  sub->add_option("--out", a->out, "depth (pinhole) or height (RPC) raster, .tif or .pfm")->required();
+  sub->add_option("--views", a->views, "query image ids, comma separated (default: chosen automatically)");
+  sub->add_option("--num-views", a->selection.count, "queries chosen automatically, at most")->capture_default_str();
+  sub->add_option("--bh", a->bh, "B/H window of automatic choice, MIN,MAX")->capture_default_str();
+  sub->add_option("--min-overlap", a->selection.min_overlap, "share of the reference a query must see")->capture_default_str();
+  sub->add_option("--depth-range", a->depth_range,
+                  "MIN,MAX depth (or height), metres (default: Lidar bounds, else SIFT matches)");
+  sub->add_option("--step-px", a->options.hypotheses.step_px, "largest query-pixel motion per hypothesis step")->capture_default_str();
+  sub->add_option("--max-hypotheses", a->options.hypotheses.max_hypotheses, "refuse ranges needing more")->capture_default_str();
+  sub->add_option("--prior", a->prior, "geometry prior: none (epipolar, homography: not built yet)")->capture_default_str();
+  sub->add_option("--similarity", a->similarity, "ncc (cosine, mlp: not built yet)")->capture_default_str();
+  sub->add_option("--model", a->model, "model.json of a learned similarity");
+  sub->add_option("--confidence", a->confidence, "also write the SGM confidence raster here");
+  sub->add_option("--sidecar", a->sidecar, "JSON sidecar (default: --out with .json)");
+  sub->add_option("--max-memory", a->max_memory_gb, "GB; refuse a match estimated above (0 = 80 % of RAM)")->capture_default_str();
+  AddMatcherFlags(sub, &a->options, &a->aggregation, &a->window);
+  sub->footer(
+      "Examples:\n"
+      "  dimkit match data-samples/default/scene.json --ref v00 --out v00_depth.tif\n"
+      "  dimkit match scene.json --ref v02 --views v01,v03 --aggregation best-k --best-k 2 \\\n"
+      "      --depth-range 60,130 --confidence v02_conf.tif --out v02_depth.tif");
+  sub->callback([a, out, err] { RunMatch(*a, *out, *err); });
+}
+
+}  // namespace dimkit::apps

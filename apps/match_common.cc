@@ -1,0 +1,72 @@
+#include "apps/match_common.h"
+
+#include <unistd.h>
+
+#include <iomanip>
+#include <ostream>
+
+#include <CLI/CLI.hpp>
+
+#include "core/error.h"
+#include "core/progress.h"
+
+namespace dimkit::apps {
+
+void AddMatcherFlags(CLI::App* sub, matching::MatchOptions* o, std::string* aggregation,
+                     int* window) {
+  sub->add_option("--window", *window, "NCC window size (odd)")->capture_default_str();
+  sub->add_option("--min-std", o->ncc.min_std, "grey-level std (DN) under which a window is flat")->capture_default_str();
+  sub->add_option("--aggregation", *aggregation, "over the queries: mean | best-k")->capture_default_str();
+  sub->add_option("--best-k", o->sweep.best_k, "k of best-k")->capture_default_str();
+  sub->add_option("--grid-step", o->sweep.grid_step, "node spacing of interpolated warps (px)")->capture_default_str();
+  sub->add_option("--paths", o->sgm.paths, "SGM paths: 8 or 16")->capture_default_str();
+  sub->add_option("--p1", o->sgm.p1, "SGM P1, cost units (cost in [0, 1])")->capture_default_str();
+  sub->add_option("--p2", o->sgm.p2, "SGM P2, cost units")->capture_default_str();
+  sub->add_option("--adaptive-p2", o->sgm.adaptive_p2, "reduce P2 across grey-level edges (true/false)")->capture_default_str();
+  sub->add_option("--p2-gamma", o->sgm.p2_gamma, "grey-level difference that halves P2")->capture_default_str();
+  sub->add_option("--uniqueness", o->sgm.uniqueness, "reject when best > (1 - u) second best (0 = off)")->capture_default_str();
+  sub->add_option("--subpixel", o->sgm.subpixel, "parabola refinement (true/false)")->capture_default_str();
+  sub->add_option("--levels", o->pyramid.levels, "pyramid levels (1 = full range at full resolution)")->capture_default_str();
+  sub->add_option("--min-side", o->pyramid.min_side, "fewer levels if the coarsest short side would be smaller")->capture_default_str();
+  sub->add_option("--envelope-steps", o->pyramid.envelope_steps, "a: envelope dilation, hypothesis steps")->capture_default_str();
+  sub->add_option("--envelope-radius", o->pyramid.envelope_radius, "p: envelope neighbourhood radius, coarse pixels")->capture_default_str();
+}
+
+void FinishMatcherOptions(matching::MatchOptions* o, const std::string& aggregation, int window) {
+  DIMKIT_REQUIRE(window % 2 == 1, "--window: expected an odd size, got ", window);
+  o->ncc.radius = window / 2;
+  o->sweep.aggregation = matching::ParseAggregation(aggregation);
+  o->Check();
+}
+
+int64_t TotalRamBytes() {
+  const long pages = sysconf(_SC_PHYS_PAGES), size = sysconf(_SC_PAGE_SIZE);
+  return pages > 0 && size > 0 ? int64_t(pages) * size : int64_t(8) << 30;
+}
+
+void CheckMemory(int64_t estimate, double max_memory_gb, const std::string& what) {
+  DIMKIT_REQUIRE(max_memory_gb >= 0, "--max-memory: expected GB >= 0, got ", max_memory_gb);
+  const int64_t limit = max_memory_gb > 0 ? int64_t(max_memory_gb * 1e9) : TotalRamBytes() * 8 / 10;
+  DIMKIT_REQUIRE(estimate <= limit, what, " needs about ", std::fixed, std::setprecision(2),
+                 estimate / 1e9, " GB, more than --max-memory ", limit / 1e9,
+                 " GB: use fewer views, a narrower --depth-range, more --levels, or raise --max-memory");
+}
+
+matching::LevelCallback LevelPrinter(std::ostream* err, const std::string& command) {
+  if (!Progress::DefaultEnabled()) return nullptr;
+  return [err, command](int level, int levels, const matching::LevelReport& r) {
+    *err << command << ": level " << level + 1 << "/" << levels << " (1/" << r.scale << ", "
+         << r.width << "x" << r.height << ", " << r.hypotheses << " hypotheses, "
+         << std::fixed << std::setprecision(1) << r.mean_envelope << " per pixel): "
+         << std::setprecision(2) << r.seconds << " s, " << 100.0 * r.valid / (double(r.width) * r.height)
+         << " % valid\n";
+  };
+}
+
+nlohmann::json LevelsJson(const matching::MatchResult& r) {
+  nlohmann::json j = nlohmann::json::array();
+  for (const auto& l : r.levels) j.push_back(l.ToJson());
+  return j;
+}
+
+}  // namespace dimkit::apps

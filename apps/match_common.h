@@ -1,0 +1,39 @@
+// What `dimkit match` and `dimkit stereo` share: the matcher's flags, the memory guard, the
+// per-level progress lines and the sidecar's level table.
+#pragma once
+
+#include <cstdint>
+#include <iosfwd>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "matching/options.h"
+#include "matching/pyramid.h"
+
+namespace CLI {
+class App;
+}
+
+namespace dimkit::apps {
+
+// Flags of MatchOptions (similarity, SGM, pyramid); `aggregation` receives --aggregation's text.
+void AddMatcherFlags(CLI::App* sub, matching::MatchOptions* o, std::string* aggregation,
+                     int* window);
+// Applies --window and --aggregation to the options and checks them.
+void FinishMatcherOptions(matching::MatchOptions* o, const std::string& aggregation, int window);
+
+// Physical memory of this machine, bytes.
+int64_t TotalRamBytes();
+// --max-memory (GB, 0 = 80 % of RAM) against an estimate: InputError with both figures.
+void CheckMemory(int64_t estimate, double max_memory_gb, const std::string& what);
+
+// A line per level on `err` when progress is on (a terminal), for the user watching.
+matching::LevelCallback LevelPrinter(std::ostream* err, const std::string& command);
+
+nlohmann::json LevelsJson(const matching::MatchResult& r);
+
+std::vector<std::string> SplitIds(const std::string& s);  // gt_command.cc
+
+}  // namespace dimkit::apps

@@ -1,0 +1,243 @@
+#include "matching/geometry.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include <Eigen/Dense>
+
+#include "core/error.h"
+
+namespace dimkit::matching {
+namespace {
+
+// A camera seen at a coarser pixel grid; only for models without a closed-form scaling (RPC).
+class ScaledCamera : public Camera {
+ public:
+  ScaledCamera(const Camera& base, int s)
+      : base_(base), s_(s), w_(LevelSize(base.Width(), s)), h_(LevelSize(base.Height(), s)) {}
+  std::string Model() const override { return base_.Model(); }
+  int Width() const override { return w_; }
+  int Height() const override { return h_; }
+  bool ValueIsHeight() const override { return base_.ValueIsHeight(); }
+  bool Project(const Eigen::Vector3d& X, Eigen::Vector3d* uvd) const override {
+    if (!base_.Project(X, uvd)) return false;
+    (*uvd)[0] = ((*uvd)[0] + 0.5) / s_ - 0.5;
+    (*uvd)[1] = ((*uvd)[1] + 0.5) / s_ - 0.5;
+    return true;
+  }
+  Eigen::Vector3d Unproject(double u, double v, double value) const override {
+    return base_.Unproject((u + 0.5) * s_ - 0.5, (v + 0.5) * s_ - 0.5, value);
+  }
+  void ProjectBatch(const double* xyz, size_t n, double* uvd) const override {
+    base_.ProjectBatch(xyz, n, uvd);
+    for (size_t i = 0; i < n; ++i) {
+      uvd[3 * i] = (uvd[3 * i] + 0.5) / s_ - 0.5;
+      uvd[3 * i + 1] = (uvd[3 * i + 1] + 0.5) / s_ - 0.5;
+    }
+  }
+  void UnprojectBatch(const double* uvd, size_t n, double* xyz) const override {
+    std::vector<double> full(uvd, uvd + 3 * n);
+    for (size_t i = 0; i < n; ++i) {
+      full[3 * i] = (full[3 * i] + 0.5) * s_ - 0.5;
+      full[3 * i + 1] = (full[3 * i + 1] + 0.5) * s_ - 0.5;
+    }
+    base_.UnprojectBatch(full.data(), n, xyz);
+  }
+
+ private:
+  const Camera& base_;
+  int s_, w_, h_;
+};
+
+}  // namespace
+
+int LevelSize(int full, int s) { return (full + s - 1) / s; }
+
+std::unique_ptr<Camera> ScaleCamera(const Camera& camera, int s) {
+  DIMKIT_CHECK(s >= 1);
+  if (const auto* p = dynamic_cast<const PinholeCamera*>(&camera)) {
+    return std::make_unique<PinholeCamera>(LevelSize(p->Width(), s), LevelSize(p->Height(), s),
+                                           p->fx() / s, p->fy() / s, (p->cx() + 0.5) / s - 0.5,
+                                           (p->cy() + 0.5) / s - 0.5, p->distortion(),
+                                           p->rotation(), p->center());
+  }
+  return std::make_unique<ScaledCamera>(camera, s);
+}
+
+double Hypotheses::Value(double i) const {
+  const double t = Param(i);
+  return kind == Kind::kInverseDepth ? 1.0 / t : t;
+}
+
+double Hypotheses::Index(double value) const {
+  const double t = kind == Kind::kInverseDepth ? 1.0 / value : value;
+  return (t - first) / step;
+}
+
+double MaxPixelMotion(const Camera& ref, const Camera& query, double a, double b) {
+  double best = 0;
+  for (int j = 0; j < 9; ++j)
+    for (int i = 0; i < 9; ++i) {
+      const double u = (ref.Width() - 1) * i / 8.0, v = (ref.Height() - 1) * j / 8.0;
+      Eigen::Vector3d pa, pb;
+      if (!query.Project(ref.Unproject(u, v, a), &pa) || !query.Project(ref.Unproject(u, v, b), &pb))
+        continue;
+      best = std::max(best, std::hypot(pa[0] - pb[0], pa[1] - pb[1]));
+    }
+  return best;
+}
+
+Hypotheses MakeHypotheses(const Camera& ref, const std::vector<const Camera*>& queries,
+                          double vmin, double vmax, const HypothesisOptions& options) {
+  DIMKIT_REQUIRE(std::isfinite(vmin) && std::isfinite(vmax) && vmin < vmax,
+                 "depth range: expected min < max, got [", vmin, ", ", vmax, "]");
+  Hypotheses h;
+  h.kind = ref.ValueIsHeight() ? Hypotheses::Kind::kHeight : Hypotheses::Kind::kInverseDepth;
+  if (h.kind == Hypotheses::Kind::kInverseDepth)
+    DIMKIT_REQUIRE(vmin > 0, "depth range: expected depths > 0 in front of the camera, got [",
+                   vmin, ", ", vmax, "]");
+  const double t0 = h.kind == Hypotheses::Kind::kInverseDepth ? 1.0 / vmax : vmin;
+  const double t1 = h.kind == Hypotheses::Kind::kInverseDepth ? 1.0 / vmin : vmax;
+  // The motion is not linear in t (a projective function of 1/z, a polynomial ratio for RPC):
+  // measure it on 16 sub-intervals and size the step by the fastest one.
+  constexpr int kPieces = 16;
+  double worst_rate = 0;  // pixels per unit of t
+  for (const Camera* q : queries)
+    for (int k = 0; k < kPieces; ++k) {
+      const double ta = t0 + (t1 - t0) * k / kPieces, tb = t0 + (t1 - t0) * (k + 1) / kPieces;
+      const double va = h.kind == Hypotheses::Kind::kInverseDepth ? 1.0 / ta : ta;
+      const double vb = h.kind == Hypotheses::Kind::kInverseDepth ? 1.0 / tb : tb;
+      worst_rate = std::max(worst_rate, MaxPixelMotion(ref, *q, va, vb) / (tb - ta));
+    }
+  const double total_px = worst_rate * (t1 - t0);
+  const int n = std::max(2, static_cast<int>(std::ceil(total_px / options.step_px)) + 1);
+  DIMKIT_REQUIRE(n <= options.max_hypotheses, "depth range [", vmin, ", ", vmax, "] needs ", n,
+                 " hypotheses at ", options.step_px, " px per step, more than --max-hypotheses ",
+                 options.max_hypotheses, ": narrow --depth-range or raise the limit");
+  h.first = t0;
+  h.count = n;
+  h.step = (t1 - t0) / (n - 1);
+  return h;
+}
+
+PairWarp PairWarp::Shift() { return PairWarp(); }
+
+PairWarp::PairWarp(const Camera* ref, const Camera* query, int grid_step)
+    : kind_(Kind::kGrid), ref_(ref), query_(query), step_(grid_step) {
+  const auto* pr = dynamic_cast<const PinholeCamera*>(ref);
+  const auto* pq = dynamic_cast<const PinholeCamera*>(query);
+  if (pr && pq && pr->distortion().IsZero() && pq->distortion().IsZero()) {
+    // X = C_r + z R_r^T K_r^-1 p, so K_q R_q (X - C_q) / z = A p + b / z.
+    Eigen::Matrix3d kr, kq;
+    kr << pr->fx(), 0, pr->cx(), 0, pr->fy(), pr->cy(), 0, 0, 1;
+    kq << pq->fx(), 0, pq->cx(), 0, pq->fy(), pq->cy(), 0, 0, 1;
+    a_ = kq * pq->rotation() * pr->rotation().transpose() * kr.inverse();
+    b_ = kq * pq->rotation() * (pr->center() - pq->center());
+    kind_ = Kind::kHomography;
+  }
+}
+
+bool PairWarp::Exact(double value, double x, double y, double* uq, double* vq) const {
+  if (kind_ == Kind::kShift) {
+    *uq = x - value;
+    *vq = y;
+    return true;
+  }
+  Eigen::Vector3d p;
+  if (!query_->Project(ref_->Unproject(x, y, value), &p)) return false;
+  *uq = p[0];
+  *vq = p[1];
+  return true;
+}
+
+void PairWarp::Map(double value, int x0, int y0, int w, int h, float* mu, float* mv) const {
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  if (kind_ == Kind::kShift) {
+    for (int y = 0; y < h; ++y)
+      for (int x = 0; x < w; ++x) {
+        mu[y * w + x] = static_cast<float>(x0 + x - value);
+        mv[y * w + x] = static_cast<float>(y0 + y);
+      }
+    return;
+  }
+  if (kind_ == Kind::kHomography) {
+    const Eigen::Matrix3d H = [&] {
+      Eigen::Matrix3d m = a_;
+      m.col(2) += b_ / value;
+      return m;
+    }();
+    for (int y = 0; y < h; ++y) {
+      const double yy = y0 + y;
+      // Incremental along the row: each row is an affine function of x before the division.
+      double X = H(0, 0) * x0 + H(0, 1) * yy + H(0, 2);
+      double Y = H(1, 0) * x0 + H(1, 1) * yy + H(1, 2);
+      double Z = H(2, 0) * x0 + H(2, 1) * yy + H(2, 2);
+      for (int x = 0; x < w; ++x) {
+        if (Z > 0) {
+          mu[y * w + x] = static_cast<float>(X / Z);
+          mv[y * w + x] = static_cast<float>(Y / Z);
+        } else {
+          mu[y * w + x] = mv[y * w + x] = nan;
+        }
+        X += H(0, 0);
+        Y += H(1, 0);
+        Z += H(2, 0);
+      }
+    }
+    return;
+  }
+  // Grid: exact projections at lattice nodes (multiples of step_, plus the last pixel of the
+  // reference), bilinear in between.
+  const int W = ref_->Width(), Hh = ref_->Height();
+  auto nodes = [&](int a0, int len, int full) {
+    std::vector<int> n;
+    int first = (a0 / step_) * step_;
+    for (int t = first;; t += step_) {
+      const int c = std::min(t, full - 1);
+      if (n.empty() || c != n.back()) n.push_back(c);
+      if (c >= a0 + len - 1) break;
+    }
+    return n;
+  };
+  const std::vector<int> nx = nodes(x0, w, W), ny = nodes(y0, h, Hh);
+  const size_t nn = nx.size() * ny.size();
+  std::vector<double> uvd(3 * nn), xyz(3 * nn), uvq(3 * nn);
+  for (size_t j = 0; j < ny.size(); ++j)
+    for (size_t i = 0; i < nx.size(); ++i) {
+      const size_t k = j * nx.size() + i;
+      uvd[3 * k] = nx[i];
+      uvd[3 * k + 1] = ny[j];
+      uvd[3 * k + 2] = value;
+    }
+  ref_->UnprojectBatch(uvd.data(), nn, xyz.data());
+  query_->ProjectBatch(xyz.data(), nn, uvq.data());
+  size_t cj = 0;
+  for (int y = 0; y < h; ++y) {
+    const int yy = y0 + y;
+    while (cj + 2 < ny.size() && ny[cj + 1] <= yy) ++cj;
+    const int ya = ny[cj], yb = ny.size() > 1 ? ny[cj + 1] : ya;
+    const double fy = yb > ya ? double(yy - ya) / (yb - ya) : 0.0;
+    size_t ci = 0;
+    for (int x = 0; x < w; ++x) {
+      const int xx = x0 + x;
+      while (ci + 2 < nx.size() && nx[ci + 1] <= xx) ++ci;
+      const int xa = nx[ci], xb = nx.size() > 1 ? nx[ci + 1] : xa;
+      const double fx = xb > xa ? double(xx - xa) / (xb - xa) : 0.0;
+      const size_t i1 = ny.size() > 1 ? cj + 1 : cj, k00 = cj * nx.size() + ci,
+                   k10 = cj * nx.size() + (nx.size() > 1 ? ci + 1 : ci),
+                   k01 = i1 * nx.size() + ci, k11 = i1 * nx.size() + (nx.size() > 1 ? ci + 1 : ci);
+      double r[2];
+      bool ok = true;
+      for (int c = 0; c < 2; ++c) {
+        const double a = uvq[3 * k00 + c], b = uvq[3 * k10 + c], cc = uvq[3 * k01 + c],
+                     d = uvq[3 * k11 + c];
+        r[c] = (1 - fy) * ((1 - fx) * a + fx * b) + fy * ((1 - fx) * cc + fx * d);
+        ok = ok && std::isfinite(r[c]);
+      }
+      mu[y * w + x] = ok ? static_cast<float>(r[0]) : nan;
+      mv[y * w + x] = ok ? static_cast<float>(r[1]) : nan;
+    }
+  }
+}
+
+}  // namespace dimkit::matching

@@ -1,0 +1,73 @@
+#include "matching/options.h"
+
+#include "core/error.h"
+
+namespace dimkit::matching {
+
+std::string ToString(Aggregation a) { return a == Aggregation::kMean ? "mean" : "best-k"; }
+
+Aggregation ParseAggregation(const std::string& s) {
+  if (s == "mean") return Aggregation::kMean;
+  if (s == "best-k") return Aggregation::kBestK;
+  throw InputError(StrCat("--aggregation: expected 'mean' or 'best-k', got '", s, "'"));
+}
+
+void NccOptions::Check() const {
+  DIMKIT_REQUIRE(radius >= 1 && radius <= 15, "--window: expected an odd size from 3 to 31, got ",
+                 2 * radius + 1);
+  DIMKIT_REQUIRE(min_std >= 0, "--min-std: expected >= 0, got ", min_std);
+}
+
+void SweepOptions::Check() const {
+  DIMKIT_REQUIRE(best_k >= 1, "--best-k: expected >= 1, got ", best_k);
+  DIMKIT_REQUIRE(tile >= 8 && tile <= 1024, "tile: expected 8..1024, got ", tile);
+  DIMKIT_REQUIRE(grid_step >= 1 && grid_step <= 256, "--grid-step: expected 1..256, got ", grid_step);
+}
+
+void SgmOptions::Check() const {
+  DIMKIT_REQUIRE(paths == 8 || paths == 16, "--paths: expected 8 or 16, got ", paths);
+  DIMKIT_REQUIRE(p1 >= 0 && p1 <= 1, "--p1: expected a cost in [0, 1], got ", p1);
+  DIMKIT_REQUIRE(p2 >= p1 && p2 <= 2, "--p2: expected a cost in [P1, 2], got ", p2);
+  DIMKIT_REQUIRE(p2_gamma > 0, "--p2-gamma: expected > 0, got ", p2_gamma);
+  DIMKIT_REQUIRE(uniqueness >= 0 && uniqueness < 1, "--uniqueness: expected [0, 1), got ", uniqueness);
+}
+
+void PyramidOptions::Check() const {
+  DIMKIT_REQUIRE(levels >= 1 && levels <= 10, "--levels: expected 1..10, got ", levels);
+  DIMKIT_REQUIRE(min_side >= 8, "--min-side: expected >= 8, got ", min_side);
+  DIMKIT_REQUIRE(envelope_steps >= 0, "--envelope-steps: expected >= 0, got ", envelope_steps);
+  DIMKIT_REQUIRE(envelope_radius >= 0 && envelope_radius <= 64,
+                 "--envelope-radius: expected 0..64, got ", envelope_radius);
+}
+
+void HypothesisOptions::Check() const {
+  DIMKIT_REQUIRE(step_px > 0 && step_px <= 16, "--step-px: expected (0, 16], got ", step_px);
+  DIMKIT_REQUIRE(max_hypotheses >= 2, "--max-hypotheses: expected >= 2, got ", max_hypotheses);
+}
+
+void MatchOptions::Check() const {
+  ncc.Check();
+  sweep.Check();
+  sgm.Check();
+  pyramid.Check();
+  hypotheses.Check();
+}
+
+nlohmann::json MatchOptions::ToJson() const {
+  return {
+      {"ncc", {{"window", 2 * ncc.radius + 1}, {"min_std", ncc.min_std}}},
+      {"sweep", {{"aggregation", ToString(sweep.aggregation)}, {"best_k", sweep.best_k},
+                 {"tile", sweep.tile}, {"grid_step", sweep.grid_step}}},
+      {"sgm", {{"paths", sgm.paths}, {"p1", sgm.p1}, {"p2", sgm.p2},
+               {"adaptive_p2", sgm.adaptive_p2}, {"p2_gamma", sgm.p2_gamma},
+               {"uniqueness", sgm.uniqueness}, {"subpixel", sgm.subpixel}}},
+      {"pyramid", {{"levels", pyramid.levels}, {"min_side", pyramid.min_side},
+                   {"envelope_steps", pyramid.envelope_steps},
+                   {"envelope_radius", pyramid.envelope_radius}}},
+      {"hypotheses", {{"step_px", hypotheses.step_px}, {"max_hypotheses", hypotheses.max_hypotheses}}},
+      {"lr_tolerance", lr_tolerance},
+      {"fill_holes", fill_holes},
+  };
+}
+
+}  // namespace dimkit::matching

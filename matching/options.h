@@ -1,0 +1,70 @@
+// Options of every matching stage. Each field: default + one line; Check() throws InputError
+// naming the option as the command line spells it.
+#pragma once
+
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+namespace dimkit::matching {
+
+// How the per-query similarities of one pixel and hypothesis become one similarity.
+enum class Aggregation {
+  kMean,   // mean over the queries that have a similarity (MV-DeepSimNets)
+  kBestK,  // mean of the k highest: a query that does not see the surface cannot spoil it
+};
+std::string ToString(Aggregation a);
+Aggregation ParseAggregation(const std::string& s);  // "mean" | "best-k"
+
+struct NccOptions {
+  int radius = 2;            // window (2 r + 1)^2: 5x5 by default (--window 5)
+  double min_std = 0.5;      // grey-level std (DN, 8-bit scale) below which a window is flat
+  void Check() const;
+};
+
+struct SweepOptions {
+  Aggregation aggregation = Aggregation::kMean;
+  int best_k = 2;            // k of best-k (fewer valid queries: their mean)
+  int tile = 64;             // tile side, pixels: a tile's cost slice stays in cache
+  int grid_step = 16;        // node spacing of the interpolated warp grids (non-homography warps)
+  void Check() const;
+};
+
+struct SgmOptions {
+  int paths = 8;             // 8 or 16
+  double p1 = 0.03;          // penalty of a one-step change, cost units (cost in [0, 1])
+  double p2 = 0.25;          // penalty of a larger jump, cost units (<= 2)
+  bool adaptive_p2 = true;   // P2 / (1 + |dI| / p2_gamma) along each path, at least P1
+  double p2_gamma = 12;      // grey-level difference (DN) that halves P2
+  double uniqueness = 0.0;   // reject when best > (1 - u) x second best (0 = off)
+  bool subpixel = true;      // parabola through the aggregated costs at d - 1, d, d + 1
+  void Check() const;
+};
+
+struct PyramidOptions {
+  int levels = 5;            // R/16, R/8, R/4, R/2, R: the coarsest searches the full range
+  int min_side = 48;         // fewer levels when the coarsest image's short side would be smaller
+  int envelope_steps = 7;    // a: the finer envelope is [min - a, max + a] hypothesis steps
+  int envelope_radius = 3;   // p: ... over a (2 p + 1)^2 neighbourhood of the coarser result
+  void Check() const;
+};
+
+struct HypothesisOptions {
+  double step_px = 1.0;      // no query pixel moves more than this between two hypotheses
+  int max_hypotheses = 4096; // guard against absurd ranges
+  void Check() const;
+};
+
+struct MatchOptions {
+  NccOptions ncc;
+  SweepOptions sweep;
+  SgmOptions sgm;
+  PyramidOptions pyramid;
+  HypothesisOptions hypotheses;
+  double lr_tolerance = 1.0; // stereo: left-right check tolerance in pixels (< 0 = no check)
+  bool fill_holes = false;   // stereo: fill rejected pixels from the farther side (background)
+  void Check() const;
+  nlohmann::json ToJson() const;
+};
+
+}  // namespace dimkit::matching

@@ -1,0 +1,199 @@
+#include "matching/views.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include <Eigen/Dense>
+#include <opencv2/core.hpp>
+#include <opencv2/features2d.hpp>
+
+#include "core/error.h"
+
+namespace dimkit::matching {
+namespace {
+
+// Direction of the line of sight through (u, v) of `cam` at `value`.
+bool LineOfSight(const Camera& cam, double u, double v, double value, Eigen::Vector3d* origin,
+                 Eigen::Vector3d* dir) {
+  const double step = std::max(1.0, std::fabs(value) * 0.01);
+  *origin = cam.Unproject(u, v, value);
+  const Eigen::Vector3d b = cam.Unproject(u, v, value + step);
+  *dir = b - *origin;
+  if (!origin->allFinite() || !dir->allFinite() || dir->norm() == 0) return false;
+  dir->normalize();
+  return true;
+}
+
+}  // namespace
+
+void ViewSelectionOptions::Check() const {
+  DIMKIT_REQUIRE(count >= 1, "--num-views: expected >= 1, got ", count);
+  DIMKIT_REQUIRE(min_base_to_height >= 0 && min_base_to_height < max_base_to_height,
+                 "--bh: expected MIN,MAX with 0 <= MIN < MAX, got ", min_base_to_height, ",",
+                 max_base_to_height);
+  DIMKIT_REQUIRE(min_overlap > 0 && min_overlap <= 1, "--min-overlap: expected (0, 1], got ",
+                 min_overlap);
+}
+
+nlohmann::json ViewCandidate::ToJson(const std::string& id) const {
+  nlohmann::json j = {{"id", id}, {"overlap", overlap}, {"base_to_height", base_to_height},
+                      {"chosen", chosen}};
+  if (!chosen) j["reason"] = reason;
+  return j;
+}
+
+ViewCandidate Describe(const Camera& ref, const Camera& query, double value) {
+  ViewCandidate c;
+  int inside = 0;
+  for (int j = 0; j < 16; ++j)
+    for (int i = 0; i < 16; ++i) {
+      const double u = (ref.Width() - 1) * (i + 0.5) / 16, v = (ref.Height() - 1) * (j + 0.5) / 16;
+      Eigen::Vector3d p;
+      if (query.Project(ref.Unproject(u, v, value), &p) && p[0] >= 0 && p[1] >= 0 &&
+          p[0] <= query.Width() - 1 && p[1] <= query.Height() - 1)
+        ++inside;
+    }
+  c.overlap = inside / 256.0;
+  Eigen::Vector3d o, dr, p, dq, oq;
+  const double u = (ref.Width() - 1) / 2.0, v = (ref.Height() - 1) / 2.0;
+  if (LineOfSight(ref, u, v, value, &o, &dr) && query.Project(o, &p) &&
+      LineOfSight(query, p[0], p[1], p[2], &oq, &dq)) {
+    const double angle = std::acos(std::clamp(std::fabs(dr.dot(dq)), 0.0, 1.0));
+    c.base_to_height = 2 * std::tan(angle / 2);
+  }
+  return c;
+}
+
+std::vector<ViewCandidate> ChooseViews(const Camera& ref, const std::vector<const Camera*>& others,
+                                       double value, const ViewSelectionOptions& options) {
+  options.Check();
+  std::vector<ViewCandidate> all;
+  for (size_t i = 0; i < others.size(); ++i) {
+    ViewCandidate c = Describe(ref, *others[i], value);
+    c.index = static_cast<int>(i);
+    if (c.overlap < options.min_overlap)
+      c.reason = StrCat("overlap ", c.overlap, " < ", options.min_overlap);
+    else if (c.base_to_height < options.min_base_to_height || c.base_to_height > options.max_base_to_height)
+      c.reason = StrCat("B/H ", c.base_to_height, " outside [", options.min_base_to_height, ", ",
+                        options.max_base_to_height, "]");
+    all.push_back(c);
+  }
+  auto score = [](const ViewCandidate& c) {
+    return c.reason.empty() ? c.overlap / (1 + std::fabs(c.base_to_height - 0.3)) : -1.0;
+  };
+  std::stable_sort(all.begin(), all.end(),
+                   [&](const ViewCandidate& a, const ViewCandidate& b) { return score(a) > score(b); });
+  int chosen = 0;
+  for (ViewCandidate& c : all) {
+    if (!c.reason.empty()) continue;
+    if (chosen < options.count) {
+      c.chosen = true;
+      ++chosen;
+    } else {
+      c.reason = StrCat("not among the ", options.count, " best");
+    }
+  }
+  return all;
+}
+
+std::optional<std::pair<Eigen::Vector3d, Eigen::Vector3d>> RobustCloudBox(PointStream* stream) {
+  const int64_t expected = stream->ExpectedCount();
+  const int64_t stride = expected > 4'000'000 ? expected / 4'000'000 : 1;
+  Eigen::Vector3d lo = Eigen::Vector3d::Constant(INFINITY), hi = -lo;
+  std::vector<double> z;
+  PointChunk chunk;
+  int64_t seen = 0;
+  while (stream->Next(1 << 20, &chunk)) {
+    for (size_t i = 0; i < chunk.Size(); ++i, ++seen) {
+      const uint8_t c = chunk.classification.empty() ? 0 : chunk.classification[i];
+      if (c == 7 || c == 18 || seen % stride != 0) continue;
+      lo.x() = std::min(lo.x(), chunk.x[i]);
+      lo.y() = std::min(lo.y(), chunk.y[i]);
+      hi.x() = std::max(hi.x(), chunk.x[i]);
+      hi.y() = std::max(hi.y(), chunk.y[i]);
+      z.push_back(chunk.z[i]);
+    }
+  }
+  if (z.empty()) return std::nullopt;
+  const size_t a = z.size() / 1000, b = z.size() - 1 - z.size() / 1000;
+  std::nth_element(z.begin(), z.begin() + a, z.end());
+  lo.z() = z[a];
+  std::nth_element(z.begin(), z.begin() + b, z.end());
+  hi.z() = z[b];
+  const double pad = 0.05 * (hi.z() - lo.z());
+  lo.z() -= pad;
+  hi.z() += pad;
+  return std::make_pair(lo, hi);
+}
+
+std::optional<std::pair<double, double>> ValueRangeFromBox(const Camera& ref,
+                                                           const Eigen::Vector3d& lo,
+                                                           const Eigen::Vector3d& hi) {
+  double a = INFINITY, b = -INFINITY;
+  for (int k = 0; k < 8; ++k) {
+    const Eigen::Vector3d X((k & 1) ? hi.x() : lo.x(), (k & 2) ? hi.y() : lo.y(),
+                            (k & 4) ? hi.z() : lo.z());
+    Eigen::Vector3d p;
+    if (!ref.Project(X, &p) || !std::isfinite(p[2])) continue;
+    a = std::min(a, p[2]);
+    b = std::max(b, p[2]);
+  }
+  if (!(a <= b)) return std::nullopt;
+  const double pad = std::max(0.02 * (b - a), 0.5);
+  a -= pad;
+  b += pad;
+  if (!ref.ValueIsHeight()) a = std::max(a, 0.01 * b);
+  return std::make_pair(a, b);
+}
+
+std::pair<double, double> ValueRangeFromMatches(const Image8& ref_image, const Camera& ref,
+                                                const Image8& query_image, const Camera& query,
+                                                const std::string& pair_name, int* matches) {
+  auto to_mat = [](const Image8& im) {
+    return cv::Mat(im.Height(), im.Width(), CV_8U, const_cast<uint8_t*>(im.Data())).clone();
+  };
+  cv::Ptr<cv::SIFT> sift = cv::SIFT::create(4000);
+  std::vector<cv::KeyPoint> ka, kb;
+  cv::Mat da, db;
+  sift->detectAndCompute(to_mat(ref_image), cv::noArray(), ka, da);
+  sift->detectAndCompute(to_mat(query_image), cv::noArray(), kb, db);
+  std::vector<double> values;
+  if (!da.empty() && !db.empty()) {
+    cv::BFMatcher matcher(cv::NORM_L2);
+    std::vector<std::vector<cv::DMatch>> knn;
+    matcher.knnMatch(da, db, knn, 2);
+    // Mid value of the camera's domain to start the lines of sight (any value on the line does).
+    const double v0 = ref.ValueIsHeight() ? 0.0 : 10.0;
+    for (const auto& m : knn) {
+      if (m.size() < 2 || m[0].distance > 0.75f * m[1].distance) continue;
+      const cv::Point2f pa = ka[m[0].queryIdx].pt, pb = kb[m[0].trainIdx].pt;
+      Eigen::Vector3d oa, dA, ob, dB;
+      if (!LineOfSight(ref, pa.x, pa.y, v0, &oa, &dA)) continue;
+      if (!LineOfSight(query, pb.x, pb.y, query.ValueIsHeight() ? 0.0 : 10.0, &ob, &dB)) continue;
+      // Midpoint of the shortest segment between the two lines.
+      const Eigen::Vector3d w = oa - ob;
+      const double a = dA.dot(dA), b = dA.dot(dB), c = dB.dot(dB), d = dA.dot(w), e = dB.dot(w);
+      const double den = a * c - b * b;
+      if (std::fabs(den) < 1e-12) continue;
+      const double s = (b * e - c * d) / den, t = (a * e - b * d) / den;
+      const Eigen::Vector3d X = 0.5 * (oa + s * dA + ob + t * dB);
+      Eigen::Vector3d pr, pq;
+      if (!ref.Project(X, &pr) || !query.Project(X, &pq)) continue;
+      if (std::hypot(pr[0] - pa.x, pr[1] - pa.y) > 2 || std::hypot(pq[0] - pb.x, pq[1] - pb.y) > 2)
+        continue;
+      values.push_back(pr[2]);
+    }
+  }
+  if (matches) *matches = static_cast<int>(values.size());
+  DIMKIT_REQUIRE(values.size() >= 20, pair_name, ": only ", values.size(),
+                 " SIFT matches triangulate consistently (need 20) to find the depth range: "
+                 "give --depth-range MIN,MAX");
+  std::sort(values.begin(), values.end());
+  const double lo = values[values.size() * 2 / 100], hi = values[values.size() * 98 / 100];
+  const double pad = std::max(0.1 * (hi - lo), 0.5);
+  double a = lo - pad;
+  if (!ref.ValueIsHeight()) a = std::max(a, 0.01 * hi);
+  return {a, hi + pad};
+}
+
+}  // namespace dimkit::matching
