@@ -2,3 +2,6 @@
 dimkit_add_bench(las_read_bench SRCS las_read_bench.cc DEPS dimkit_io)
 dimkit_add_bench(eval_bench SRCS eval_bench.cc DEPS dimkit_eval dimkit_io GDAL::GDAL)
 dimkit_add_bench(gt_bench SRCS gt_bench.cc DEPS dimkit_gt dimkit_sim)
+dimkit_add_bench(stereo_bench SRCS stereo_bench.cc
+  DEPS dimkit_matching dimkit_io dimkit_eval opencv_core opencv_calib3d TBB::tbb)
+target_compile_definitions(stereo_bench PRIVATE DIMKIT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

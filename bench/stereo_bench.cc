@@ -1,0 +1,121 @@
+// Middlebury tsukuba and venus: dimkit's stereo matcher against OpenCV's StereoSGBM (MODE_HH,
+// block 5, P1 8*25, P2 32*25, same range) in the same run: bad > 1 px and > 2 px on nonocc, all
+// and disc (holes counted as bad), and the median time of several runs of each.
+//
+//   build/bench/stereo_bench [runs] [dimkit flags: p2=0.5 subpixel=0 fill=1 levels=1 threads=N]
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <map>
+#include <string>
+
+#include <opencv2/calib3d.hpp>
+#include <tbb/global_control.h>
+
+#include "eval/metrics.h"
+#include "io/raster_io.h"
+#include "matching/pyramid.h"
+
+using namespace dimkit;
+
+namespace {
+
+double Median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  return v[v.size() / 2];
+}
+
+// Bad > t px over a mask, holes (NaN) counted as bad.
+double Bad(const RasterF& pred, const RasterF& gt, const Mask& mask, double t) {
+  int64_t n = 0, bad = 0;
+  for (size_t i = 0; i < gt.Size(); ++i) {
+    if (!mask.Data()[i] || !IsValid(gt.Data()[i])) continue;
+    ++n;
+    const float p = pred.Data()[i];
+    bad += !IsValid(p) || std::fabs(p - gt.Data()[i]) > t;
+  }
+  return 100.0 * bad / n;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  const int runs = argc > 1 ? std::atoi(argv[1]) : 5;
+  std::map<std::string, std::string> flags;
+  for (int i = 2; i < argc; ++i) {
+    const std::string a = argv[i];
+    const size_t eq = a.find('=');
+    if (eq != std::string::npos) flags[a.substr(0, eq)] = a.substr(eq + 1);
+  }
+  matching::MatchOptions o;
+  o.pyramid.levels = 1;
+  o.fill_holes = true;
+  if (flags.count("p1")) o.sgm.p1 = std::atof(flags["p1"].c_str());
+  if (flags.count("p2")) o.sgm.p2 = std::atof(flags["p2"].c_str());
+  if (flags.count("subpixel")) o.sgm.subpixel = flags["subpixel"] == "1";
+  if (flags.count("fill")) o.fill_holes = flags["fill"] == "1";
+  if (flags.count("levels")) o.pyramid.levels = std::atoi(flags["levels"].c_str());
+  if (flags.count("window")) o.ncc.radius = std::atoi(flags["window"].c_str()) / 2;
+  if (flags.count("paths")) o.sgm.paths = std::atoi(flags["paths"].c_str());
+  const int threads = flags.count("threads") ? std::atoi(flags["threads"].c_str()) : 2;
+  tbb::global_control tc(tbb::global_control::max_allowed_parallelism, threads);
+  const char* root = std::getenv("DIMKIT_SHARED");
+  const std::string shared = root ? root : std::string(DIMKIT_SOURCE_DIR) + "/../shared";
+  struct Scene { const char* name; const char* l; const char* r; int dmax; double scale; };
+  const Scene scenes[] = {{"tsukuba", "im3.png", "im4.png", 15, 16}, {"venus", "im2.ppm", "im6.ppm", 19, 8}};
+  std::printf("dimkit: NCC %dx%d, SGM %d paths P1 %.3f P2 %.3f adaptive %d, subpixel %d, fill %d, levels %d, %d threads\n",
+              2 * o.ncc.radius + 1, 2 * o.ncc.radius + 1, o.sgm.paths, o.sgm.p1, o.sgm.p2,
+              int(o.sgm.adaptive_p2), int(o.sgm.subpixel), int(o.fill_holes), o.pyramid.levels, threads);
+  std::printf("%-8s %-7s | %7s %7s | %7s %7s | %7s %7s | %9s\n", "scene", "method", "nonocc1",
+              "nonocc2", "all1", "all2", "disc1", "disc2", "median s");
+  for (const Scene& s : scenes) {
+    const std::string dir = shared + "/data/middlebury/" + s.name + "/";
+    const RasterF left = io::ReadGreyImage(dir + s.l), right = io::ReadGreyImage(dir + s.r);
+    RasterF gt = io::ReadFloatRaster(dir + "groundtruth.png");
+    for (float& v : gt.Vector()) v = v == 0 ? kInvalidDepth : float(v / s.scale);
+    const Mask nonocc = io::ReadMask(dir + "nonocc.png", 255), all = io::ReadMask(dir + "all.png", 255),
+               disc = io::ReadMask(dir + "disc.png", 255);
+    auto row = [&](const char* method, const RasterF& d, double sec) {
+      std::printf("%-8s %-7s | %7.2f %7.2f | %7.2f %7.2f | %7.2f %7.2f | %9.4f\n", s.name, method,
+                  Bad(d, gt, nonocc, 1), Bad(d, gt, nonocc, 2), Bad(d, gt, all, 1), Bad(d, gt, all, 2),
+                  Bad(d, gt, disc, 1), Bad(d, gt, disc, 2), sec);
+    };
+    // The published PatchMatch result shipped beside the data.
+    RasterF pm = io::ReadFloatRaster(dir + "alg117.png");
+    for (float& v : pm.Vector()) v = v == 0 ? kInvalidDepth : float(v / s.scale);
+    row("pm-pub", pm, 0);
+    std::vector<double> td, ts;
+    RasterF ours;
+    for (int k = 0; k < runs; ++k) {
+      const auto t0 = std::chrono::steady_clock::now();
+      ours = matching::MatchStereo(left, right, 0, s.dmax, o).value;
+      td.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+    }
+    row("dimkit", ours, Median(td));
+    cv::Mat l8(left.Height(), left.Width(), CV_8U), r8(left.Height(), left.Width(), CV_8U);
+    for (int y = 0; y < left.Height(); ++y)
+      for (int x = 0; x < left.Width(); ++x) {
+        l8.at<uint8_t>(y, x) = cv::saturate_cast<uint8_t>(left.At(x, y));
+        r8.at<uint8_t>(y, x) = cv::saturate_cast<uint8_t>(right.At(x, y));
+      }
+    const int nd = ((s.dmax + 1 + 15) / 16) * 16;
+    cv::Ptr<cv::StereoSGBM> sgbm = cv::StereoSGBM::create(0, nd, 5, 8 * 25, 32 * 25, 1, 0, 10, 100, 2,
+                                                          cv::StereoSGBM::MODE_HH);
+    cv::Mat disp;
+    for (int k = 0; k < runs; ++k) {
+      const auto t0 = std::chrono::steady_clock::now();
+      sgbm->compute(l8, r8, disp);
+      ts.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+    }
+    RasterF theirs(left.Width(), left.Height(), kInvalidDepth);
+    for (int y = 0; y < disp.rows; ++y)
+      for (int x = 0; x < disp.cols; ++x) {
+        const int16_t v = disp.at<int16_t>(y, x);
+        if (v >= 0) theirs.At(x, y) = v / 16.f;
+      }
+    row("sgbm", theirs, Median(ts));
+    std::printf("%-8s time ratio dimkit / sgbm: %.2f\n", s.name, Median(td) / Median(ts));
+  }
+  return 0;
+}
