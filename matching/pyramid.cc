@@ -50,6 +50,33 @@ int64_t CountValid(const RasterF& r) {
   return n;
 }
 
+RasterF ValuesOf(const RasterF& index, const Hypotheses& hyps) {
+  RasterF value(index.Width(), index.Height(), kInvalidDepth);
+  for (size_t i = 0; i < value.Size(); ++i) {
+    const float idx = index.Data()[i];
+    if (IsValid(idx)) value.Data()[i] = static_cast<float>(hyps.Value(idx));
+  }
+  return value;
+}
+
+// Records level l's report; the finest level's values are the result, a coarser level's feed the
+// next envelope.
+void FinishLevel(RasterF value, RasterF confidence, const Hypotheses& hyps, int l, int levels,
+                 Clock::time_point t0, LevelReport* rep, const LevelCallback& on_level,
+                 MatchResult* result, RasterF* coarse_value) {
+  rep->valid = CountValid(value);
+  rep->seconds = Since(t0);
+  result->levels.push_back(*rep);
+  if (on_level) on_level(levels - 1 - l, levels, *rep);
+  if (l == 0) {
+    result->value = std::move(value);
+    result->confidence = std::move(confidence);
+    result->hypotheses = hyps;
+  } else {
+    *coarse_value = std::move(value);
+  }
+}
+
 }  // namespace
 
 nlohmann::json LevelReport::ToJson() const {
@@ -190,22 +217,9 @@ MatchResult MatchMultiView(const View& reference, const std::vector<View>& queri
     rep.hypotheses = hyps.count;
     LevelOutput out = SolveLevel(w, h, ref_img, sq, hyps, std::move(env), options, &rep, progress,
                                  levels - 1 - l, levels);
-    RasterF value(w, h, kInvalidDepth);
-    for (size_t i = 0; i < value.Size(); ++i) {
-      const float idx = out.winners.index.Data()[i];
-      if (IsValid(idx)) value.Data()[i] = static_cast<float>(hyps.Value(idx));
-    }
-    rep.valid = CountValid(value);
-    rep.seconds = Since(t0);
-    result.levels.push_back(rep);
-    if (on_level) on_level(levels - 1 - l, levels, rep);
-    if (l == 0) {
-      result.value = std::move(value);
-      result.confidence = std::move(out.winners.confidence);
-      result.hypotheses = hyps;
-    } else {
-      coarse_value = std::move(value);
-    }
+    RasterF value = ValuesOf(out.winners.index, hyps);
+    FinishLevel(std::move(value), std::move(out.winners.confidence), hyps, l, levels, t0, &rep,
+                on_level, &result, &coarse_value);
   }
   return result;
 }
@@ -257,23 +271,10 @@ MatchResult MatchStereo(const RasterF& left, const RasterF& right, int dmin, int
     if (options.lr_tolerance >= 0)
       rep.lr_rejected = LeftRightCheck(&out.winners, RightWinners(out.aggregated, first), first,
                                        options.lr_tolerance);
-    RasterF value(w, h, kInvalidDepth);
-    for (size_t i = 0; i < value.Size(); ++i) {
-      const float idx = out.winners.index.Data()[i];
-      if (IsValid(idx)) value.Data()[i] = static_cast<float>(hyps.Value(idx));
-    }
+    RasterF value = ValuesOf(out.winners.index, hyps);
     if (l == 0 && options.fill_holes) FillHolesFromBackground(&value);
-    rep.valid = CountValid(value);
-    rep.seconds = Since(t0);
-    result.levels.push_back(rep);
-    if (on_level) on_level(levels - 1 - l, levels, rep);
-    if (l == 0) {
-      result.value = std::move(value);
-      result.confidence = std::move(out.winners.confidence);
-      result.hypotheses = hyps;
-    } else {
-      coarse_value = std::move(value);
-    }
+    FinishLevel(std::move(value), std::move(out.winners.confidence), hyps, l, levels, t0, &rep,
+                on_level, &result, &coarse_value);
   }
   return result;
 }
