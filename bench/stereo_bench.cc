@@ -16,6 +16,7 @@
 #include "eval/metrics.h"
 #include "io/raster_io.h"
 #include "matching/pyramid.h"
+#include "matching/sgm.h"
 
 using namespace dimkit;
 
@@ -60,6 +61,23 @@ int main(int argc, char** argv) {
   if (flags.count("paths")) o.sgm.paths = std::atoi(flags["paths"].c_str());
   const int threads = flags.count("threads") ? std::atoi(flags["threads"].c_str()) : 2;
   tbb::global_control tc(tbb::global_control::max_allowed_parallelism, threads);
+  {
+    // Kernels alone on a fixed random full volume (434 x 383 x 64, one thread): SGM path-cells/s.
+    tbb::global_control one(tbb::global_control::max_allowed_parallelism, 1);
+    matching::CostVolume c(matching::Envelope::Full(434, 383, 64));
+    uint32_t z = 1;
+    for (int64_t i = 0; i < c.Cells(); ++i) c.Data()[i] = uint16_t((z = z * 1664525u + 1013904223u) >> 22);
+    RasterF guide(434, 383);
+    for (float& g : guide.Vector()) g = float((z = z * 1664525u + 1013904223u) >> 24);
+    std::vector<double> t;
+    for (int k = 0; k < std::max(3, runs); ++k) {
+      const auto t0 = std::chrono::steady_clock::now();
+      matching::AggregateSgm(c, &guide, o.sgm);
+      t.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+    }
+    std::printf("kernel   SGM %d paths, 434x383x64, 1 thread: %.4f s, %.0f M path-cells/s\n", o.sgm.paths,
+                Median(t), c.Cells() * double(o.sgm.paths) / Median(t) / 1e6);
+  }
   const char* root = std::getenv("DIMKIT_SHARED");
   const std::string shared = root ? root : std::string(DIMKIT_SOURCE_DIR) + "/../shared";
   struct Scene { const char* name; const char* l; const char* r; int dmax; double scale; };
@@ -85,14 +103,21 @@ int main(int argc, char** argv) {
     RasterF pm = io::ReadFloatRaster(dir + "alg117.png");
     for (float& v : pm.Vector()) v = v == 0 ? kInvalidDepth : float(v / s.scale);
     row("pm-pub", pm, 0);
-    std::vector<double> td, ts;
+    std::vector<double> td, ts, tsweep, tsgm;
     RasterF ours;
     for (int k = 0; k < runs; ++k) {
       const auto t0 = std::chrono::steady_clock::now();
-      ours = matching::MatchStereo(left, right, 0, s.dmax, o).value;
+      matching::MatchResult m = matching::MatchStereo(left, right, 0, s.dmax, o);
       td.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+      double sw = 0, sg = 0;
+      for (const auto& l : m.levels) { sw += l.sweep_seconds; sg += l.sgm_seconds; }
+      tsweep.push_back(sw);
+      tsgm.push_back(sg);
+      ours = std::move(m.value);
     }
     row("dimkit", ours, Median(td));
+    std::printf("%-8s dimkit stages: sweep %.4f s, SGM + winners %.4f s, rest %.4f s\n", s.name,
+                Median(tsweep), Median(tsgm), Median(td) - Median(tsweep) - Median(tsgm));
     cv::Mat l8(left.Height(), left.Width(), CV_8U), r8(left.Height(), left.Width(), CV_8U);
     for (int y = 0; y < left.Height(); ++y)
       for (int x = 0; x < left.Width(); ++x) {
@@ -116,6 +141,29 @@ int main(int argc, char** argv) {
       }
     row("sgbm", theirs, Median(ts));
     std::printf("%-8s time ratio dimkit / sgbm: %.2f\n", s.name, Median(td) / Median(ts));
+    if (std::string(s.name) != "venus") continue;
+    // The speed case: a ~450 x 375 pair with 64 disparities (venus, 434 x 383, 0..63).
+    std::vector<double> t64d, t64s, t64p;
+    matching::MatchOptions pyr;  // the matcher's defaults: coarse-to-fine
+    pyr.fill_holes = o.fill_holes;
+    cv::Ptr<cv::StereoSGBM> sgbm64 = cv::StereoSGBM::create(0, 64, 5, 8 * 25, 32 * 25, 1, 0, 10, 100, 2,
+                                                            cv::StereoSGBM::MODE_HH);
+    for (int k = 0; k < runs; ++k) {
+      auto t0 = std::chrono::steady_clock::now();
+      matching::MatchStereo(left, right, 0, 63, o);
+      t64d.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+      t0 = std::chrono::steady_clock::now();
+      matching::MatchStereo(left, right, 0, 63, pyr);
+      t64p.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+      t0 = std::chrono::steady_clock::now();
+      sgbm64->compute(l8, r8, disp);
+      t64s.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+    }
+    std::printf("speed    venus 434x383, 64 disparities: sgbm %.4f s; dimkit as above %.4f s (ratio %.2f); "
+                "dimkit default pyramid (%d levels) %.4f s (ratio %.2f)\n",
+                Median(t64s), Median(t64d), Median(t64d) / Median(t64s),
+                matching::EffectiveLevels(left.Width(), left.Height(), pyr.pyramid), Median(t64p),
+                Median(t64p) / Median(t64s));
   }
   return 0;
 }

@@ -16,3 +16,6 @@ dimkit_add_library(dimkit_matching
     opencv_core
     opencv_features2d
 )
+# sqrt without errno: otherwise every std::sqrt in the NCC kernel carries a branch for negative
+# input, and the loop stays scalar.
+target_compile_options(dimkit_matching PRIVATE -fno-math-errno)

@@ -6,6 +6,7 @@
 #include <Eigen/Dense>
 
 #include "core/error.h"
+#include "core/simd.h"
 
 namespace dimkit::matching {
 namespace {
@@ -137,6 +138,31 @@ PairWarp::PairWarp(const Camera* ref, const Camera* query, int grid_step)
   }
 }
 
+bool PairWarp::SampleIntegerShift(const PlanarImage& src, double value, int x0, int y0, int w,
+                                  int h, float* out, uint8_t* valid) const {
+  if (kind_ != Kind::kShift || value != std::floor(value)) return false;
+  const int d = static_cast<int>(value);
+  const size_t n = static_cast<size_t>(w) * h, plane = static_cast<size_t>(src.width) * src.height;
+  // Query columns x - d inside [0, W): region columns [a, b).
+  const int a = std::clamp(d - x0, 0, w), b = std::clamp(src.width + d - x0, a, w);
+  for (int y = 0; y < h; ++y) {
+    const int yy = y0 + y;
+    const bool row_ok = yy >= 0 && yy < src.height;
+    uint8_t* v = valid + size_t(y) * w;
+    std::fill(v, v + w, 0);
+    if (row_ok) std::fill(v + a, v + b, 1);
+    for (int c = 0; c < src.channels; ++c) {
+      float* o = out + c * n + size_t(y) * w;
+      std::fill(o, o + w, 0.f);
+      if (row_ok) {
+        const float* s = src.data.data() + c * plane + size_t(yy) * src.width + (x0 - d);
+        std::copy(s + a, s + b, o + a);
+      }
+    }
+  }
+  return true;
+}
+
 bool PairWarp::Exact(double value, double x, double y, double* uq, double* vq) const {
   if (kind_ == Kind::kShift) {
     *uq = x - value;
@@ -150,6 +176,7 @@ bool PairWarp::Exact(double value, double x, double y, double* uq, double* vq) c
   return true;
 }
 
+DIMKIT_SIMD_CLONES
 void PairWarp::Map(double value, int x0, int y0, int w, int h, float* mu, float* mv) const {
   const float nan = std::numeric_limits<float>::quiet_NaN();
   if (kind_ == Kind::kShift) {
@@ -166,22 +193,22 @@ void PairWarp::Map(double value, int x0, int y0, int w, int h, float* mu, float*
       m.col(2) += b_ / value;
       return m;
     }();
+    // Float and no loop-carried increment: the row vectorises (divisions included). Float keeps
+    // ~1e-4 px at 10^4 px coordinates.
+    const float h00 = float(H(0, 0)), h10 = float(H(1, 0)), h20 = float(H(2, 0));
+    const float qnan = std::numeric_limits<float>::quiet_NaN();
     for (int y = 0; y < h; ++y) {
       const double yy = y0 + y;
-      // Incremental along the row: each row is an affine function of x before the division.
-      double X = H(0, 0) * x0 + H(0, 1) * yy + H(0, 2);
-      double Y = H(1, 0) * x0 + H(1, 1) * yy + H(1, 2);
-      double Z = H(2, 0) * x0 + H(2, 1) * yy + H(2, 2);
+      const float X0 = float(H(0, 0) * x0 + H(0, 1) * yy + H(0, 2));
+      const float Y0 = float(H(1, 0) * x0 + H(1, 1) * yy + H(1, 2));
+      const float Z0 = float(H(2, 0) * x0 + H(2, 1) * yy + H(2, 2));
+      float* __restrict u = mu + size_t(y) * w;
+      float* __restrict v = mv + size_t(y) * w;
       for (int x = 0; x < w; ++x) {
-        if (Z > 0) {
-          mu[y * w + x] = static_cast<float>(X / Z);
-          mv[y * w + x] = static_cast<float>(Y / Z);
-        } else {
-          mu[y * w + x] = mv[y * w + x] = nan;
-        }
-        X += H(0, 0);
-        Y += H(1, 0);
-        Z += H(2, 0);
+        const float X = X0 + x * h00, Y = Y0 + x * h10, Z = Z0 + x * h20;
+        const float inv = 1.f / Z;
+        u[x] = Z > 0 ? X * inv : qnan;
+        v[x] = Z > 0 ? Y * inv : qnan;
       }
     }
     return;

@@ -9,6 +9,7 @@
 
 #include "core/camera.h"
 #include "matching/options.h"
+#include "matching/similarity.h"
 
 namespace dimkit::matching {
 
@@ -59,6 +60,11 @@ class PairWarp {
   // Query coordinates of the reference pixels [x0, x0 + w) x [y0, y0 + h) for the hypothesis
   // whose Value() is `value`, row-major into mu / mv; NaN where the projection fails.
   void Map(double value, int x0, int y0, int w, int h, float* mu, float* mv) const;
+  // Rectified pairs at a whole disparity: the samples are the query's own pixels, so they are
+  // copied rather than interpolated (exactly what SampleBilinear would give). Returns false,
+  // doing nothing, for other warps and fractional values. Channel c into out[c * rw * rh + i].
+  bool SampleIntegerShift(const PlanarImage& src, double value, int x0, int y0, int w, int h,
+                          float* out, uint8_t* valid) const;
   // Exact query position of one pixel (for tests and the grid nodes).
   bool Exact(double value, double x, double y, double* uq, double* vq) const;
 

@@ -7,31 +7,63 @@
 #include <tbb/parallel_for.h>
 
 #include "core/error.h"
+#include "core/simd.h"
 
 namespace dimkit::matching {
 namespace {
 
 // One step of the recurrence: L(d) = C(d) + min(Lp(d), Lp(d +- 1) + P1, minp + P2) - minp for
 // d in [b, b + n), with the predecessor's range [bp, bp + np). Returns min_d L(d).
-inline uint16_t PathStep(const uint16_t* c, int b, int n, const uint16_t* lp, int bp, int np,
-                         int minp, int p1, int p2, uint16_t* l, uint16_t* pad) {
+// Values stay below 2^15 (costs <= 1024, P2 <= 2048), so the arithmetic is int16 and the main
+// loop compiles to packed signed minima even on baseline SSE2.
+DIMKIT_SIMD_CLONES
+uint16_t PathStep(const uint16_t* c, int b, int n, const uint16_t* lp, int bp, int np, int minp,
+                  int p1, int p2, uint16_t* l, int16_t* pad) {
   // pad[k] = Lp(b - 1 + k) for k in [0, n + 2), or minp + P2 outside the predecessor's range:
   // then a missing neighbour can never win over the jump term, and the loop below has no branch.
-  const int jump = minp + p2;
-  for (int k = 0; k < n + 2; ++k) {
-    const int d = b - 1 + k - bp;
-    pad[k] = static_cast<uint16_t>(d >= 0 && d < np ? lp[d] : jump);
+  const int16_t jump = static_cast<int16_t>(minp + p2);
+  const int16_t P1 = static_cast<int16_t>(p1), M = static_cast<int16_t>(minp);
+  int16_t* out = reinterpret_cast<int16_t*>(l);
+  const int16_t* cc = reinterpret_cast<const int16_t*>(c);
+  if (b == bp && n == np && n >= 2) {
+    // Same range as the predecessor (a full cube, the inside of an envelope): no padding.
+    const int16_t* lq = reinterpret_cast<const int16_t*>(lp);
+    auto cell = [&](int k, int16_t v) { return static_cast<int16_t>(cc[k] + v - M); };
+    out[0] = cell(0, std::min({lq[0], jump, static_cast<int16_t>(lq[1] + P1)}));
+    int16_t mn = out[0];
+    for (int k = 1; k < n - 1; ++k) {
+      int16_t v = std::min(lq[k], jump);
+      v = std::min(v, static_cast<int16_t>(lq[k - 1] + P1));
+      v = std::min(v, static_cast<int16_t>(lq[k + 1] + P1));
+      out[k] = cell(k, v);
+      mn = std::min(mn, out[k]);
+    }
+    out[n - 1] = cell(n - 1, std::min({lq[n - 1], jump, static_cast<int16_t>(lq[n - 2] + P1)}));
+    return static_cast<uint16_t>(std::min(mn, out[n - 1]));
   }
-  int mn = std::numeric_limits<int>::max();
+  const int lo = std::max(b - 1, bp), hi = std::min(b + n + 1, bp + np);  // overlap, [lo, hi)
+  if (lo >= hi) {
+    std::fill(pad, pad + n + 2, jump);
+  } else {
+    std::fill(pad, pad + (lo - (b - 1)), jump);
+    for (int d = lo; d < hi; ++d) pad[d - (b - 1)] = static_cast<int16_t>(lp[d - bp]);
+    std::fill(pad + (hi - (b - 1)), pad + n + 2, jump);
+  }
+  int16_t mn = std::numeric_limits<int16_t>::max();
   for (int k = 0; k < n; ++k) {
-    int v = std::min<int>(pad[k + 1], jump);
-    v = std::min(v, pad[k] + p1);
-    v = std::min(v, pad[k + 2] + p1);
-    const int out = c[k] + v - minp;
-    l[k] = static_cast<uint16_t>(out);
-    mn = std::min(mn, out);
+    int16_t v = std::min(pad[k + 1], jump);
+    v = std::min(v, static_cast<int16_t>(pad[k] + P1));
+    v = std::min(v, static_cast<int16_t>(pad[k + 2] + P1));
+    const int16_t o = static_cast<int16_t>(cc[k] + v - M);
+    out[k] = o;
+    mn = std::min(mn, o);
   }
   return static_cast<uint16_t>(mn);
+}
+
+DIMKIT_SIMD_CLONES
+void AddInto(uint16_t* s, const uint16_t* l, int n) {
+  for (int k = 0; k < n; ++k) s[k] = static_cast<uint16_t>(s[k] + l[k]);
 }
 
 inline int Q(double cost) { return static_cast<int>(std::lround(cost * kCostScale)); }
@@ -46,11 +78,6 @@ const std::vector<std::array<int, 2>>& SgmDirections(int paths) {
   return paths == 16 ? k16 : k8;
 }
 
-int AdaptiveP2(int p1, int p2, float grey_p, float grey_prev, const SgmOptions& options) {
-  if (!options.adaptive_p2) return p2;
-  const double g = std::fabs(double(grey_p) - double(grey_prev));
-  return std::max(p1, static_cast<int>(std::lround(p2 / (1.0 + g / options.p2_gamma))));
-}
 
 CostVolume AggregateSgm(const CostVolume& cost, const RasterF* guide, const SgmOptions& options) {
   options.Check();
@@ -60,15 +87,21 @@ CostVolume AggregateSgm(const CostVolume& cost, const RasterF* guide, const SgmO
   const int p1 = Q(options.p1), p2 = Q(options.p2);
   CostVolume sum(cost.Shape(), 0);
   const int maxc = cost.Shape().MaxCount();
+  const float inv_gamma = static_cast<float>(1.0 / options.p2_gamma);
   auto p2_at = [&](int x, int y, int px, int py) {
-    return options.adaptive_p2 ? AdaptiveP2(p1, p2, guide->At(x, y), guide->At(px, py), options) : p2;
+    return options.adaptive_p2 ? AdaptiveP2(p1, p2, guide->At(x, y), guide->At(px, py), inv_gamma) : p2;
   };
+  // Rows of a vertical / diagonal pass are split only when a chunk carries enough cells to pay
+  // for a task (small images run each row serially).
+  const int grain = static_cast<int>(std::clamp<int64_t>(
+      (int64_t(1) << 15) * W * H / std::max<int64_t>(1, cost.Cells()), 64, std::max(64, W)));
   for (const auto& dir : SgmDirections(options.paths)) {
     const int dx = dir[0], dy = dir[1];
     if (dy == 0) {
       // Along rows: sequential in x, rows independent.
       tbb::parallel_for(0, H, [&](int y) {
-        std::vector<uint16_t> prev(maxc), cur(maxc), pad(maxc + 2);
+        std::vector<uint16_t> prev(maxc), cur(maxc);
+        std::vector<int16_t> pad(maxc + 2);
         const int xs = dx > 0 ? 0 : W - 1;
         int minp = 0;
         for (int x = xs; x >= 0 && x < W; x += dx) {
@@ -82,8 +115,7 @@ CostVolume AggregateSgm(const CostVolume& cost, const RasterF* guide, const SgmO
             minp = PathStep(c, b, n, prev.data(), cost.Begin(px, y), cost.Count(px, y), minp, p1,
                             p2_at(x, y, px, y), cur.data(), pad.data());
           }
-          uint16_t* s = sum.Cell(x, y);
-          for (int k = 0; k < n; ++k) s[k] = static_cast<uint16_t>(s[k] + cur[k]);
+          AddInto(sum.Cell(x, y), cur.data(), n);
           std::swap(prev, cur);
         }
       });
@@ -104,8 +136,9 @@ CostVolume AggregateSgm(const CostVolume& cost, const RasterF* guide, const SgmO
       const int64_t row_cells = (y + 1 < H ? cost.RowOffset(y + 1) : cost.Cells()) - row0;
       ring[slot].resize(row_cells);
       const int64_t prow0 = has_prev_row ? cost.RowOffset(py) : 0;
-      tbb::parallel_for(tbb::blocked_range<int>(0, W, 64), [&](const tbb::blocked_range<int>& rg) {
-        std::vector<uint16_t> pad(maxc + 2);
+      auto row_part = [&](const tbb::blocked_range<int>& rg) {
+        thread_local std::vector<int16_t> pad;
+        pad.resize(maxc + 2);
         for (int x = rg.begin(); x < rg.end(); ++x) {
           const int b = cost.Begin(x, y), n = cost.Count(x, y);
           const uint16_t* c = cost.Cell(x, y);
@@ -121,10 +154,11 @@ CostVolume AggregateSgm(const CostVolume& cost, const RasterF* guide, const SgmO
                           p1, p2_at(x, y, px, py), l, pad.data());
           }
           ring_min[slot][x] = mn;
-          uint16_t* s = sum.Cell(x, y);
-          for (int k = 0; k < n; ++k) s[k] = static_cast<uint16_t>(s[k] + l[k]);
+          AddInto(sum.Cell(x, y), l, n);
         }
-      });
+      };
+      if (grain >= W) row_part(tbb::blocked_range<int>(0, W));
+      else tbb::parallel_for(tbb::blocked_range<int>(0, W, grain), row_part);
     }
   }
   return sum;

@@ -8,6 +8,7 @@
 // jump only), so paths cross envelope boundaries without bias towards either side.
 #pragma once
 
+#include <algorithm>
 #include <array>
 #include <vector>
 
@@ -20,8 +21,12 @@ namespace dimkit::matching {
 // The path directions (dx, dy): the first 8 are the usual ones, 16 adds the knight moves.
 const std::vector<std::array<int, 2>>& SgmDirections(int paths);
 
-// Per-pixel P2 along direction (dx, dy) between p - (dx, dy) and p, in quantised units.
-int AdaptiveP2(int p1, int p2, float grey_p, float grey_prev, const SgmOptions& options);
+// P2 between p - r and p along a path, quantised units: P2 / (1 + |dI| / gamma), at least P1
+// (Hirschmueller's reduction across grey-level edges, where depth edges usually are).
+inline int AdaptiveP2(int p1, int p2, float grey_p, float grey_prev, float inv_gamma) {
+  const float g = grey_p > grey_prev ? grey_p - grey_prev : grey_prev - grey_p;
+  return std::max(p1, static_cast<int>(float(p2) / (1.f + g * inv_gamma) + 0.5f));
+}
 
 // Sum over the paths of the path costs L_r (same envelope as `cost`). `guide` is the reference
 // image (grey levels, for the adaptive P2); it may be null when options.adaptive_p2 is false.

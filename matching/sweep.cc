@@ -7,37 +7,95 @@
 
 #include <tbb/parallel_for.h>
 
+#if defined(__x86_64__)
+#include <immintrin.h>
+#endif
+
 #include "core/error.h"
+#include "core/simd.h"
 
 namespace dimkit::matching {
 
+namespace {
+
+#if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
+const bool kHasAvx2 = __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma");
+#endif
+
+// One channel, branch-free so that it vectorises (AVX2 gathers): out-of-range positions (NaN
+// included) sample pixel (0, 0) and are then zeroed.
+DIMKIT_SIMD_CLONES
+void SampleBilinear1(const float* __restrict img, int W, int H, const float* __restrict mu,
+                     const float* __restrict mv, int n, float* __restrict out,
+                     uint8_t* __restrict valid) {
+  const float umax = static_cast<float>(W - 1), vmax = static_cast<float>(H - 1);
+  const int xm = std::max(0, W - 2), ym = std::max(0, H - 2);
+  const int dx = W > 1 ? 1 : 0, dy = H > 1 ? W : 0;
+  for (int i = 0; i < n; ++i) {
+    const float u = mu[i], v = mv[i];
+    const bool ok = (u >= 0.f) & (u <= umax) & (v >= 0.f) & (v <= vmax);
+    const float uc = ok ? u : 0.f, vc = ok ? v : 0.f;
+    const int ix = std::min(static_cast<int>(uc), xm), iy = std::min(static_cast<int>(vc), ym);
+    const float fx = uc - ix, fy = vc - iy;
+    const int o = iy * W + ix;
+    const float p00 = img[o], p01 = img[o + dx], p10 = img[o + dy], p11 = img[o + dy + dx];
+    const float top = p00 + fx * (p01 - p00), bot = p10 + fx * (p11 - p10);
+    out[i] = ok ? top + fy * (bot - top) : 0.f;
+    valid[i] = ok;
+  }
+}
+
+#if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
+// AVX2: eight positions at a time, the four neighbours by gathers. Same arithmetic, in the same
+// order, as SampleBilinear1 (so the results are identical).
+__attribute__((target("avx2,fma"))) void SampleBilinear1Avx2(
+    const float* __restrict img, int W, int H, const float* __restrict mu,
+    const float* __restrict mv, int n, float* __restrict out, uint8_t* __restrict valid) {
+  const __m256 zero = _mm256_setzero_ps(), umax = _mm256_set1_ps(float(W - 1)),
+               vmax = _mm256_set1_ps(float(H - 1));
+  const __m256i xm = _mm256_set1_epi32(std::max(0, W - 2)), ym = _mm256_set1_epi32(std::max(0, H - 2)),
+                wv = _mm256_set1_epi32(W), dx = _mm256_set1_epi32(W > 1 ? 1 : 0),
+                dy = _mm256_set1_epi32(H > 1 ? W : 0);
+  int i = 0;
+  for (; i + 8 <= n; i += 8) {
+    const __m256 u = _mm256_loadu_ps(mu + i), v = _mm256_loadu_ps(mv + i);
+    const __m256 ok = _mm256_and_ps(
+        _mm256_and_ps(_mm256_cmp_ps(u, zero, _CMP_GE_OQ), _mm256_cmp_ps(u, umax, _CMP_LE_OQ)),
+        _mm256_and_ps(_mm256_cmp_ps(v, zero, _CMP_GE_OQ), _mm256_cmp_ps(v, vmax, _CMP_LE_OQ)));
+    const __m256 uc = _mm256_and_ps(u, ok), vc = _mm256_and_ps(v, ok);
+    const __m256i ix = _mm256_min_epi32(_mm256_cvttps_epi32(uc), xm);
+    const __m256i iy = _mm256_min_epi32(_mm256_cvttps_epi32(vc), ym);
+    const __m256 fx = _mm256_sub_ps(uc, _mm256_cvtepi32_ps(ix)), fy = _mm256_sub_ps(vc, _mm256_cvtepi32_ps(iy));
+    const __m256i o = _mm256_add_epi32(_mm256_mullo_epi32(iy, wv), ix);
+    const __m256 p00 = _mm256_i32gather_ps(img, o, 4);
+    const __m256 p01 = _mm256_i32gather_ps(img, _mm256_add_epi32(o, dx), 4);
+    const __m256 p10 = _mm256_i32gather_ps(img, _mm256_add_epi32(o, dy), 4);
+    const __m256 p11 = _mm256_i32gather_ps(img, _mm256_add_epi32(_mm256_add_epi32(o, dy), dx), 4);
+    const __m256 top = _mm256_add_ps(p00, _mm256_mul_ps(fx, _mm256_sub_ps(p01, p00)));
+    const __m256 bot = _mm256_add_ps(p10, _mm256_mul_ps(fx, _mm256_sub_ps(p11, p10)));
+    const __m256 val = _mm256_add_ps(top, _mm256_mul_ps(fy, _mm256_sub_ps(bot, top)));
+    _mm256_storeu_ps(out + i, _mm256_and_ps(val, ok));
+    const int m = _mm256_movemask_ps(ok);
+    for (int k = 0; k < 8; ++k) valid[i + k] = static_cast<uint8_t>((m >> k) & 1);
+  }
+  if (i < n) SampleBilinear1(img, W, H, mu + i, mv + i, n - i, out + i, valid + i);
+}
+#endif
+
+}  // namespace
+
 void SampleBilinear(const PlanarImage& src, const float* mu, const float* mv, size_t n,
                     float* out, uint8_t* valid) {
-  const int W = src.width, H = src.height, C = src.channels;
-  const float umax = static_cast<float>(W - 1), vmax = static_cast<float>(H - 1);
-  const size_t plane = static_cast<size_t>(W) * H;
-  for (size_t i = 0; i < n; ++i) {
-    const float u = mu[i], v = mv[i];
-    // NaN fails both comparisons and lands here too.
-    if (!(u >= 0 && u <= umax && v >= 0 && v <= vmax)) {
-      valid[i] = 0;
-      for (int c = 0; c < C; ++c) out[c * n + i] = 0;
-      continue;
-    }
-    valid[i] = 1;
-    const int ix = std::min(static_cast<int>(u), std::max(0, W - 2));
-    const int iy = std::min(static_cast<int>(v), std::max(0, H - 2));
-    const float fx = u - ix, fy = v - iy;
-    const int dx = W > 1 ? 1 : 0;
-    const size_t dy = H > 1 ? static_cast<size_t>(W) : 0;
-    const size_t o = static_cast<size_t>(iy) * W + ix;
-    for (int c = 0; c < C; ++c) {
-      const float* p = src.data.data() + c * plane + o;
-      const float top = p[0] + fx * (p[dx] - p[0]);
-      const float bot = p[dy] + fx * (p[dy + dx] - p[dy]);
-      out[c * n + i] = top + fy * (bot - top);
-    }
-  }
+  const size_t plane = static_cast<size_t>(src.width) * src.height;
+  for (int c = 0; c < src.channels; ++c)
+#if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
+    if (kHasAvx2)
+      SampleBilinear1Avx2(src.data.data() + c * plane, src.width, src.height, mu, mv,
+                          static_cast<int>(n), out + c * n, valid);
+    else
+#endif
+      SampleBilinear1(src.data.data() + c * plane, src.width, src.height, mu, mv,
+                      static_cast<int>(n), out + c * n, valid);
 }
 
 float AggregateSimilarities(const float* s, int n, Aggregation aggregation, int k) {
@@ -61,11 +119,24 @@ float AggregateSimilarities(const float* s, int n, Aggregation aggregation, int 
   return static_cast<float>(sum / take);
 }
 
+namespace {
+
+DIMKIT_SIMD_CLONES
+void AccumulateValid(const float* s, size_t n, float* sum, uint8_t* count) {
+  for (size_t i = 0; i < n; ++i) {
+    const bool ok = s[i] == s[i];
+    sum[i] += ok ? s[i] : 0.f;
+    count[i] = static_cast<uint8_t>(count[i] + ok);
+  }
+}
+
+}  // namespace
+
 CostVolume PlaneSweep(int width, int height, const std::vector<SweepQuery>& queries,
                       const Hypotheses& hypotheses, Envelope envelope,
                       const SweepOptions& options, SweepStats* stats, Progress* progress) {
   options.Check();
-  DIMKIT_CHECK(!queries.empty());
+  DIMKIT_CHECK(!queries.empty() && queries.size() < 256);
   DIMKIT_CHECK(envelope.width == width && envelope.height == height);
   DIMKIT_CHECK(envelope.depth == hypotheses.count);
   const auto t0 = std::chrono::steady_clock::now();
@@ -103,25 +174,46 @@ CostVolume PlaneSweep(int width, int height, const std::vector<SweepQuery>& quer
     valid.resize(rn);
     sims.resize(tn * nq);
     cell.resize(nq);
+    thread_local std::vector<float> sum;
+    thread_local std::vector<uint8_t> count;
+    const bool mean = options.aggregation == Aggregation::kMean || nq == 1;
     for (int d = dlo; d <= dhi; ++d) {
       const double value = hypotheses.Value(d);
+      if (mean) {
+        sum.assign(tn, 0.f);
+        count.assign(tn, 0);
+      }
       for (int q = 0; q < nq; ++q) {
         const PlanarImage& src = queries[q].similarity->QuerySource();
         samples.resize(rn * src.channels);
-        queries[q].warp->Map(value, r.rx0, r.ry0, r.rw, r.rh, mu.data(), mv.data());
-        SampleBilinear(src, mu.data(), mv.data(), rn, samples.data(), valid.data());
-        queries[q].similarity->Compute(r, samples.data(), valid.data(), sims.data() + q * tn);
-      }
-      for (int y = 0; y < r.h; ++y)
-        for (int x = 0; x < r.w; ++x) {
-          const int X = r.x0 + x, Y = r.y0 + y;
-          const int b = volume.Begin(X, Y);
-          if (d < b || d >= b + volume.Count(X, Y)) continue;
-          const size_t i = static_cast<size_t>(y) * r.w + x;
-          for (int q = 0; q < nq; ++q) cell[q] = sims[q * tn + i];
-          const float s = AggregateSimilarities(cell.data(), nq, options.aggregation, options.best_k);
-          volume.Cell(X, Y)[d - b] = QuantiseCost(CostOf(s, range));
+        if (!queries[q].warp->SampleIntegerShift(src, value, r.rx0, r.ry0, r.rw, r.rh,
+                                                 samples.data(), valid.data())) {
+          queries[q].warp->Map(value, r.rx0, r.ry0, r.rw, r.rh, mu.data(), mv.data());
+          SampleBilinear(src, mu.data(), mv.data(), rn, samples.data(), valid.data());
         }
+        float* sq = sims.data() + (mean ? 0 : q * tn);
+        queries[q].similarity->Compute(r, samples.data(), valid.data(), sq);
+        // The mean as a running sum (vectorises); best-k keeps every query's similarities.
+        if (mean) AccumulateValid(sq, tn, sum.data(), count.data());
+      }
+      for (int y = 0; y < r.h; ++y) {
+        const int Y = r.y0 + y;
+        const int32_t* begin = volume.Shape().begin.Row(Y) + r.x0;
+        const int32_t* cnt = volume.Shape().count.Row(Y) + r.x0;
+        for (int x = 0; x < r.w; ++x) {
+          const int b = begin[x];
+          if (d < b || d >= b + cnt[x]) continue;
+          const size_t i = static_cast<size_t>(y) * r.w + x;
+          float s;
+          if (mean) {
+            s = count[i] ? sum[i] / count[i] : std::numeric_limits<float>::quiet_NaN();
+          } else {
+            for (int q = 0; q < nq; ++q) cell[q] = sims[q * tn + i];
+            s = AggregateSimilarities(cell.data(), nq, options.aggregation, options.best_k);
+          }
+          volume.Cell(r.x0 + x, Y)[d - b] = QuantiseCost(CostOf(s, range));
+        }
+      }
     }
     cells += static_cast<int64_t>(tn) * std::max(0, dhi - dlo + 1) * nq;
     if (progress) progress->Advance();

@@ -42,7 +42,7 @@ std::vector<int> NaiveSgm(const CostVolume& c, const RasterF* guide, const SgmOp
             const int cost = c.Cell(x, y)[d - c.Begin(x, y)];
             int v = cost;
             if (has) {
-              const int P2 = guide ? AdaptiveP2(p1, p2, guide->At(x, y), guide->At(px, py), o) : p2;
+              const int P2 = guide ? AdaptiveP2(p1, p2, guide->At(x, y), guide->At(px, py), float(1 / o.p2_gamma)) : p2;
               const int m = mins[py * W + px];
               auto l = [&](int dd) { return dd >= 0 && dd < D && in(px, py, dd) ? L[(size_t(py) * W + px) * D + dd] : kInf; };
               int best = m + P2;
@@ -99,6 +99,13 @@ TEST(Sgm, AggregationEqualsNaiveRecurrence) {
                   << "paths " << paths << " adaptive " << adaptive << " full " << full << " at "
                   << x << "," << y << " k " << k;
       }
+}
+
+TEST(Sgm, AdaptiveP2HalvesAtGammaAndStaysAboveP1) {
+  EXPECT_EQ(AdaptiveP2(30, 256, 100, 100, 1 / 12.f), 256);
+  EXPECT_EQ(AdaptiveP2(30, 256, 112, 100, 1 / 12.f), 128);
+  EXPECT_EQ(AdaptiveP2(30, 256, 100, 112, 1 / 12.f), 128);
+  EXPECT_EQ(AdaptiveP2(30, 256, 255, 0, 1 / 12.f), 30);
 }
 
 TEST(Sgm, WinnersSubpixelAndUniqueness) {

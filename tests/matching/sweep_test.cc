@@ -38,7 +38,8 @@ double NaiveNcc(const RasterF& ref, const RasterF& q, int x, int y, double d, in
 
 float NaiveAggregate(std::vector<float> s, Aggregation a, int k) {
   std::vector<float> v;
-  for (float x : s) if (!std::isnan(x)) v.push_back(x);
+  for (float x : s)
+    if (!std::isnan(x)) v.push_back(x);
   if (v.empty()) return NAN;
   std::sort(v.rbegin(), v.rend());
   const size_t take = a == Aggregation::kMean ? v.size() : std::min<size_t>(k, v.size());
@@ -110,7 +111,9 @@ TEST(Aggregation, MeanAndBestKEqualNaive) {
         for (Aggregation a : {Aggregation::kMean, Aggregation::kBestK}) {
           const float want = NaiveAggregate(s, a, k), got = AggregateSimilarities(s.data(), n, a, k);
           ASSERT_EQ(std::isnan(want), std::isnan(got));
-          if (!std::isnan(want)) EXPECT_NEAR(got, want, 1e-6);
+          if (!std::isnan(want)) {
+            EXPECT_NEAR(got, want, 1e-6);
+          }
         }
     }
 }
@@ -160,6 +163,79 @@ TEST(PlaneSweep, VolumeEqualsNaiveOverAnEnvelope) {
           // Quantisation of values equal to 1e-5 may round either way.
           ASSERT_LE(std::abs(int(v.Cell(x, y)[k]) - qwant), 1) << x << "," << y << " d " << d;
         }
+  }
+}
+
+}  // namespace
+}  // namespace dimkit::matching
+
+namespace dimkit::matching {
+namespace {
+
+TEST(PairWarp, IntegerShiftCopiesWhatBilinearSamplingGives) {
+  std::mt19937 rng(9);
+  PlanarImage src;
+  src.width = 23;
+  src.height = 11;
+  src.channels = 2;
+  for (int i = 0; i < 2 * 23 * 11; ++i) src.data.push_back(float(rng() % 1000) / 7);
+  const PairWarp shift = PairWarp::Shift();
+  for (int d : {-30, -5, 0, 3, 22, 40}) {
+    const int x0 = 2, y0 = -1, w = 19, h = 13;  // the region may leave the image
+    std::vector<float> a(2 * w * h), b(2 * w * h), mu(w * h), mv(w * h);
+    std::vector<uint8_t> va(w * h), vb(w * h);
+    ASSERT_TRUE(shift.SampleIntegerShift(src, d, x0, y0, w, h, a.data(), va.data()));
+    shift.Map(d, x0, y0, w, h, mu.data(), mv.data());
+    SampleBilinear(src, mu.data(), mv.data(), w * h, b.data(), vb.data());
+    EXPECT_EQ(va, vb) << "d " << d;
+    // Equal up to rounding: bilinear weights of 0 and 1 reproduce a pixel to an ulp or so.
+    for (size_t i = 0; i < a.size(); ++i) ASSERT_NEAR(a[i], b[i], 1e-4) << "d " << d << " i " << i;
+  }
+  std::vector<float> a(4);
+  std::vector<uint8_t> va(2);
+  EXPECT_FALSE(shift.SampleIntegerShift(src, 0.5, 0, 0, 2, 1, a.data(), va.data()));
+}
+
+}  // namespace
+}  // namespace dimkit::matching
+
+namespace dimkit::matching {
+namespace {
+
+// The sampler (AVX2 gathers where the CPU has them, else the scalar loop) against a plain
+// bilinear formula, positions inside, on the border, outside and NaN, counts not multiple of 8.
+TEST(SampleBilinear, EqualsPlainBilinear) {
+  std::mt19937 rng(21);
+  PlanarImage src;
+  src.width = 17;
+  src.height = 13;
+  src.channels = 1;
+  for (int i = 0; i < 17 * 13; ++i) src.data.push_back(float(rng() % 256));
+  std::uniform_real_distribution<float> pos(-2, 18);
+  for (int n : {1, 7, 8, 9, 31, 100}) {
+    std::vector<float> mu(n), mv(n), out(n);
+    std::vector<uint8_t> valid(n);
+    for (int i = 0; i < n; ++i) {
+      mu[i] = pos(rng);
+      mv[i] = pos(rng) * 0.7f;
+      if (i % 11 == 3) mu[i] = 16;  // the last column exactly
+      if (i % 13 == 5) mv[i] = NAN;
+    }
+    SampleBilinear(src, mu.data(), mv.data(), n, out.data(), valid.data());
+    for (int i = 0; i < n; ++i) {
+      const bool inside = mu[i] >= 0 && mu[i] <= 16 && mv[i] >= 0 && mv[i] <= 12;
+      ASSERT_EQ(valid[i], inside ? 1 : 0) << i;
+      if (!inside) {
+        EXPECT_EQ(out[i], 0.f);
+        continue;
+      }
+      const int x = std::min(int(mu[i]), 15), y = std::min(int(mv[i]), 11);
+      const double fx = mu[i] - x, fy = mv[i] - y;
+      auto at = [&](int a, int b) { return double(src.data[b * 17 + a]); };
+      const double want = (1 - fy) * ((1 - fx) * at(x, y) + fx * at(x + 1, y)) +
+                          fy * ((1 - fx) * at(x, y + 1) + fx * at(x + 1, y + 1));
+      EXPECT_NEAR(out[i], want, 1e-3) << i;
+    }
   }
 }
 
