@@ -14,6 +14,7 @@
 #include "io/cloud_io.h"
 #include "io/raster_io.h"
 #include "io/scene_io.h"
+#include "matching/consistency.h"
 #include "matching/pyramid.h"
 #include "matching/views.h"
 
@@ -30,6 +31,8 @@ struct MatchArgs {
   double max_memory_gb = 0;
   matching::MatchOptions options;
   matching::ViewSelectionOptions selection;
+  std::string consistency_dir;
+  matching::ConsistencyOptions consistency;
   std::string bh = "0.05,0.6";
 };
 
@@ -161,6 +164,21 @@ void RunMatch(MatchArgs& a, std::ostream& out, std::ostream& err) {
                  sel.min_overlap, ": give --views or widen --bh");
   std::vector<const Camera*> qcams;
   for (int i : chosen) qcams.push_back(cams[i].get());
+  // The queries' own depth maps for the consistency check: all present before any work.
+  std::vector<std::string> consistency_files;
+  if (!a.consistency_dir.empty()) {
+    a.consistency.Check();
+    for (int i : chosen) {
+      const std::string f = (fs::path(a.consistency_dir) / (scene.images[i].id + ".tif")).string();
+      DIMKIT_REQUIRE(fs::exists(f), "--consistency: ", f, " is missing (the depth map of query '",
+                     scene.images[i].id, "', from dimkit match --ref ", scene.images[i].id, ")");
+      const io::RasterInfo info = io::ReadRasterInfo(f);
+      DIMKIT_REQUIRE(info.width == cams[i]->Width() && info.height == cams[i]->Height(), f, " is ",
+                     info.width, "x", info.height, " but image '", scene.images[i].id, "' is ",
+                     cams[i]->Width(), "x", cams[i]->Height());
+      consistency_files.push_back(f);
+    }
+  }
   const matching::Hypotheses finest =
       matching::MakeHypotheses(ref_cam, qcams, range.first, range.second, a.options.hypotheses);
   CheckMemory(matching::EstimateMatchBytes(ref_cam.Width(), ref_cam.Height(), int(chosen.size()),
@@ -183,13 +201,27 @@ void RunMatch(MatchArgs& a, std::ostream& out, std::ostream& err) {
       {&ref8, &ref_cam}, qviews, range.first, range.second, a.options, nullptr,
       LevelPrinter(&err, "match"), Progress::DefaultEnabled());
 
-  // Outputs, each written whole or not at all.
   RasterF value = r.value;
+  json consistency_json = nullptr;
+  if (!consistency_files.empty()) {
+    std::vector<DepthMap> qd;
+    for (const std::string& f : consistency_files) qd.push_back(io::ReadFloatRaster(f));
+    std::vector<matching::ConsistencyView> cv;
+    for (size_t k = 0; k < chosen.size(); ++k) cv.push_back({&qd[k], cams[chosen[k]].get()});
+    const matching::ConsistencyStats st = matching::FilterByConsistency(&value, ref_cam, cv, a.consistency);
+    consistency_json = {{"dir", fs::absolute(a.consistency_dir).string()},
+                        {"max_reprojection_px", a.consistency.max_reprojection_px},
+                        {"max_relative_value", a.consistency.max_relative_value},
+                        {"max_height_m", a.consistency.max_height_m},
+                        {"min_agreeing", a.consistency.min_agreeing}, {"checked", st.checked},
+                        {"kept", st.kept}, {"removed", st.removed}};
+  }
+  // Outputs, each written whole or not at all.
   value.SetGeo(io::ReadRasterInfo(scene.images[ref].image_path).geo);
   io::WriteFloatRaster(a.out, value);
   if (!a.confidence.empty()) io::WriteFloatRaster(a.confidence, r.confidence);
   int64_t valid = 0;
-  for (float v : r.value.Vector()) valid += IsValid(v);
+  for (float v : value.Vector()) valid += IsValid(v);
   const double seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
   json chosen_ids = json::array();
@@ -209,6 +241,7 @@ void RunMatch(MatchArgs& a, std::ostream& out, std::ostream& err) {
             {"pixels", int64_t(value.Width()) * value.Height()}, {"seconds", seconds},
             {"inputs", {{"scene", HashFile(a.scene)}}}};
   if (!a.confidence.empty()) j["confidence"] = fs::absolute(a.confidence).string();
+  j["consistency"] = consistency_json;
   const std::string sidecar = a.sidecar.empty() ? fs::path(a.out).replace_extension(".json").string() : a.sidecar;
   io::WriteJsonFile(sidecar, j);
   out << "match " << a.ref << ": " << chosen.size() << " queries, " << unit << " " << range.first
@@ -238,6 +271,12 @@ void SetupMatch(CLI::App* sub, std::ostream* out, std::ostream* err) {
   sub->add_option("--confidence", a->confidence, "also write the SGM confidence raster here");
   sub->add_option("--sidecar", a->sidecar, "JSON sidecar (default: --out with .json)");
   sub->add_option("--max-memory", a->max_memory_gb, "GB; refuse a match estimated above (0 = 80 % of RAM)")->capture_default_str();
+  sub->add_option("--consistency", a->consistency_dir,
+                  "folder of the queries' own depth maps (<id>.tif): keep only pixels they confirm");
+  sub->add_option("--consistency-px", a->consistency.max_reprojection_px, "round-trip reprojection limit, px")->capture_default_str();
+  sub->add_option("--consistency-rel", a->consistency.max_relative_value, "depth agreement, relative")->capture_default_str();
+  sub->add_option("--consistency-height", a->consistency.max_height_m, "height agreement (RPC), m")->capture_default_str();
+  sub->add_option("--consistency-min", a->consistency.min_agreeing, "queries that must agree")->capture_default_str();
   AddMatcherFlags(sub, &a->options, &a->aggregation, &a->window);
   sub->footer(
       "Examples:\n"

@@ -1,5 +1,6 @@
 dimkit_add_library(dimkit_matching
   SRCS
+    consistency.cc
     cost_volume.cc
     geometry.cc
     options.cc
