@@ -114,17 +114,20 @@ void RunMatch(MatchArgs& a, std::ostream& out, std::ostream& err) {
     range = *matching::ValueRangeFromBox(ref_cam, box->first, box->second);
     range_source = "lidar z percentiles 0.1-99.9";
   } else {
-    // Sparse SIFT matches with the first explicit view, else the best-overlapping image.
-    int other = explicit_views ? explicit_views->front() : -1;
-    if (other < 0)
-      for (size_t i = 0; i < scene.images.size(); ++i)
-        if (int(i) != ref) { other = int(i); break; }
-    DIMKIT_REQUIRE(other >= 0, a.scene, ": the scene has no image besides the reference");
+    // Sparse SIFT matches with the explicit views, else with up to 4 other images.
+    std::vector<int> with = explicit_views ? *explicit_views : std::vector<int>{};
+    for (size_t i = 0; !explicit_views && i < scene.images.size() && with.size() < 4; ++i)
+      if (int(i) != ref) with.push_back(int(i));
+    DIMKIT_REQUIRE(!with.empty(), a.scene, ": the scene has no image besides the reference");
+    const Image8 ref8 = io::ReadGrey8(scene.images[ref].image_path);
+    std::vector<Image8> imgs;
+    for (int i : with) imgs.push_back(io::ReadGrey8(scene.images[i].image_path));
+    std::vector<matching::MatchView> mv;
+    for (size_t k = 0; k < with.size(); ++k) mv.push_back({&imgs[k], cams[with[k]].get()});
     int n = 0;
-    range = matching::ValueRangeFromMatches(io::ReadGrey8(scene.images[ref].image_path), ref_cam,
-                                            io::ReadGrey8(scene.images[other].image_path),
-                                            *cams[other], StrCat(a.ref, "-", scene.images[other].id), &n);
-    range_source = StrCat("sift (", n, " matches with ", scene.images[other].id, ")");
+    range = matching::ValueRangeFromMatches({&ref8, &ref_cam}, mv,
+                                            StrCat("reference ", a.ref, " (no Lidar, no --depth-range)"), &n);
+    range_source = StrCat("sift (", n, " matches with ", with.size(), " images)");
   }
   DIMKIT_REQUIRE(range.first < range.second, "--depth-range: empty or inverted range [",
                  range.first, ", ", range.second, "]");

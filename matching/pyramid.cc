@@ -87,8 +87,22 @@ nlohmann::json LevelReport::ToJson() const {
 }
 
 SimilarityFactory NccFactory(const NccOptions& options) {
-  return [options](int, const RasterF& ref, const RasterF& query, int) {
-    return std::make_unique<NccSimilarity>(ref, query, options);
+  // The reference's window sums are made once per reference image (per level) and shared by
+  // its queries. The cache knows images by address: a factory serves one match call.
+  struct Cache {
+    const RasterF* ref = nullptr;
+    int w = 0, h = 0;
+    std::shared_ptr<const NccReference> stats;
+  };
+  auto cache = std::make_shared<Cache>();
+  return [options, cache](int, const RasterF& ref, const RasterF& query, int) {
+    if (cache->ref != &ref || cache->w != ref.Width() || cache->h != ref.Height() || !cache->stats) {
+      cache->stats = std::make_shared<NccReference>(ref, options);
+      cache->ref = &ref;
+      cache->w = ref.Width();
+      cache->h = ref.Height();
+    }
+    return std::make_unique<NccSimilarity>(ref, cache->stats, query, options);
   };
 }
 

@@ -34,7 +34,8 @@ struct MatchResult {
 };
 
 // Makes the similarity of one (reference, query) pair at one level (scale = 2^k); the images
-// are that level's. The default is NCC.
+// are that level's. The default is NCC; NccFactory's result serves one match call (it caches the
+// reference's window sums by image address).
 using SimilarityFactory = std::function<std::unique_ptr<PairSimilarity>(
     int scale, const RasterF& reference, const RasterF& query, int query_index)>;
 SimilarityFactory NccFactory(const NccOptions& options);

@@ -25,16 +25,12 @@ PlanarImage PlanarImage::FromRaster(const RasterF& r) {
   return p;
 }
 
-NccSimilarity::NccSimilarity(const RasterF& reference, const RasterF& query,
-                             const NccOptions& options)
-    : options_(options), reference_(reference), query_(PlanarImage::FromRaster(query)) {
-  options_.Check();
-  // Both images centred on mid-grey: float window sums then lose far less to cancellation.
-  for (float& v : query_.data) v -= kOffset;
-  const int W = reference.Width(), H = reference.Height(), r = options_.radius;
-  n_ = Raster<float>(W, H);
-  sum_ = Raster<float>(W, H);
-  dev2_ = Raster<float>(W, H);
+NccReference::NccReference(const RasterF& reference, const NccOptions& options) {
+  options.Check();
+  const int W = reference.Width(), H = reference.Height(), r = options.radius;
+  n = Raster<float>(W, H);
+  sum = Raster<float>(W, H);
+  dev2 = Raster<float>(W, H);
   // Summed-area tables in double: exact enough for any image size.
   std::vector<double> s1((W + 1) * size_t(H + 1), 0), s2 = s1;
   for (int y = 0; y < H; ++y)
@@ -44,7 +40,7 @@ NccSimilarity::NccSimilarity(const RasterF& reference, const RasterF& query,
       s1[i] = v + s1[i - 1] + s1[i - W - 1] - s1[i - W - 2];
       s2[i] = v * v + s2[i - 1] + s2[i - W - 1] - s2[i - W - 2];
     }
-  const double min_var = options_.min_std * options_.min_std;
+  const double min_var = options.min_std * options.min_std;
   for (int y = 0; y < H; ++y)
     for (int x = 0; x < W; ++x) {
       const int xa = std::max(0, x - r), xb = std::min(W, x + r + 1);
@@ -53,17 +49,31 @@ NccSimilarity::NccSimilarity(const RasterF& reference, const RasterF& query,
         return s[yb * size_t(W + 1) + xb] - s[ya * size_t(W + 1) + xb] - s[yb * size_t(W + 1) + xa] +
                s[ya * size_t(W + 1) + xa];
       };
-      const double n = double(xb - xa) * (yb - ya), a = box(s1), b = box(s2);
-      const double dev2 = b - a * a / n;
-      n_.At(x, y) = static_cast<float>(n);
-      sum_.At(x, y) = static_cast<float>(a);
-      dev2_.At(x, y) = dev2 / n < std::max(min_var, 1e-12) ? -1.f : static_cast<float>(dev2);
+      const double cnt = double(xb - xa) * (yb - ya), a = box(s1), b = box(s2);
+      const double d2 = b - a * a / cnt;
+      n.At(x, y) = static_cast<float>(cnt);
+      sum.At(x, y) = static_cast<float>(a);
+      dev2.At(x, y) = d2 / cnt < std::max(min_var, 1e-12) ? -1.f : static_cast<float>(d2);
     }
+}
+
+NccSimilarity::NccSimilarity(const RasterF& reference, const RasterF& query,
+                             const NccOptions& options)
+    : NccSimilarity(reference, std::make_shared<NccReference>(reference, options), query, options) {}
+
+NccSimilarity::NccSimilarity(const RasterF& reference, std::shared_ptr<const NccReference> stats,
+                             const RasterF& query, const NccOptions& options)
+    : options_(options), reference_(reference), query_(PlanarImage::FromRaster(query)),
+      stats_(std::move(stats)) {
+  options_.Check();
+  DIMKIT_CHECK(stats_->n.Width() == reference.Width() && stats_->n.Height() == reference.Height());
+  // Both images centred on mid-grey: float window sums then lose far less to cancellation.
+  for (float& v : query_.data) v -= kOffset;
 }
 
 void NccSimilarity::Compute(const TileRegion& t, const float* q, const uint8_t* valid,
                             float* out) const {
-  NccTile(t, q, valid, reference_, n_, sum_, dev2_, options_, out);
+  NccTile(t, q, valid, reference_, stats_->n, stats_->sum, stats_->dev2, options_, out);
 }
 
 // The kernel, apart from the virtual method so that it can be compiled for AVX2 too.

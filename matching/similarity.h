@@ -51,9 +51,19 @@ class PairSimilarity {
 // independent of the window size). Windows are clipped at the reference border; a window with
 // a sample outside the query, or with a grey-level std below min_std in either image, gives no
 // similarity. The reference's window sums are computed once, at construction.
+// The reference's window sums over clipped windows: sample count, sum, and sum of squared
+// deviations (negative = flat window, no similarity). One per reference and level, shared by
+// all its queries (at 4000 x 3000 each copy is 144 MB).
+struct NccReference {
+  Raster<float> n, sum, dev2;
+  NccReference(const RasterF& reference, const NccOptions& options);
+};
+
 class NccSimilarity : public PairSimilarity {
  public:
   NccSimilarity(const RasterF& reference, const RasterF& query, const NccOptions& options);
+  NccSimilarity(const RasterF& reference, std::shared_ptr<const NccReference> stats,
+                const RasterF& query, const NccOptions& options);
   Range SimilarityRange() const override { return Range::kSigned; }
   int Margin() const override { return options_.radius; }
   const PlanarImage& QuerySource() const override { return query_; }
@@ -64,9 +74,7 @@ class NccSimilarity : public PairSimilarity {
   NccOptions options_;
   const RasterF& reference_;
   PlanarImage query_;
-  // Per reference pixel over its clipped window: sample count, sum, and sum of squared
-  // deviations (negative = flat window, no similarity).
-  Raster<float> n_, sum_, dev2_;
+  std::shared_ptr<const NccReference> stats_;
 };
 
 // Cost of an aggregated similarity: (1 - S) / 2 or 1 - S; no similarity at all = the cost of

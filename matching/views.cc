@@ -146,30 +146,35 @@ std::optional<std::pair<double, double>> ValueRangeFromBox(const Camera& ref,
   return std::make_pair(a, b);
 }
 
-std::pair<double, double> ValueRangeFromMatches(const Image8& ref_image, const Camera& ref,
-                                                const Image8& query_image, const Camera& query,
-                                                const std::string& pair_name, int* matches) {
+std::pair<double, double> ValueRangeFromMatches(const MatchView& ref,
+                                                const std::vector<MatchView>& queries,
+                                                const std::string& what, int* matches) {
   auto to_mat = [](const Image8& im) {
     return cv::Mat(im.Height(), im.Width(), CV_8U, const_cast<uint8_t*>(im.Data())).clone();
   };
-  cv::Ptr<cv::SIFT> sift = cv::SIFT::create(4000);
-  std::vector<cv::KeyPoint> ka, kb;
-  cv::Mat da, db;
-  sift->detectAndCompute(to_mat(ref_image), cv::noArray(), ka, da);
-  sift->detectAndCompute(to_mat(query_image), cv::noArray(), kb, db);
+  // All features, low contrast threshold: aerial images have large weakly textured areas.
+  cv::Ptr<cv::SIFT> sift = cv::SIFT::create(0, 3, 0.01);
+  std::vector<cv::KeyPoint> ka;
+  cv::Mat da;
+  sift->detectAndCompute(to_mat(*ref.image), cv::noArray(), ka, da);
+  const Camera& rc = *ref.camera;
   std::vector<double> values;
-  if (!da.empty() && !db.empty()) {
+  for (const MatchView& q : queries) {
+    std::vector<cv::KeyPoint> kb;
+    cv::Mat db;
+    sift->detectAndCompute(to_mat(*q.image), cv::noArray(), kb, db);
+    if (da.empty() || db.empty()) continue;
     cv::BFMatcher matcher(cv::NORM_L2);
     std::vector<std::vector<cv::DMatch>> knn;
     matcher.knnMatch(da, db, knn, 2);
-    // Mid value of the camera's domain to start the lines of sight (any value on the line does).
-    const double v0 = ref.ValueIsHeight() ? 0.0 : 10.0;
+    // Any value on a line of sight serves as its origin.
+    const double va = rc.ValueIsHeight() ? 0.0 : 10.0, vb = q.camera->ValueIsHeight() ? 0.0 : 10.0;
     for (const auto& m : knn) {
       if (m.size() < 2 || m[0].distance > 0.75f * m[1].distance) continue;
       const cv::Point2f pa = ka[m[0].queryIdx].pt, pb = kb[m[0].trainIdx].pt;
       Eigen::Vector3d oa, dA, ob, dB;
-      if (!LineOfSight(ref, pa.x, pa.y, v0, &oa, &dA)) continue;
-      if (!LineOfSight(query, pb.x, pb.y, query.ValueIsHeight() ? 0.0 : 10.0, &ob, &dB)) continue;
+      if (!LineOfSight(rc, pa.x, pa.y, va, &oa, &dA) || !LineOfSight(*q.camera, pb.x, pb.y, vb, &ob, &dB))
+        continue;
       // Midpoint of the shortest segment between the two lines.
       const Eigen::Vector3d w = oa - ob;
       const double a = dA.dot(dA), b = dA.dot(dB), c = dB.dot(dB), d = dA.dot(w), e = dB.dot(w);
@@ -178,21 +183,22 @@ std::pair<double, double> ValueRangeFromMatches(const Image8& ref_image, const C
       const double s = (b * e - c * d) / den, t = (a * e - b * d) / den;
       const Eigen::Vector3d X = 0.5 * (oa + s * dA + ob + t * dB);
       Eigen::Vector3d pr, pq;
-      if (!ref.Project(X, &pr) || !query.Project(X, &pq)) continue;
+      if (!rc.Project(X, &pr) || !q.camera->Project(X, &pq)) continue;
       if (std::hypot(pr[0] - pa.x, pr[1] - pa.y) > 2 || std::hypot(pq[0] - pb.x, pq[1] - pb.y) > 2)
         continue;
       values.push_back(pr[2]);
     }
   }
   if (matches) *matches = static_cast<int>(values.size());
-  DIMKIT_REQUIRE(values.size() >= 20, pair_name, ": only ", values.size(),
+  DIMKIT_REQUIRE(values.size() >= 20, what, ": only ", values.size(),
                  " SIFT matches triangulate consistently (need 20) to find the depth range: "
                  "give --depth-range MIN,MAX");
   std::sort(values.begin(), values.end());
-  const double lo = values[values.size() * 2 / 100], hi = values[values.size() * 98 / 100];
-  const double pad = std::max(0.1 * (hi - lo), 0.5);
+  const double lo = values[values.size() / 100], hi = values[values.size() * 99 / 100];
+  const double median = values[values.size() / 2];
+  const double pad = std::max({0.5 * (hi - lo), 0.15 * std::fabs(median), 0.5});
   double a = lo - pad;
-  if (!ref.ValueIsHeight()) a = std::max(a, 0.01 * hi);
+  if (!rc.ValueIsHeight()) a = std::max(a, 0.01 * hi);
   return {a, hi + pad};
 }
 

@@ -52,11 +52,18 @@ std::optional<std::pair<double, double>> ValueRangeFromBox(const Camera& ref,
                                                            const Eigen::Vector3d& lo,
                                                            const Eigen::Vector3d& hi);
 
-// Depths / heights from SIFT matches between the reference and a query, triangulated with the
-// known cameras (the 2nd to 98th percentile, widened by 10 %). InputError when fewer than 20
-// matches survive.
-std::pair<double, double> ValueRangeFromMatches(const Image8& ref_image, const Camera& ref,
-                                                const Image8& query_image, const Camera& query,
-                                                const std::string& pair_name, int* matches = nullptr);
+// Depths / heights from SIFT matches between the reference and each query (ratio test 0.75),
+// triangulated with the known cameras and kept when they reproject within 2 px: the 1st to 99th
+// percentile over all pairs, widened by max(50 % of that span, 15 % of the median value) on each
+// side, since matches gather on textured ground and miss most roofs (on the default scene the
+// 2nd-98th percentiles of 3700 matches missed the highest 3 % of the true depths). InputError when
+// fewer than 20 matches survive; *matches receives the count.
+struct MatchView {
+  const Image8* image;
+  const Camera* camera;
+};
+std::pair<double, double> ValueRangeFromMatches(const MatchView& ref,
+                                                const std::vector<MatchView>& queries,
+                                                const std::string& what, int* matches = nullptr);
 
 }  // namespace dimkit::matching

@@ -3,6 +3,7 @@
 // (when ../shared is present) against regression thresholds.
 #include <filesystem>
 #include <fstream>
+#include <functional>
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
@@ -68,6 +69,36 @@ TEST(MatchCommand, ChoosesViewsAutomaticallyWithinTheBhWindow) {
   EXPECT_TRUE(fs::exists(dir.Path("c.tif")));
 }
 
+// A scene written with absolute paths and with `edit` applied to its JSON.
+std::string EditedScene(const ScratchDir& dir, const std::string& name,
+                        const std::function<void(nlohmann::json*)>& edit) {
+  const Scene scene = io::ReadScene(kScene);
+  nlohmann::json j = io::ReadJsonFile(kScene);
+  for (size_t i = 0; i < j["images"].size(); ++i) {
+    j["images"][i]["image"] = scene.images[i].image_path;
+    j["images"][i]["camera"] = scene.images[i].camera_path;
+  }
+  for (size_t i = 0; i < j["lidar"].size(); ++i) j["lidar"][i] = scene.lidar[i];
+  j.erase("gcp");
+  edit(&j);
+  const std::string path = dir.Path(name);
+  io::WriteJsonFile(path, j);
+  return path;
+}
+
+TEST(MatchCommand, WithoutLidarTheRangeComesFromSiftMatches) {
+  ScratchDir dir;
+  const std::string scene = EditedScene(dir, "nolidar.json", [](nlohmann::json* j) { j->erase("lidar"); });
+  const CliResult r = RunCli({"match", scene, "--ref", "v02", "--out", dir.Path("d.tif")});
+  ASSERT_EQ(r.code, 0) << r.err;
+  const nlohmann::json j = io::ReadJsonFile(dir.Path("d.json"));
+  EXPECT_EQ(j["range"]["source"].get<std::string>().rfind("sift (", 0), 0u) << j["range"];
+  // The true depths of v02 span 96.8-120.7 m.
+  EXPECT_LT(j["range"]["min"].get<double>(), 96.8);
+  EXPECT_GT(j["range"]["max"].get<double>(), 120.7);
+  EXPECT_GT(EvalDepth(dir.Path("d.tif"), kTruth + "v02.tif", 0.08).d[3], 50);
+}
+
 TEST(MatchCommand, BadInputIsRefusedWithNothingWritten) {
   ScratchDir dir;
   const std::string out = dir.Path("d.tif");
@@ -125,7 +156,7 @@ double BadNonocc(const std::string& scene, const std::string& left, const std::s
   const CliResult r = RunCli({"stereo", "--left", m + "/" + left, "--right", m + "/" + right,
                               "--out", out, "--disparities", "0," + std::to_string(dmax),
                               "--levels", "1", "--fill-holes", "--subpixel", "false",
-                              "--p2", "0.5"});
+                              "--p1", "0.05", "--p2", "0.7"});
   EXPECT_EQ(r.code, 0) << r.err;
   const RasterF p = io::ReadFloatRaster(out);
   RasterF g = io::ReadFloatRaster(m + "/groundtruth.png");
@@ -145,9 +176,10 @@ TEST(StereoCommand, MiddleburyRegression) {
   const std::string m = SharedPath("data/middlebury");
   DIMKIT_SKIP_WITHOUT(m, "data/middlebury");
   ScratchDir dir;
-  // Measured (docs/matching.md, bench/stereo_bench): tsukuba 4.48 %, venus 3.27 %.
-  EXPECT_LT(BadNonocc("tsukuba", "im3.png", "im4.png", 15, 16, dir.Path("t.tif")), 4.8);
-  EXPECT_LT(BadNonocc("venus", "im2.ppm", "im6.ppm", 19, 8, dir.Path("v.tif")), 3.6);
+  // Measured (docs/matching.md, bench/stereo_bench): tsukuba 4.10 %, venus 2.96 %; OpenCV's
+  // StereoSGBM in the same bench: 4.48 % and 6.28 %.
+  EXPECT_LT(BadNonocc("tsukuba", "im3.png", "im4.png", 15, 16, dir.Path("t.tif")), 4.4);
+  EXPECT_LT(BadNonocc("venus", "im2.ppm", "im6.ppm", 19, 8, dir.Path("v.tif")), 3.3);
 }
 
 }  // namespace
