@@ -32,8 +32,12 @@ struct SweepOptions {
 
 struct SgmOptions {
   int paths = 8;             // 8 or 16
-  double p1 = 0.03;          // penalty of a one-step change, cost units (cost in [0, 1])
-  double p2 = 0.25;          // penalty of a larger jump, cost units (<= 2)
+  // Penalties, cost units (cost in [0, 1]). Measured (docs/matching.md): 0.4 / 1.5 against the
+  // 0.03 / 0.25 first tried, D_3xGSD 54 -> 70 % on the default scene, Middlebury bad > 1 px
+  // venus 3.7 -> 1.7 %. NCC costs of neighbouring hypotheses differ little: weak penalties let
+  // the noise through.
+  double p1 = 0.4;           // a one-step change
+  double p2 = 1.5;           // a larger jump (<= 2: the uint16 sums of 16 paths stay in range)
   bool adaptive_p2 = true;   // P2 / (1 + |dI| / p2_gamma) along each path, at least P1
   double p2_gamma = 12;      // grey-level difference (DN) that halves P2
   double uniqueness = 0.0;   // reject when best > (1 - u) x second best (0 = off)

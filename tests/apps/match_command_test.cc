@@ -33,9 +33,9 @@ eval::Metrics EvalDepth(const std::string& pred, const std::string& gt, double g
 TEST(MatchCommand, MoreViewsGiveMoreAccurateDepth) {
   ScratchDir dir;
   const std::vector<std::string> views = {"v01,v03", "v01,v03,v00", "v01,v03,v00,v04"};
-  // Measured on this scene (docs/matching.md): D_3xGSD 33.4, 44.4, 47.5, 54.3 % and completeness
-  // 44.2, 65.5, 67.5, 74.6 % for 2, 3, 4, 5 views. Floors a little below, so a regression fails.
-  const std::vector<double> floor_d3 = {31, 42, 45, 52}, floor_completeness = {42, 63, 65, 72};
+  // Measured on this scene (docs/matching.md): D_3xGSD 46.8, 58.9, 62.7, 69.8 % and completeness
+  // 65.1, 78.5, 80.4, 87.8 % for 2, 3, 4, 5 views. Floors a little below, so a regression fails.
+  const std::vector<double> floor_d3 = {44, 56, 60, 67}, floor_completeness = {62, 75, 77, 85};
   std::vector<double> d3;
   for (int n = 2; n <= 5; ++n) {
     const std::string out = dir.Path("v02_" + std::to_string(n) + ".tif");
@@ -155,8 +155,7 @@ double BadNonocc(const std::string& scene, const std::string& left, const std::s
   const std::string m = SharedPath("data/middlebury/" + scene);
   const CliResult r = RunCli({"stereo", "--left", m + "/" + left, "--right", m + "/" + right,
                               "--out", out, "--disparities", "0," + std::to_string(dmax),
-                              "--levels", "1", "--fill-holes", "--subpixel", "false",
-                              "--p1", "0.05", "--p2", "0.7"});
+                              "--levels", "1", "--fill-holes", "--subpixel", "false"});
   EXPECT_EQ(r.code, 0) << r.err;
   const RasterF p = io::ReadFloatRaster(out);
   RasterF g = io::ReadFloatRaster(m + "/groundtruth.png");
@@ -176,10 +175,10 @@ TEST(StereoCommand, MiddleburyRegression) {
   const std::string m = SharedPath("data/middlebury");
   DIMKIT_SKIP_WITHOUT(m, "data/middlebury");
   ScratchDir dir;
-  // Measured (docs/matching.md, bench/stereo_bench): tsukuba 4.10 %, venus 2.96 %; OpenCV's
+  // Measured (docs/matching.md, bench/stereo_bench): tsukuba 3.56 %, venus 1.70 %; OpenCV's
   // StereoSGBM in the same bench: 4.48 % and 6.28 %.
-  EXPECT_LT(BadNonocc("tsukuba", "im3.png", "im4.png", 15, 16, dir.Path("t.tif")), 4.4);
-  EXPECT_LT(BadNonocc("venus", "im2.ppm", "im6.ppm", 19, 8, dir.Path("v.tif")), 3.3);
+  EXPECT_LT(BadNonocc("tsukuba", "im3.png", "im4.png", 15, 16, dir.Path("t.tif")), 3.9);
+  EXPECT_LT(BadNonocc("venus", "im2.ppm", "im6.ppm", 19, 8, dir.Path("v.tif")), 2.0);
 }
 
 }  // namespace
