@@ -5,3 +5,4 @@ dimkit_add_bench(gt_bench SRCS gt_bench.cc DEPS dimkit_gt dimkit_sim)
 dimkit_add_bench(stereo_bench SRCS stereo_bench.cc
   DEPS dimkit_matching dimkit_io dimkit_eval opencv_core opencv_calib3d TBB::tbb)
 target_compile_definitions(stereo_bench PRIVATE DIMKIT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+dimkit_add_bench(match_bench SRCS match_bench.cc DEPS dimkit_matching dimkit_sim TBB::tbb)

@@ -135,6 +135,25 @@ PairWarp::PairWarp(const Camera* ref, const Camera* query, int grid_step)
     a_ = kq * pq->rotation() * pr->rotation().transpose() * kr.inverse();
     b_ = kq * pq->rotation() * (pr->center() - pq->center());
     kind_ = Kind::kHomography;
+    return;
+  }
+  auto lattice = [&](int full) {
+    std::vector<int> l;
+    for (int t = 0; t < full; t += step_) l.push_back(t);
+    if (l.back() != full - 1) l.push_back(full - 1);
+    return l;
+  };
+  lattice_x_ = lattice(ref->Width());
+  lattice_y_ = lattice(ref->Height());
+  if (pr) {
+    // Depth-independent rays of the lattice: Unproject (an undistortion by Newton steps) once per
+    // node instead of once per node, hypothesis and tile.
+    rays_.resize(3 * lattice_x_.size() * lattice_y_.size());
+    for (size_t j = 0; j < lattice_y_.size(); ++j)
+      for (size_t i = 0; i < lattice_x_.size(); ++i) {
+        const Eigen::Vector3d r = pr->Unproject(lattice_x_[i], lattice_y_[j], 1.0) - pr->center();
+        for (int c = 0; c < 3; ++c) rays_[3 * (j * lattice_x_.size() + i) + c] = r[c];
+      }
   }
 }
 
@@ -178,7 +197,6 @@ bool PairWarp::Exact(double value, double x, double y, double* uq, double* vq) c
 
 DIMKIT_SIMD_CLONES
 void PairWarp::Map(double value, int x0, int y0, int w, int h, float* mu, float* mv) const {
-  const float nan = std::numeric_limits<float>::quiet_NaN();
   if (kind_ == Kind::kShift) {
     for (int y = 0; y < h; ++y)
       for (int x = 0; x < w; ++x) {
@@ -215,54 +233,74 @@ void PairWarp::Map(double value, int x0, int y0, int w, int h, float* mu, float*
   }
   // Grid: exact projections at lattice nodes (multiples of step_, plus the last pixel of the
   // reference), bilinear in between.
-  const int W = ref_->Width(), Hh = ref_->Height();
-  auto nodes = [&](int a0, int len, int full) {
-    std::vector<int> n;
-    int first = (a0 / step_) * step_;
-    for (int t = first;; t += step_) {
-      const int c = std::min(t, full - 1);
-      if (n.empty() || c != n.back()) n.push_back(c);
-      if (c >= a0 + len - 1) break;
-    }
-    return n;
+  const auto first_x = std::upper_bound(lattice_x_.begin(), lattice_x_.end(), x0) - 1;
+  const auto first_y = std::upper_bound(lattice_y_.begin(), lattice_y_.end(), y0) - 1;
+  auto last_of = [](const std::vector<int>& l, std::vector<int>::const_iterator f, int end) {
+    auto e = f;
+    while (e + 1 != l.end() && *e < end) ++e;  // the first node at or after the last pixel
+    return e;
   };
-  const std::vector<int> nx = nodes(x0, w, W), ny = nodes(y0, h, Hh);
+  const auto last_x = last_of(lattice_x_, first_x, x0 + w - 1), last_y = last_of(lattice_y_, first_y, y0 + h - 1);
+  const std::vector<int> nx(first_x, last_x + 1), ny(first_y, last_y + 1);
   const size_t nn = nx.size() * ny.size();
-  std::vector<double> uvd(3 * nn), xyz(3 * nn), uvq(3 * nn);
-  for (size_t j = 0; j < ny.size(); ++j)
-    for (size_t i = 0; i < nx.size(); ++i) {
-      const size_t k = j * nx.size() + i;
-      uvd[3 * k] = nx[i];
-      uvd[3 * k + 1] = ny[j];
-      uvd[3 * k + 2] = value;
-    }
-  ref_->UnprojectBatch(uvd.data(), nn, xyz.data());
+  std::vector<double> xyz(3 * nn), uvq(3 * nn);
+  if (!rays_.empty()) {
+    // Pinhole reference: X = C + depth * ray, the rays of the lattice made once.
+    const PinholeCamera& pr = static_cast<const PinholeCamera&>(*ref_);
+    const size_t ix0 = first_x - lattice_x_.begin(), iy0 = first_y - lattice_y_.begin();
+    for (size_t j = 0; j < ny.size(); ++j)
+      for (size_t i = 0; i < nx.size(); ++i) {
+        const double* ray = rays_.data() + 3 * ((iy0 + j) * lattice_x_.size() + ix0 + i);
+        const size_t k = j * nx.size() + i;
+        for (int c = 0; c < 3; ++c) xyz[3 * k + c] = pr.center()[c] + value * ray[c];
+      }
+  } else {
+    std::vector<double> uvd(3 * nn);
+    for (size_t j = 0; j < ny.size(); ++j)
+      for (size_t i = 0; i < nx.size(); ++i) {
+        const size_t k = j * nx.size() + i;
+        uvd[3 * k] = nx[i];
+        uvd[3 * k + 1] = ny[j];
+        uvd[3 * k + 2] = value;
+      }
+    ref_->UnprojectBatch(uvd.data(), nn, xyz.data());
+  }
   query_->ProjectBatch(xyz.data(), nn, uvq.data());
+  // Per pixel row: the node values interpolated to the row, then linear along x segment by
+  // segment (float, vectorised). A failed node (NaN) poisons the cells around it.
+  const size_t NX = nx.size();
+  thread_local std::vector<float> ru, rv;
+  ru.resize(NX);
+  rv.resize(NX);
   size_t cj = 0;
   for (int y = 0; y < h; ++y) {
     const int yy = y0 + y;
     while (cj + 2 < ny.size() && ny[cj + 1] <= yy) ++cj;
-    const int ya = ny[cj], yb = ny.size() > 1 ? ny[cj + 1] : ya;
+    const size_t cj1 = ny.size() > 1 ? cj + 1 : cj;
+    const int ya = ny[cj], yb = ny[cj1];
     const double fy = yb > ya ? double(yy - ya) / (yb - ya) : 0.0;
-    size_t ci = 0;
-    for (int x = 0; x < w; ++x) {
-      const int xx = x0 + x;
-      while (ci + 2 < nx.size() && nx[ci + 1] <= xx) ++ci;
-      const int xa = nx[ci], xb = nx.size() > 1 ? nx[ci + 1] : xa;
-      const double fx = xb > xa ? double(xx - xa) / (xb - xa) : 0.0;
-      const size_t i1 = ny.size() > 1 ? cj + 1 : cj, k00 = cj * nx.size() + ci,
-                   k10 = cj * nx.size() + (nx.size() > 1 ? ci + 1 : ci),
-                   k01 = i1 * nx.size() + ci, k11 = i1 * nx.size() + (nx.size() > 1 ? ci + 1 : ci);
-      double r[2];
-      bool ok = true;
-      for (int c = 0; c < 2; ++c) {
-        const double a = uvq[3 * k00 + c], b = uvq[3 * k10 + c], cc = uvq[3 * k01 + c],
-                     d = uvq[3 * k11 + c];
-        r[c] = (1 - fy) * ((1 - fx) * a + fx * b) + fy * ((1 - fx) * cc + fx * d);
-        ok = ok && std::isfinite(r[c]);
+    for (size_t i = 0; i < NX; ++i) {
+      ru[i] = float((1 - fy) * uvq[3 * (cj * NX + i)] + fy * uvq[3 * (cj1 * NX + i)]);
+      rv[i] = float((1 - fy) * uvq[3 * (cj * NX + i) + 1] + fy * uvq[3 * (cj1 * NX + i) + 1]);
+    }
+    float* __restrict u = mu + size_t(y) * w;
+    float* __restrict v = mv + size_t(y) * w;
+    if (NX == 1) {
+      for (int x = 0; x < w; ++x) { u[x] = ru[0]; v[x] = rv[0]; }
+      continue;
+    }
+    for (size_t i = 0; i + 1 < NX; ++i) {
+      const int xa = nx[i], xb = nx[i + 1];
+      const int from = std::max(xa, x0), to = std::min(i + 2 == NX ? xb + 1 : xb, x0 + w);  // [from, to)
+      if (from >= to) continue;
+      const float inv = 1.f / float(xb - xa);
+      const float du = (ru[i + 1] - ru[i]) * inv, dv = (rv[i + 1] - rv[i]) * inv;
+      const float u0 = ru[i], v0 = rv[i];
+      for (int xx = from; xx < to; ++xx) {
+        const float t = float(xx - xa);
+        u[xx - x0] = u0 + du * t;
+        v[xx - x0] = v0 + dv * t;
       }
-      mu[y * w + x] = ok ? static_cast<float>(r[0]) : nan;
-      mv[y * w + x] = ok ? static_cast<float>(r[1]) : nan;
     }
   }
 }

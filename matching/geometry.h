@@ -76,6 +76,8 @@ class PairWarp {
   int step_ = 16;
   Eigen::Matrix3d a_;  // homography A + b e3^T / z
   Eigen::Vector3d b_;
+  std::vector<int> lattice_x_, lattice_y_;  // grid nodes (columns, rows)
+  std::vector<double> rays_;                // pinhole reference: X = C + depth * ray per node
 };
 
 }  // namespace dimkit::matching

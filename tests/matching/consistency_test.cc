@@ -2,7 +2,7 @@
 #include <gtest/gtest.h>
 
 #include "matching/consistency.h"
-#include "tests/matching/scenes.h"
+#include "sim/plane_scene.h"
 #include "tests/test_util.h"
 
 namespace dimkit::matching {
@@ -10,9 +10,9 @@ namespace {
 
 TEST(Consistency, RemovesWhatNoQueryConfirms) {
   // Three nadir views 100 m above a plane: every true depth is 100 m.
-  const PinholeCamera ref = testing::NadirPinhole(120, 90, 300, 0, 100, -0.05);
-  const PinholeCamera q1 = testing::NadirPinhole(120, 90, 300, 10, 100, -0.05);
-  const PinholeCamera q2 = testing::NadirPinhole(120, 90, 300, -10, 100, -0.05);
+  const PinholeCamera ref = sim::NadirPinhole(120, 90, 300, 0, 100, -0.05);
+  const PinholeCamera q1 = sim::NadirPinhole(120, 90, 300, 10, 100, -0.05);
+  const PinholeCamera q2 = sim::NadirPinhole(120, 90, 300, -10, 100, -0.05);
   DepthMap d(120, 90, 100.f), d1(120, 90, 100.f), d2(120, 90, 100.f);
   for (int y = 30; y < 50; ++y)
     for (int x = 40; x < 70; ++x) d.At(x, y) = 97.f;  // 3 % off: a blunder

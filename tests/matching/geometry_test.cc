@@ -6,7 +6,7 @@
 
 #include "matching/geometry.h"
 #include "sim/pushbroom.h"
-#include "tests/matching/scenes.h"
+#include "sim/plane_scene.h"
 #include "tests/test_util.h"
 
 namespace dimkit::matching {
@@ -34,8 +34,8 @@ double WorstGridError(const Camera& ref, const Camera& q, double value, int step
 }
 
 TEST(PairWarp, DistortedPinholeGridWithinFiveHundredthsOfAPixel) {
-  const PinholeCamera ref = testing::NadirPinhole(400, 300, 800, 0, 100, -0.12);
-  const PinholeCamera q = testing::NadirPinhole(400, 300, 800, 30, 100, -0.12);
+  const PinholeCamera ref = sim::NadirPinhole(400, 300, 800, 0, 100, -0.12);
+  const PinholeCamera q = sim::NadirPinhole(400, 300, 800, 30, 100, -0.12);
   for (double depth : {70.0, 100.0, 130.0}) EXPECT_LT(WorstGridError(ref, q, depth, 16), 0.05);
 }
 
@@ -50,8 +50,8 @@ TEST(PairWarp, RpcGridWithinFiveHundredthsOfAPixel) {
 }
 
 TEST(PairWarp, HomographyEqualsProjection) {
-  const PinholeCamera ref = testing::NadirPinhole(200, 150, 500, 0, 100, 0);
-  const PinholeCamera q = testing::NadirPinhole(200, 150, 500, 25, 95, 0);
+  const PinholeCamera ref = sim::NadirPinhole(200, 150, 500, 0, 100, 0);
+  const PinholeCamera q = sim::NadirPinhole(200, 150, 500, 25, 95, 0);
   const PairWarp warp(&ref, &q, 16);
   ASSERT_EQ(warp.kind(), PairWarp::Kind::kHomography);
   std::vector<float> mu(200 * 150), mv(200 * 150);
@@ -66,9 +66,9 @@ TEST(PairWarp, HomographyEqualsProjection) {
 }
 
 TEST(Hypotheses, NoQueryPixelMovesMoreThanTheStep) {
-  const PinholeCamera ref = testing::NadirPinhole(300, 200, 900, 0, 100, -0.05);
-  const PinholeCamera q1 = testing::NadirPinhole(300, 200, 900, 20, 100, -0.05);
-  const PinholeCamera q2 = testing::NadirPinhole(300, 200, 900, -35, 100, -0.05);
+  const PinholeCamera ref = sim::NadirPinhole(300, 200, 900, 0, 100, -0.05);
+  const PinholeCamera q1 = sim::NadirPinhole(300, 200, 900, 20, 100, -0.05);
+  const PinholeCamera q2 = sim::NadirPinhole(300, 200, 900, -35, 100, -0.05);
   HypothesisOptions o;
   o.step_px = 0.75;
   const Hypotheses h = MakeHypotheses(ref, {&q1, &q2}, 60, 140, o);
@@ -86,7 +86,7 @@ TEST(Hypotheses, NoQueryPixelMovesMoreThanTheStep) {
 }
 
 TEST(ScaleCamera, LevelPixelsMapToFullResolutionCentres) {
-  const PinholeCamera cam = testing::NadirPinhole(101, 77, 600, 0, 100, -0.1);
+  const PinholeCamera cam = sim::NadirPinhole(101, 77, 600, 0, 100, -0.1);
   const auto half = ScaleCamera(cam, 2);
   EXPECT_EQ(half->Width(), 51);
   EXPECT_EQ(half->Height(), 39);

@@ -7,7 +7,7 @@
 
 #include "matching/pyramid.h"
 #include "sim/pushbroom.h"
-#include "tests/matching/scenes.h"
+#include "sim/plane_scene.h"
 
 namespace dimkit::matching {
 namespace {
@@ -30,11 +30,11 @@ TEST(MatchMultiView, DistortedPinholePlaneWithinATenthOfTheGsd) {
   // 100 m above the plane, f = 400 px: GSD 0.25 m, a 60 m x 40 m footprint; B/H 0.35 on either
   // side (each query sees 42 % of the reference).
   const double gsd = 0.25;
-  const PinholeCamera ref = testing::NadirPinhole(240, 160, 400, 0, 100, -0.08);
-  const PinholeCamera left = testing::NadirPinhole(240, 160, 400, -35, 100, -0.08);
-  const PinholeCamera right = testing::NadirPinhole(240, 160, 400, 35, 100, -0.08);
-  const RasterF ir = testing::RenderPinholePlane(ref, 0.35), il = testing::RenderPinholePlane(left, 0.35),
-                iq = testing::RenderPinholePlane(right, 0.35);
+  const PinholeCamera ref = sim::NadirPinhole(240, 160, 400, 0, 100, -0.08);
+  const PinholeCamera left = sim::NadirPinhole(240, 160, 400, -35, 100, -0.08);
+  const PinholeCamera right = sim::NadirPinhole(240, 160, 400, 35, 100, -0.08);
+  const RasterF ir = sim::RenderPinholePlane(ref, 0.35), il = sim::RenderPinholePlane(left, 0.35),
+                iq = sim::RenderPinholePlane(right, 0.35);
   MatchOptions o;
   o.hypotheses.step_px = 0.5;  // sub-pixel precision on a plane needs finer steps than 1 px
   const MatchResult r = MatchMultiView({&ir, &ref}, {{&il, &left}, {&iq, &right}}, 80, 125, o);
@@ -59,7 +59,7 @@ TEST(MatchMultiView, RpcPlaneWithinATenthOfTheGsd) {
     cams.push_back(std::make_unique<RpcCamera>(
         160, 128, sim::FitRpc(s.back(), origin, "EPSG:32631", 120, 180, &res), "EPSG:32631"));
     const sim::PushbroomSensor& sensor = s.back();
-    imgs.push_back(testing::RenderPlane(160, 128, plane, 0.75, [&](double u, double v, Eigen::Vector3d* o, Eigen::Vector3d* d) {
+    imgs.push_back(sim::RenderPlane(160, 128, plane, 0.75, [&](double u, double v, Eigen::Vector3d* o, Eigen::Vector3d* d) {
       sensor.Ray(u, v, o, d);
     }));
   }

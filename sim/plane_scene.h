@@ -1,5 +1,6 @@
-// Small exact scenes for the matching tests: a textured horizontal plane seen by pinhole cameras
-// (with distortion) or by pushbroom sensors through fitted RPCs.
+// Exact planar scenes for matching tests and benchmarks: a textured horizontal plane seen by
+// pinhole cameras (with distortion) or by pushbroom sensors through fitted RPCs. Every depth is
+// known in closed form, so a matcher's error on them is its own.
 #pragma once
 
 #include <cmath>
@@ -11,9 +12,8 @@
 
 #include "core/camera.h"
 #include "core/raster.h"
-#include "sim/pushbroom.h"
 
-namespace dimkit::testing {
+namespace dimkit::sim {
 
 // Band-limited texture of the ground: hashed values on a lattice of `cell` metres, bilinear.
 inline double Texture(double x, double y, double cell) {
@@ -28,21 +28,23 @@ inline double Texture(double x, double y, double cell) {
   return (1 - fy) * ((1 - fx) * h(i, j) + fx * h(i + 1, j)) + fy * ((1 - fx) * h(i, j + 1) + fx * h(i + 1, j + 1));
 }
 
-// Image of the plane z = plane_z through ray(u, v) (origin, unit direction), 3 x 3 supersampled.
+// Image of the plane z = plane_z through ray(u, v) (origin, unit direction), supersampled
+// `ss` x `ss` per pixel (odd).
 template <typename RayFn>
-RasterF RenderPlane(int w, int h, double plane_z, double cell, RayFn ray) {
+RasterF RenderPlane(int w, int h, double plane_z, double cell, RayFn ray, int ss = 3) {
   RasterF im(w, h);
+  const int half = ss / 2;
   for (int v = 0; v < h; ++v)
     for (int u = 0; u < w; ++u) {
       double s = 0;
-      for (int a = -1; a <= 1; ++a)
-        for (int b = -1; b <= 1; ++b) {
+      for (int a = -half; a <= half; ++a)
+        for (int b = -half; b <= half; ++b) {
           Eigen::Vector3d o, d;
-          ray(u + a / 3.0, v + b / 3.0, &o, &d);
+          ray(u + double(a) / ss, v + double(b) / ss, &o, &d);
           const Eigen::Vector3d X = o + d * ((plane_z - o.z()) / d.z());
           s += Texture(X.x(), X.y(), cell);
         }
-      im.At(u, v) = float(20 + 215 * s / 9);
+      im.At(u, v) = float(20 + 215 * s / (ss * ss));
     }
   return im;
 }
@@ -57,11 +59,11 @@ inline PinholeCamera NadirPinhole(int w, int h, double f, double x, double heigh
   return PinholeCamera(w, h, f, f, (w - 1) / 2.0, (h - 1) / 2.0, dist, R, Eigen::Vector3d(x, 0, height));
 }
 
-inline RasterF RenderPinholePlane(const PinholeCamera& cam, double cell) {
+inline RasterF RenderPinholePlane(const PinholeCamera& cam, double cell, int ss = 3) {
   return RenderPlane(cam.Width(), cam.Height(), 0.0, cell, [&](double u, double v, Eigen::Vector3d* o, Eigen::Vector3d* d) {
     *o = cam.center();
     *d = (cam.Unproject(u, v, 1.0) - cam.center()).normalized();
-  });
+  }, ss);
 }
 
-}  // namespace dimkit::testing
+}  // namespace dimkit::sim
