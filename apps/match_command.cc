@@ -28,6 +28,7 @@ struct MatchArgs {
   std::string scene, ref, out, views, confidence, sidecar, depth_range;
   std::string prior = "none", similarity = "ncc", model, aggregation = "mean";
   int window = 5;
+  int learned_from = 4;
   double max_memory_gb = 0;
   matching::MatchOptions options;
   matching::ViewSelectionOptions selection;
@@ -67,10 +68,10 @@ void RunMatch(MatchArgs& a, std::ostream& out, std::ostream& err) {
                  "--prior: expected epipolar, homography or none, got '", a.prior, "'");
   DIMKIT_REQUIRE(a.prior == "none", "--prior ", a.prior,
                  ": geometry priors are not built in this version of dimkit; use --prior none");
-  DIMKIT_REQUIRE(a.similarity == "ncc" || a.similarity == "cosine" || a.similarity == "mlp",
-                 "--similarity: expected ncc, cosine or mlp, got '", a.similarity, "'");
-  DIMKIT_REQUIRE(a.similarity == "ncc", "--similarity ", a.similarity,
-                 ": learned similarities are not built in this version of dimkit; use ncc");
+  double feature_seconds = 0;
+  json model_json;
+  const matching::SimilarityFactory factory =
+      LoadSimilarity(a.similarity, a.model, a.learned_from, a.options.ncc, &feature_seconds, &model_json);
   const std::string ext = fs::path(a.out).extension().string();
   DIMKIT_REQUIRE(ext == ".tif" || ext == ".tiff" || ext == ".pfm", "--out ", a.out,
                  ": expected a .tif or .pfm file name");
@@ -201,7 +202,7 @@ void RunMatch(MatchArgs& a, std::ostream& out, std::ostream& err) {
   std::vector<matching::View> qviews;
   for (size_t k = 0; k < chosen.size(); ++k) qviews.push_back({&qimgs[k], cams[chosen[k]].get()});
   const matching::MatchResult r = matching::MatchMultiView(
-      {&ref8, &ref_cam}, qviews, range.first, range.second, a.options, nullptr,
+      {&ref8, &ref_cam}, qviews, range.first, range.second, a.options, factory,
       LevelPrinter(&err, "match"), Progress::DefaultEnabled());
 
   RasterF value = r.value;
@@ -232,7 +233,8 @@ void RunMatch(MatchArgs& a, std::ostream& out, std::ostream& err) {
   json j = {{"dimkit", "match"}, {"version", "0.1.0"},
             {"scene", fs::absolute(a.scene).string()}, {"reference", a.ref},
             {"value", unit}, {"output", fs::absolute(a.out).string()},
-            {"prior", a.prior}, {"similarity", a.similarity},
+            {"prior", a.prior}, {"similarity", a.similarity}, {"model", model_json},
+            {"feature_seconds", feature_seconds},
             {"aggregation", matching::ToString(a.options.sweep.aggregation)},
             {"queries", chosen_ids}, {"view_candidates", views_json},
             {"range", {{"min", range.first}, {"max", range.second}, {"source", range_source}}},
@@ -269,8 +271,9 @@ void SetupMatch(CLI::App* sub, std::ostream* out, std::ostream* err) {
   sub->add_option("--step-px", a->options.hypotheses.step_px, "largest query-pixel motion per hypothesis step")->capture_default_str();
   sub->add_option("--max-hypotheses", a->options.hypotheses.max_hypotheses, "refuse ranges needing more")->capture_default_str();
   sub->add_option("--prior", a->prior, "geometry prior: none (epipolar, homography: not built yet)")->capture_default_str();
-  sub->add_option("--similarity", a->similarity, "ncc (cosine, mlp: not built yet)")->capture_default_str();
-  sub->add_option("--model", a->model, "model.json of a learned similarity");
+  sub->add_option("--similarity", a->similarity, "ncc | cosine | mlp (learned: needs --model)")->capture_default_str();
+  sub->add_option("--model", a->model, "model.json of a learned similarity (tools/models/convert_torchscript.py)");
+  sub->add_option("--learned-from-level", a->learned_from, "learned similarity from level 1/N on (coarser: NCC)")->capture_default_str();
   sub->add_option("--confidence", a->confidence, "also write the SGM confidence raster here");
   sub->add_option("--sidecar", a->sidecar, "JSON sidecar (default: --out with .json)");
   sub->add_option("--max-memory", a->max_memory_gb, "GB; refuse a match estimated above (0 = 80 % of RAM)")->capture_default_str();

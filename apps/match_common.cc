@@ -2,6 +2,7 @@
 
 #include <unistd.h>
 
+#include <filesystem>
 #include <iomanip>
 #include <ostream>
 
@@ -9,6 +10,9 @@
 
 #include "core/error.h"
 #include "core/progress.h"
+#include "io/atomic_file.h"
+#include "io/scene_io.h"
+#include "matching/learned.h"
 
 namespace dimkit::apps {
 
@@ -67,6 +71,46 @@ nlohmann::json LevelsJson(const matching::MatchResult& r) {
   nlohmann::json j = nlohmann::json::array();
   for (const auto& l : r.levels) j.push_back(l.ToJson());
   return j;
+}
+
+matching::SimilarityFactory LoadSimilarity(const std::string& similarity, const std::string& model,
+                                           int learned_from_scale, const matching::NccOptions& ncc,
+                                           double* feature_seconds, nlohmann::json* model_json) {
+  DIMKIT_REQUIRE(similarity == "ncc" || similarity == "cosine" || similarity == "mlp",
+                 "--similarity: expected ncc, cosine or mlp, got '", similarity, "'");
+  *model_json = nullptr;
+  if (similarity == "ncc") return nullptr;
+  DIMKIT_REQUIRE(!model.empty(), "--similarity ", similarity,
+                 " needs --model model.json (see docs/matching.md: converting the published MS-AFF)");
+  DIMKIT_REQUIRE(std::filesystem::exists(model), "--model ", model, ": no such file");
+  DIMKIT_REQUIRE(learned_from_scale >= 1 && (learned_from_scale & (learned_from_scale - 1)) == 0,
+                 "--learned-from-level: expected a power of two (1, 2, 4, ...), got ", learned_from_scale);
+  const nlohmann::json j = io::ReadJsonFile(model);
+  const matching::ModelSpec spec = matching::ModelSpec::FromJson(j, model);
+  DIMKIT_REQUIRE(j.contains("features") && j["features"].is_string(), model,
+                 ": field 'features': expected the feature network's ONNX file name");
+  const std::string features = io::ResolvePath(model, j["features"].get<std::string>());
+  DIMKIT_REQUIRE(std::filesystem::exists(features), features, ": no such file (model.json 'features' of ", model, ")");
+  matching::LearnedSetup setup;
+  setup.features = std::make_shared<matching::FeatureNetwork>(spec, io::ReadTextFile(features), features);
+  setup.kind = similarity == "mlp" ? matching::LearnedKind::kMlp : matching::LearnedKind::kCosine;
+  std::string mlp_path;
+  if (setup.kind == matching::LearnedKind::kMlp) {
+    DIMKIT_REQUIRE(spec.has_mlp && j["mlp"].is_string(), model,
+                   ": --similarity mlp needs the field 'mlp' (the decision network's ONNX file)");
+    mlp_path = io::ResolvePath(model, j["mlp"].get<std::string>());
+    DIMKIT_REQUIRE(std::filesystem::exists(mlp_path), mlp_path, ": no such file (model.json 'mlp' of ", model, ")");
+    setup.mlp = std::make_shared<matching::DecisionMlp>(io::ReadTextFile(mlp_path), spec.feature_dim, mlp_path);
+  }
+  setup.learned_from_scale = learned_from_scale;
+  setup.ncc = ncc;
+  setup.progress = Progress::DefaultEnabled();
+  setup.seconds = feature_seconds;
+  *model_json = {{"model", std::filesystem::absolute(model).string()}, {"name", spec.name},
+                 {"features", features}, {"mlp", mlp_path}, {"feature_dim", spec.feature_dim},
+                 {"tile", spec.tile}, {"overlap", spec.overlap},
+                 {"learned_from_level", learned_from_scale}};
+  return matching::MakeLearnedFactory(setup);
 }
 
 }  // namespace dimkit::apps

@@ -36,4 +36,11 @@ nlohmann::json LevelsJson(const matching::MatchResult& r);
 
 std::vector<std::string> SplitIds(const std::string& s);  // gt_command.cc
 
+// --similarity ncc | cosine | mlp with --model model.json: nullptr for ncc (the matcher's
+// default), else the learned factory, the model checked against its model.json before any work.
+// *model_json receives what the sidecar records.
+matching::SimilarityFactory LoadSimilarity(const std::string& similarity, const std::string& model,
+                                           int learned_from_scale, const matching::NccOptions& ncc,
+                                           double* feature_seconds, nlohmann::json* model_json);
+
 }  // namespace dimkit::apps

@@ -24,6 +24,8 @@ struct StereoArgs {
   std::string left, right, out, disparities, confidence, sidecar, similarity = "ncc",
       aggregation = "mean";
   int window = 5;
+  int learned_from = 4;
+  std::string model;
   double max_memory_gb = 0;
   matching::MatchOptions options;
 };
@@ -39,10 +41,10 @@ RasterF ReadGreyAs8Bit(const std::string& path) {
 void RunStereo(StereoArgs& a, std::ostream& out, std::ostream& err) {
   const auto t0 = std::chrono::steady_clock::now();
   FinishMatcherOptions(&a.options, a.aggregation, a.window);
-  DIMKIT_REQUIRE(a.similarity == "ncc" || a.similarity == "cosine" || a.similarity == "mlp",
-                 "--similarity: expected ncc, cosine or mlp, got '", a.similarity, "'");
-  DIMKIT_REQUIRE(a.similarity == "ncc", "--similarity ", a.similarity,
-                 ": learned similarities are not built in this version of dimkit; use ncc");
+  double feature_seconds = 0;
+  json model_json;
+  const matching::SimilarityFactory factory =
+      LoadSimilarity(a.similarity, a.model, a.learned_from, a.options.ncc, &feature_seconds, &model_json);
   int dmin = 0, dmax = 0;
   {
     const size_t c = a.disparities.find(',');
@@ -68,7 +70,7 @@ void RunStereo(StereoArgs& a, std::ostream& out, std::ostream& err) {
   CheckMemory(matching::EstimateMatchBytes(li.width, li.height, 1, dmax - dmin + 1, a.options),
               a.max_memory_gb, "this pair");
   const RasterF left = ReadGreyAs8Bit(a.left), right = ReadGreyAs8Bit(a.right);
-  const matching::MatchResult r = matching::MatchStereo(left, right, dmin, dmax, a.options, nullptr,
+  const matching::MatchResult r = matching::MatchStereo(left, right, dmin, dmax, a.options, factory,
                                                         LevelPrinter(&err, "stereo"),
                                                         Progress::DefaultEnabled());
   io::WriteFloatRaster(a.out, r.value);
@@ -79,6 +81,7 @@ void RunStereo(StereoArgs& a, std::ostream& out, std::ostream& err) {
   json j = {{"dimkit", "stereo"}, {"version", "0.1.0"},
             {"left", fs::absolute(a.left).string()}, {"right", fs::absolute(a.right).string()},
             {"output", fs::absolute(a.out).string()}, {"similarity", a.similarity},
+            {"model", model_json}, {"feature_seconds", feature_seconds},
             {"disparities", {dmin, dmax}}, {"options", a.options.ToJson()},
             {"levels", LevelsJson(r)}, {"valid_pixels", valid},
             {"pixels", int64_t(left.Width()) * left.Height()}, {"seconds", seconds},
@@ -99,7 +102,9 @@ void SetupStereo(CLI::App* sub, std::ostream* out, std::ostream* err) {
   sub->add_option("--right", a->right, "right image, same size")->required();
   sub->add_option("--out", a->out, "left-image disparities, float32 .tif or .pfm, NaN = none")->required();
   sub->add_option("--disparities", a->disparities, "MIN,MAX: left (u, v) matches right (u - d, v)")->required();
-  sub->add_option("--similarity", a->similarity, "ncc (cosine, mlp: not built yet)")->capture_default_str();
+  sub->add_option("--similarity", a->similarity, "ncc | cosine | mlp (learned: needs --model)")->capture_default_str();
+  sub->add_option("--model", a->model, "model.json of a learned similarity (tools/models/convert_torchscript.py)");
+  sub->add_option("--learned-from-level", a->learned_from, "learned similarity from level 1/N on (coarser: NCC)")->capture_default_str();
   sub->add_option("--confidence", a->confidence, "also write the SGM confidence raster here");
   sub->add_option("--sidecar", a->sidecar, "JSON sidecar (default: --out with .json)");
   sub->add_option("--lr-tolerance", a->options.lr_tolerance, "left-right check, pixels (< 0 = off)")->capture_default_str();

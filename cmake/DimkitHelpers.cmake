@@ -34,7 +34,7 @@ function(dimkit_add_test name)
   dimkit_target_defaults(${name})
   target_link_libraries(${name} PRIVATE ${ARG_DEPS} GTest::gtest GTest::gtest_main)
   target_compile_definitions(${name} PRIVATE
-    DIMKIT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+    DIMKIT_SOURCE_DIR="${PROJECT_SOURCE_DIR}" DIMKIT_BINARY_DIR="${PROJECT_BINARY_DIR}")
   add_test(NAME ${name} COMMAND ${name})
   set_tests_properties(${name} PROPERTIES TIMEOUT 600)
 endfunction()

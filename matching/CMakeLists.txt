@@ -3,6 +3,7 @@ dimkit_add_library(dimkit_matching
     consistency.cc
     cost_volume.cc
     geometry.cc
+    learned.cc
     options.cc
     pyramid.cc
     sgm.cc
@@ -16,6 +17,7 @@ dimkit_add_library(dimkit_matching
     TBB::tbb
     opencv_core
     opencv_features2d
+    opencv_dnn
 )
 # sqrt without errno: otherwise every std::sqrt in the NCC kernel carries a branch for negative
 # input, and the loop stays scalar.

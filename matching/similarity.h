@@ -26,6 +26,9 @@ struct PlanarImage {
 struct TileRegion {
   int x0, y0, w, h;
   int rx0, ry0, rw, rh;
+  // w x h, 1 where the cell lies in the pixel's envelope for this hypothesis (a similarity may
+  // skip the others: their results are not stored); null = every pixel.
+  const uint8_t* needed = nullptr;
 };
 
 class PairSimilarity {

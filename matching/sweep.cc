@@ -177,8 +177,16 @@ CostVolume PlaneSweep(int width, int height, const std::vector<SweepQuery>& quer
     thread_local std::vector<float> sum;
     thread_local std::vector<uint8_t> count;
     const bool mean = options.aggregation == Aggregation::kMean || nq == 1;
+    thread_local std::vector<uint8_t> needed;
+    needed.resize(tn);
+    r.needed = needed.data();
     for (int d = dlo; d <= dhi; ++d) {
       const double value = hypotheses.Value(d);
+      for (int y = 0; y < r.h; ++y) {
+        const int32_t* begin = volume.Shape().begin.Row(r.y0 + y) + r.x0;
+        const int32_t* cnt = volume.Shape().count.Row(r.y0 + y) + r.x0;
+        for (int x = 0; x < r.w; ++x) needed[size_t(y) * r.w + x] = d >= begin[x] && d < begin[x] + cnt[x];
+      }
       if (mean) {
         sum.assign(tn, 0.f);
         count.assign(tn, 0);

@@ -114,7 +114,8 @@ TEST(MatchCommand, BadInputIsRefusedWithNothingWritten) {
   expect_refused({"match", kScene, "--ref", "v00", "--out", out, "--depth-range", "80,80"}, "range");
   expect_refused({"match", kScene, "--ref", "v00", "--out", out, "--max-memory", "0.001"}, "GB, more than --max-memory");
   expect_refused({"match", kScene, "--ref", "v00", "--out", out, "--bh", "0.9,1.5"}, "no query overlaps");
-  expect_refused({"match", kScene, "--ref", "v00", "--out", out, "--similarity", "cosine"}, "not built");
+  expect_refused({"match", kScene, "--ref", "v00", "--out", out, "--similarity", "cosine"}, "needs --model");
+  expect_refused({"match", kScene, "--ref", "v00", "--out", out, "--similarity", "cosine", "--model", dir.Path("none.json")}, "no such file");
 
   // An image whose size differs from its camera's.
   const Scene scene = io::ReadScene(kScene);

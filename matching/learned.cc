@@ -1,0 +1,347 @@
+#include "matching/learned.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <map>
+
+#include <Eigen/Core>
+#include <opencv2/core.hpp>
+#include <opencv2/dnn.hpp>
+
+#include "core/error.h"
+
+namespace dimkit::matching {
+
+namespace {
+
+template <typename T>
+T Field(const nlohmann::json& j, const char* key, const std::string& where, T fallback, bool required) {
+  if (!j.contains(key)) {
+    DIMKIT_REQUIRE(!required, where, ": field '", key, "' is missing");
+    return fallback;
+  }
+  try {
+    return j.at(key).get<T>();
+  } catch (const std::exception&) {
+    throw InputError(StrCat(where, ": field '", key, "': expected a ", typeid(T) == typeid(std::string) ? "string" : "number"));
+  }
+}
+
+}  // namespace
+
+ModelSpec ModelSpec::FromJson(const nlohmann::json& j, const std::string& where) {
+  DIMKIT_REQUIRE(j.is_object(), where, ": expected a JSON object");
+  ModelSpec s;
+  s.name = Field<std::string>(j, "name", where, "", false);
+  s.feature_dim = Field<int>(j, "feature_dim", where, 0, true);
+  s.tile = Field<int>(j, "tile", where, 0, true);
+  s.overlap = Field<int>(j, "overlap", where, 0, true);
+  s.pad_multiple = Field<int>(j, "pad_multiple", where, 8, false);
+  DIMKIT_REQUIRE(s.feature_dim >= 1 && s.feature_dim <= 1024, where, ": field 'feature_dim': expected 1..1024, got ", s.feature_dim);
+  DIMKIT_REQUIRE(s.pad_multiple >= 1 && s.tile % s.pad_multiple == 0, where, ": field 'tile': expected a multiple of ",
+                 s.pad_multiple, ", got ", s.tile);
+  DIMKIT_REQUIRE(s.overlap >= 0 && 2 * s.overlap < s.tile, where, ": field 'overlap': expected 0 <= overlap < tile / 2, got ",
+                 s.overlap);
+  if (j.contains("input")) {
+    const nlohmann::json& in = j["input"];
+    s.scale = Field<double>(in, "scale", where + " input", s.scale, false);
+    s.mean = Field<double>(in, "mean", where + " input", s.mean, false);
+    s.std = Field<double>(in, "std", where + " input", s.std, false);
+    DIMKIT_REQUIRE(s.std > 0, where, ": field 'input.std': expected > 0");
+  }
+  s.has_mlp = j.contains("mlp") && !j["mlp"].is_null();
+  return s;
+}
+
+struct FeatureNetwork::Impl {
+  mutable cv::dnn::Net net;
+};
+
+FeatureNetwork::FeatureNetwork(const ModelSpec& spec, const std::string& onnx, const std::string& where)
+    : spec_(spec), impl_(std::make_unique<Impl>()) {
+  try {
+    impl_->net = cv::dnn::readNetFromONNX(onnx.data(), onnx.size());
+  } catch (const cv::Exception& e) {
+    throw InputError(StrCat(where, ": OpenCV DNN cannot load it: ", e.what()));
+  }
+  impl_->net.setPreferableBackend(cv::dnn::DNN_BACKEND_OPENCV);
+  impl_->net.setPreferableTarget(cv::dnn::DNN_TARGET_CPU);
+  // One tile through the graph: its input size and feature dimension must be model.json's.
+  cv::Mat out;
+  try {
+    const int shape[4] = {1, 1, spec.tile, spec.tile};
+    impl_->net.setInput(cv::Mat(4, shape, CV_32F, cv::Scalar(0)));
+    out = impl_->net.forward();
+  } catch (const cv::Exception& e) {
+    throw InputError(StrCat(where, ": a ", spec.tile, "x", spec.tile, " tile (model.json 'tile') does not run: ", e.what()));
+  }
+  DIMKIT_REQUIRE(out.dims == 4 && out.size[2] == spec.tile && out.size[3] == spec.tile, where,
+                 ": the network's output is not one feature map of the input's size (", spec.tile, "x", spec.tile, ")");
+  DIMKIT_REQUIRE(out.size[1] == spec.feature_dim, where, ": the network gives ", out.size[1],
+                 "-dimensional features but model.json says feature_dim ", spec.feature_dim);
+}
+
+FeatureNetwork::~FeatureNetwork() = default;
+
+PlanarImage FeatureNetwork::ComputeTile(const RasterF& tile) const {
+  DIMKIT_CHECK(tile.Width() == spec_.tile && tile.Height() == spec_.tile);
+  const int T = spec_.tile, shape[4] = {1, 1, T, T};
+  cv::Mat in(4, shape, CV_32F);
+  float* p = in.ptr<float>();
+  for (size_t i = 0; i < tile.Size(); ++i)
+    p[i] = static_cast<float>((tile.Data()[i] * spec_.scale - spec_.mean) / spec_.std);
+  impl_->net.setInput(in);
+  const cv::Mat out = impl_->net.forward();
+  PlanarImage f;
+  f.width = f.height = T;
+  f.channels = spec_.feature_dim;
+  f.data.assign(out.ptr<float>(), out.ptr<float>() + size_t(T) * T * spec_.feature_dim);
+  return f;
+}
+
+PlanarImage FeatureNetwork::Compute(const RasterF& image, bool normalise, Progress* progress) const {
+  const int W = image.Width(), H = image.Height(), T = spec_.tile, o = spec_.overlap, C = spec_.feature_dim;
+  const int inner = T - 2 * o;  // pixels kept per tile and axis
+  PlanarImage f;
+  f.width = W;
+  f.height = H;
+  f.channels = C;
+  f.data.assign(size_t(W) * H * C, 0.f);
+  auto mirror = [](int i, int n) {
+    if (n == 1) return 0;
+    const int period = 2 * (n - 1);
+    i %= period;
+    if (i < 0) i += period;
+    return i < n ? i : period - i;
+  };
+  RasterF tile(T, T);
+  for (int ty = 0; ty < H; ty += inner)
+    for (int tx = 0; tx < W; tx += inner) {
+      // The tile's kept block [tx, tx + inner) x [ty, ty + inner) sits at offset o inside it.
+      for (int y = 0; y < T; ++y)
+        for (int x = 0; x < T; ++x) tile.At(x, y) = image.At(mirror(tx - o + x, W), mirror(ty - o + y, H));
+      const PlanarImage t = ComputeTile(tile);
+      for (int c = 0; c < C; ++c)
+        for (int y = ty; y < std::min(H, ty + inner); ++y) {
+          const float* src = t.Channel(c) + size_t(y - ty + o) * T + o;
+          std::copy(src, src + std::min(inner, W - tx), f.data.data() + (size_t(c) * H + y) * W + tx);
+        }
+      if (progress) progress->Advance();
+    }
+  if (normalise) {
+    const size_t plane = size_t(W) * H;
+    std::vector<float> norm(plane, 0.f);
+    for (int c = 0; c < C; ++c)
+      for (size_t i = 0; i < plane; ++i) norm[i] += f.data[c * plane + i] * f.data[c * plane + i];
+    for (float& n : norm) n = n > 0 ? 1.f / std::sqrt(n) : 0.f;
+    for (int c = 0; c < C; ++c)
+      for (size_t i = 0; i < plane; ++i) f.data[c * plane + i] *= norm[i];
+  }
+  return f;
+}
+
+DecisionMlp::DecisionMlp(const std::string& onnx, int feature_dim, const std::string& where)
+    : feature_dim_(feature_dim) {
+  cv::dnn::Net net;
+  try {
+    net = cv::dnn::readNetFromONNX(onnx.data(), onnx.size());
+  } catch (const cv::Exception& e) {
+    throw InputError(StrCat(where, ": OpenCV DNN cannot load it: ", e.what()));
+  }
+  // The dense layers in graph order (OpenCV imports Gemm / MatMul + Add as InnerProduct).
+  for (const std::string& name : net.getLayerNames()) {
+    cv::Ptr<cv::dnn::Layer> l = net.getLayer(name);
+    if (l->type != "InnerProduct") continue;
+    DIMKIT_REQUIRE(!l->blobs.empty(), where, ": dense layer '", name, "' has no weights");
+    const cv::Mat& w = l->blobs[0];
+    Layer layer;
+    layer.out = w.size[0];
+    layer.in = static_cast<int>(w.total() / w.size[0]);
+    layer.w.assign(w.ptr<float>(), w.ptr<float>() + w.total());
+    if (l->blobs.size() > 1) layer.b.assign(l->blobs[1].ptr<float>(), l->blobs[1].ptr<float>() + layer.out);
+    else layer.b.assign(layer.out, 0.f);
+    layers_.push_back(std::move(layer));
+  }
+  DIMKIT_REQUIRE(!layers_.empty(), where, ": no dense layer found (expected the MLP decision network)");
+  DIMKIT_REQUIRE(layers_.front().in == 2 * feature_dim, where, ": the MLP takes ", layers_.front().in,
+                 " inputs, made for ", layers_.front().in / 2, "-dimensional features, but the features are ",
+                 feature_dim, "-dimensional");
+  for (size_t i = 1; i < layers_.size(); ++i)
+    DIMKIT_REQUIRE(layers_[i].in == layers_[i - 1].out, where, ": dense layers ", i - 1, " and ", i, " do not chain");
+  DIMKIT_REQUIRE(layers_.back().out == 1, where, ": the MLP's last layer gives ", layers_.back().out,
+                 " values; expected one logit");
+}
+
+namespace {
+using MatrixRM = Eigen::Matrix<float, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+}
+
+PlanarImage DecisionMlp::ProjectReference(const PlanarImage& f) const {
+  DIMKIT_CHECK(f.channels == feature_dim_);
+  const Layer& l = layers_.front();
+  const size_t n = size_t(f.width) * f.height;
+  PlanarImage p{f.width, f.height, l.out, std::vector<float>(size_t(l.out) * n)};
+  // W_R is the first feature_dim columns of W1: (out x C) times (C x n) planes.
+  Eigen::Map<const MatrixRM, 0, Eigen::OuterStride<>> wr(l.w.data(), l.out, feature_dim_, Eigen::OuterStride<>(l.in));
+  Eigen::Map<const MatrixRM> fm(f.data.data(), feature_dim_, n);
+  Eigen::Map<MatrixRM> pm(p.data.data(), l.out, n);
+  pm.noalias() = wr * fm;
+  for (int k = 0; k < l.out; ++k) pm.row(k).array() += l.b[k];
+  return p;
+}
+
+PlanarImage DecisionMlp::ProjectQuery(const PlanarImage& f) const {
+  DIMKIT_CHECK(f.channels == feature_dim_);
+  const Layer& l = layers_.front();
+  const size_t n = size_t(f.width) * f.height;
+  PlanarImage p{f.width, f.height, l.out, std::vector<float>(size_t(l.out) * n)};
+  Eigen::Map<const MatrixRM, 0, Eigen::OuterStride<>> wq(l.w.data() + feature_dim_, l.out, feature_dim_, Eigen::OuterStride<>(l.in));
+  Eigen::Map<const MatrixRM> fm(f.data.data(), feature_dim_, n);
+  Eigen::Map<MatrixRM> pm(p.data.data(), l.out, n);
+  pm.noalias() = wq * fm;
+  return p;
+}
+
+void DecisionMlp::FromFirstLayer(const float* h1, int n, float* out) const {
+  MatrixRM h = Eigen::Map<const MatrixRM>(h1, layers_.front().out, n).cwiseMax(0.f);
+  for (size_t i = 1; i < layers_.size(); ++i) {
+    const Layer& l = layers_[i];
+    Eigen::Map<const MatrixRM> w(l.w.data(), l.out, l.in);
+    MatrixRM next = w * h;
+    for (int k = 0; k < l.out; ++k) next.row(k).array() += l.b[k];
+    if (i + 1 < layers_.size()) next = next.cwiseMax(0.f);
+    h.swap(next);
+  }
+  for (int i = 0; i < n; ++i) out[i] = 1.f / (1.f + std::exp(-h(0, i)));
+}
+
+void DecisionMlp::Evaluate(const float* pairs, int n, float* out) const {
+  const Layer& l = layers_.front();
+  Eigen::Map<const MatrixRM> w(l.w.data(), l.out, l.in);
+  Eigen::Map<const MatrixRM> x(pairs, n, l.in);
+  MatrixRM h1 = w * x.transpose();
+  for (int k = 0; k < l.out; ++k) h1.row(k).array() += l.b[k];
+  FromFirstLayer(h1.data(), n, out);
+}
+
+CosineSimilarity::CosineSimilarity(std::shared_ptr<const PlanarImage> reference,
+                                   std::shared_ptr<const PlanarImage> query)
+    : reference_(std::move(reference)), query_(std::move(query)) {
+  DIMKIT_CHECK(reference_->channels == query_->channels);
+}
+
+void CosineSimilarity::Compute(const TileRegion& t, const float* s, const uint8_t* valid,
+                               float* out) const {
+  const int C = reference_->channels, W = reference_->width;
+  const size_t rn = size_t(t.rw) * t.rh, plane = size_t(W) * reference_->height;
+  const int ox = t.x0 - t.rx0, oy = t.y0 - t.ry0;
+  thread_local std::vector<float> dot, nq;
+  for (int y = 0; y < t.h; ++y) {
+    dot.assign(t.w, 0.f);
+    nq.assign(t.w, 0.f);
+    for (int c = 0; c < C; ++c) {
+      const float* __restrict fr = reference_->data.data() + c * plane + size_t(t.y0 + y) * W + t.x0;
+      const float* __restrict fq = s + c * rn + size_t(y + oy) * t.rw + ox;
+      for (int x = 0; x < t.w; ++x) {
+        dot[x] += fr[x] * fq[x];
+        nq[x] += fq[x] * fq[x];
+      }
+    }
+    const uint8_t* v = valid + size_t(y + oy) * t.rw + ox;
+    for (int x = 0; x < t.w; ++x)
+      out[size_t(y) * t.w + x] = v[x] && nq[x] > 0 ? std::clamp(dot[x] / std::sqrt(nq[x]), -1.f, 1.f)
+                                                   : std::numeric_limits<float>::quiet_NaN();
+  }
+}
+
+MlpSimilarity::MlpSimilarity(std::shared_ptr<const DecisionMlp> mlp,
+                             std::shared_ptr<const PlanarImage> reference_projection,
+                             std::shared_ptr<const PlanarImage> query_projection)
+    : mlp_(std::move(mlp)), reference_(std::move(reference_projection)), query_(std::move(query_projection)) {
+  DIMKIT_CHECK(reference_->channels == mlp_->Hidden() && query_->channels == mlp_->Hidden());
+}
+
+void MlpSimilarity::Compute(const TileRegion& t, const float* s, const uint8_t* valid, float* out) const {
+  const int K = mlp_->Hidden(), W = reference_->width;
+  const size_t rn = size_t(t.rw) * t.rh, plane = size_t(W) * reference_->height;
+  const int ox = t.x0 - t.rx0, oy = t.y0 - t.ry0;
+  // The cells to evaluate: in the envelope and with a valid sample.
+  thread_local std::vector<int> cells;
+  thread_local std::vector<float> h1, sim;
+  cells.clear();
+  for (int y = 0; y < t.h; ++y)
+    for (int x = 0; x < t.w; ++x) {
+      const size_t i = size_t(y) * t.w + x;
+      out[i] = std::numeric_limits<float>::quiet_NaN();
+      if ((t.needed && !t.needed[i]) || !valid[size_t(y + oy) * t.rw + ox + x]) continue;
+      cells.push_back(static_cast<int>(i));
+    }
+  const int n = static_cast<int>(cells.size());
+  if (n == 0) return;
+  h1.resize(size_t(K) * n);
+  for (int k = 0; k < K; ++k) {
+    const float* pr = reference_->data.data() + k * plane;
+    const float* pq = s + k * rn;
+    float* row = h1.data() + size_t(k) * n;
+    for (int j = 0; j < n; ++j) {
+      const int x = cells[j] % t.w, y = cells[j] / t.w;
+      row[j] = pr[size_t(t.y0 + y) * W + t.x0 + x] + pq[size_t(y + oy) * t.rw + ox + x];
+    }
+  }
+  sim.resize(n);
+  mlp_->FromFirstLayer(h1.data(), n, sim.data());
+  for (int j = 0; j < n; ++j) out[cells[j]] = sim[j];
+}
+
+std::function<std::unique_ptr<PairSimilarity>(int, const RasterF&, const RasterF&, int)>
+MakeLearnedFactory(const LearnedSetup& setup) {
+  DIMKIT_CHECK(setup.features && (setup.kind == LearnedKind::kCosine || setup.mlp));
+  DIMKIT_REQUIRE(setup.learned_from_scale >= 1, "--learned-from-level: expected >= 1, got ", setup.learned_from_scale);
+  // Per image (by address, within one match call): its features, or its MLP projection.
+  struct Cache {
+    std::map<const RasterF*, std::shared_ptr<const PlanarImage>> features, projections;
+    const RasterF* ncc_ref = nullptr;
+    std::shared_ptr<const NccReference> ncc_stats;
+  };
+  auto cache = std::make_shared<Cache>();
+  return [setup, cache](int scale, const RasterF& ref, const RasterF& query,
+                        int) -> std::unique_ptr<PairSimilarity> {
+    if (scale > setup.learned_from_scale) {
+      if (cache->ncc_ref != &ref) {
+        cache->ncc_stats = std::make_shared<NccReference>(ref, setup.ncc);
+        cache->ncc_ref = &ref;
+      }
+      return std::make_unique<NccSimilarity>(ref, cache->ncc_stats, query, setup.ncc);
+    }
+    auto features = [&](const RasterF* im) {
+      auto it = cache->features.find(im);
+      if (it != cache->features.end()) return it->second;
+      const auto t0 = std::chrono::steady_clock::now();
+      const ModelSpec& spec = setup.features->Spec();
+      const int inner = spec.tile - 2 * spec.overlap;
+      Progress bar(StrCat("features 1/", scale), int64_t((im->Width() + inner - 1) / inner) * ((im->Height() + inner - 1) / inner),
+                   setup.progress);
+      auto f = std::make_shared<const PlanarImage>(
+          setup.features->Compute(*im, setup.kind == LearnedKind::kCosine, &bar));
+      bar.Done();
+      if (setup.seconds)
+        *setup.seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      cache->features[im] = f;
+      return f;
+    };
+    if (setup.kind == LearnedKind::kCosine)
+      return std::make_unique<CosineSimilarity>(features(&ref), features(&query));
+    auto projection = [&](const RasterF* im, bool reference) {
+      auto it = cache->projections.find(im);
+      if (it != cache->projections.end()) return it->second;
+      auto p = std::make_shared<const PlanarImage>(reference ? setup.mlp->ProjectReference(*features(im))
+                                                             : setup.mlp->ProjectQuery(*features(im)));
+      cache->projections[im] = p;
+      return p;
+    };
+    return std::make_unique<MlpSimilarity>(setup.mlp, projection(&ref, true), projection(&query, false));
+  };
+}
+
+}  // namespace dimkit::matching

@@ -1,0 +1,126 @@
+// Learned features and similarities (MV-DeepSimNets): a feature network run by OpenCV DNN on
+// the CPU in fixed-size tiles, cosine similarity of L2-normalised features, and the MLP decision
+// network with its first layer split so that per-pixel projections are computed once per image.
+// The model arrives in memory (model.json's fields and the ONNX bytes): io/ reads the files.
+#pragma once
+
+#include <functional>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "core/progress.h"
+#include "core/raster.h"
+#include "matching/similarity.h"
+
+namespace dimkit::matching {
+
+// model.json (docs/matching.md): the network's fixed tile and the input normalisation.
+struct ModelSpec {
+  std::string name;
+  int feature_dim = 64;
+  int tile = 512;          // the ONNX graph's fixed input size (square)
+  int overlap = 64;        // pixels discarded at each side of a tile (receptive field)
+  int pad_multiple = 8;
+  double scale = 1 / 255.0, mean = 0.4357, std = 0.1952;  // x -> (x * scale - mean) / std
+  bool has_mlp = false;
+  // Parses and checks the fields; `where` names the file in messages.
+  static ModelSpec FromJson(const nlohmann::json& j, const std::string& where);
+};
+
+// The feature network. Construction loads the ONNX bytes and runs one tile to check that the
+// graph's input and output agree with the spec (InputError naming `where` otherwise).
+class FeatureNetwork {
+ public:
+  FeatureNetwork(const ModelSpec& spec, const std::string& onnx_bytes, const std::string& where);
+  ~FeatureNetwork();
+  // Features of a grey image (0-255) at every pixel: tiles of spec.tile with spec.overlap
+  // discarded on inner sides, the image mirrored at its border. Channel-planar. With `normalise`,
+  // every pixel's vector has unit length (for cosine).
+  PlanarImage Compute(const RasterF& image, bool normalise, Progress* progress = nullptr) const;
+  // One tile exactly as the graph sees it (tile x tile input, no mirroring): for the tests.
+  PlanarImage ComputeTile(const RasterF& tile) const;
+  const ModelSpec& Spec() const { return spec_; }
+
+ private:
+  struct Impl;
+  ModelSpec spec_;
+  std::unique_ptr<Impl> impl_;
+};
+
+// The decision network as dense layers read from its ONNX file: y = W x + b, ReLU between
+// layers, a logit out; similarity = sigmoid(logit).
+class DecisionMlp {
+ public:
+  DecisionMlp(const std::string& onnx_bytes, int feature_dim, const std::string& where);
+  int Hidden() const { return static_cast<int>(layers_.front().b.size()); }
+  // First layer split: [W_R | W_Q] [f_R; f_Q] + b = (W_R f_R + b) + W_Q f_Q.
+  PlanarImage ProjectReference(const PlanarImage& features) const;
+  PlanarImage ProjectQuery(const PlanarImage& features) const;
+  // Similarities of n cells from their first-layer sums (Hidden() x n, column = cell, already
+  // including b): ReLU, then the remaining layers as batched matrix products.
+  void FromFirstLayer(const float* h1, int n, float* out) const;
+  // The whole network on concatenated pairs (n x 2 feature_dim, row-major): for the tests.
+  void Evaluate(const float* pairs, int n, float* out) const;
+
+ private:
+  struct Layer {
+    int in = 0, out = 0;
+    std::vector<float> w;  // out x in, row-major
+    std::vector<float> b;
+  };
+  std::vector<Layer> layers_;
+  int feature_dim_;
+};
+
+// Cosine of L2-normalised features; a query sample is renormalised after interpolation.
+class CosineSimilarity : public PairSimilarity {
+ public:
+  CosineSimilarity(std::shared_ptr<const PlanarImage> reference, std::shared_ptr<const PlanarImage> query);
+  Range SimilarityRange() const override { return Range::kSigned; }
+  int Margin() const override { return 0; }
+  const PlanarImage& QuerySource() const override { return *query_; }
+  void Compute(const TileRegion& r, const float* sampled, const uint8_t* valid,
+               float* out) const override;
+
+ private:
+  std::shared_ptr<const PlanarImage> reference_, query_;
+};
+
+// The MLP on (reference, query) features: the query's first-layer projections are what the
+// sweep samples; only the cells inside the envelope (TileRegion::needed) are evaluated.
+class MlpSimilarity : public PairSimilarity {
+ public:
+  MlpSimilarity(std::shared_ptr<const DecisionMlp> mlp, std::shared_ptr<const PlanarImage> reference_projection,
+                std::shared_ptr<const PlanarImage> query_projection);
+  Range SimilarityRange() const override { return Range::kUnit; }
+  int Margin() const override { return 0; }
+  const PlanarImage& QuerySource() const override { return *query_; }
+  void Compute(const TileRegion& r, const float* sampled, const uint8_t* valid,
+               float* out) const override;
+
+ private:
+  std::shared_ptr<const DecisionMlp> mlp_;
+  std::shared_ptr<const PlanarImage> reference_, query_;
+};
+
+// The similarity of each level for `dimkit match / stereo --similarity cosine|mlp`: NCC at the
+// levels coarser than 1 / learned_from_scale (the paper: learned features from R/4), learned
+// features at the others. Features (and MLP projections) are computed once per image and level,
+// never per hypothesis. `seconds`, when given, accumulates the time spent in the network.
+enum class LearnedKind { kCosine, kMlp };
+struct LearnedSetup {
+  std::shared_ptr<const FeatureNetwork> features;
+  std::shared_ptr<const DecisionMlp> mlp;  // for kMlp
+  LearnedKind kind = LearnedKind::kCosine;
+  int learned_from_scale = 4;              // 1 = every level learned
+  NccOptions ncc;                          // the coarser levels
+  bool progress = false;
+  double* seconds = nullptr;
+};
+std::function<std::unique_ptr<PairSimilarity>(int, const RasterF&, const RasterF&, int)>
+MakeLearnedFactory(const LearnedSetup& setup);
+
+}  // namespace dimkit::matching
