@@ -26,7 +26,7 @@ namespace {
 
 struct MatchArgs {
   std::string scene, ref, out, views, confidence, sidecar, depth_range;
-  std::string prior = "none", similarity = "ncc", model, aggregation = "mean";
+  std::string prior = "none", similarity = "ncc", model, aggregation = "mean", rotate = "auto";
   int window = 5;
   int learned_from = 4;
   double max_memory_gb = 0;
@@ -66,12 +66,11 @@ void RunMatch(MatchArgs& a, std::ostream& out, std::ostream& err) {
   a.selection.Check();
   DIMKIT_REQUIRE(a.prior == "none" || a.prior == "epipolar" || a.prior == "homography",
                  "--prior: expected epipolar, homography or none, got '", a.prior, "'");
-  DIMKIT_REQUIRE(a.prior == "none", "--prior ", a.prior,
-                 ": geometry priors are not built in this version of dimkit; use --prior none");
   double feature_seconds = 0;
   json model_json;
-  const matching::SimilarityFactory factory =
+  std::optional<matching::LearnedSetup> learned =
       LoadSimilarity(a.similarity, a.model, a.learned_from, a.options.ncc, &feature_seconds, &model_json);
+  const matching::Rotate rotate = matching::ParseRotate(a.rotate);
   const std::string ext = fs::path(a.out).extension().string();
   DIMKIT_REQUIRE(ext == ".tif" || ext == ".tiff" || ext == ".pfm", "--out ", a.out,
                  ": expected a .tif or .pfm file name");
@@ -183,6 +182,28 @@ void RunMatch(MatchArgs& a, std::ostream& out, std::ostream& err) {
       consistency_files.push_back(f);
     }
   }
+  // Geometry priors, one per query: they shape the learned features (NCC runs natively).
+  json priors_json = json::array();
+  if (a.prior != "none" && learned) {
+    const Image8 ref8 = a.prior == "homography" ? io::ReadGrey8(scene.images[ref].image_path) : Image8();
+    for (int i : chosen) {
+      const std::string pair = StrCat(a.ref, "-", scene.images[i].id);
+      std::shared_ptr<const matching::PairPrior> p;
+      if (a.prior == "epipolar")
+        p = matching::MakeEpipolarPrior(ref_cam, *cams[i], rotate, mid, pair);
+      else
+        p = matching::MakeHomographyPrior(ref8, ref_cam, io::ReadGrey8(scene.images[i].image_path), *cams[i],
+                                          rotate, mid, pair);
+      json pj = p->ToJson();
+      pj["query"] = scene.images[i].id;
+      priors_json.push_back(pj);
+      learned->priors.push_back(std::move(p));
+    }
+  } else if (a.prior != "none") {
+    err << "dimkit match: note: --prior " << a.prior
+        << " shapes learned features only; NCC is computed in the native geometry\n";
+  }
+  const matching::SimilarityFactory factory = learned ? matching::MakeLearnedFactory(*learned) : nullptr;
   const matching::Hypotheses finest =
       matching::MakeHypotheses(ref_cam, qcams, range.first, range.second, a.options.hypotheses);
   CheckMemory(matching::EstimateMatchBytes(ref_cam.Width(), ref_cam.Height(), int(chosen.size()),
@@ -233,7 +254,7 @@ void RunMatch(MatchArgs& a, std::ostream& out, std::ostream& err) {
   json j = {{"dimkit", "match"}, {"version", "0.1.0"},
             {"scene", fs::absolute(a.scene).string()}, {"reference", a.ref},
             {"value", unit}, {"output", fs::absolute(a.out).string()},
-            {"prior", a.prior}, {"similarity", a.similarity}, {"model", model_json},
+            {"prior", a.prior}, {"prior_pairs", priors_json}, {"similarity", a.similarity}, {"model", model_json},
             {"feature_seconds", feature_seconds},
             {"aggregation", matching::ToString(a.options.sweep.aggregation)},
             {"queries", chosen_ids}, {"view_candidates", views_json},
@@ -270,7 +291,8 @@ void SetupMatch(CLI::App* sub, std::ostream* out, std::ostream* err) {
                   "MIN,MAX depth (or height), metres (default: Lidar bounds, else SIFT matches)");
   sub->add_option("--step-px", a->options.hypotheses.step_px, "largest query-pixel motion per hypothesis step")->capture_default_str();
   sub->add_option("--max-hypotheses", a->options.hypotheses.max_hypotheses, "refuse ranges needing more")->capture_default_str();
-  sub->add_option("--prior", a->prior, "geometry prior: none (epipolar, homography: not built yet)")->capture_default_str();
+  sub->add_option("--prior", a->prior, "geometry prior of learned features: none | epipolar | homography")->capture_default_str();
+  sub->add_option("--rotate", a->rotate, "turn pairs so that parallax runs along rows: auto | 0 | 90")->capture_default_str();
   sub->add_option("--similarity", a->similarity, "ncc | cosine | mlp (learned: needs --model)")->capture_default_str();
   sub->add_option("--model", a->model, "model.json of a learned similarity (tools/models/convert_torchscript.py)");
   sub->add_option("--learned-from-level", a->learned_from, "learned similarity from level 1/N on (coarser: NCC)")->capture_default_str();

@@ -73,13 +73,14 @@ nlohmann::json LevelsJson(const matching::MatchResult& r) {
   return j;
 }
 
-matching::SimilarityFactory LoadSimilarity(const std::string& similarity, const std::string& model,
-                                           int learned_from_scale, const matching::NccOptions& ncc,
-                                           double* feature_seconds, nlohmann::json* model_json) {
+std::optional<matching::LearnedSetup> LoadSimilarity(const std::string& similarity,
+                                                     const std::string& model, int learned_from_scale,
+                                                     const matching::NccOptions& ncc,
+                                                     double* feature_seconds, nlohmann::json* model_json) {
   DIMKIT_REQUIRE(similarity == "ncc" || similarity == "cosine" || similarity == "mlp",
                  "--similarity: expected ncc, cosine or mlp, got '", similarity, "'");
   *model_json = nullptr;
-  if (similarity == "ncc") return nullptr;
+  if (similarity == "ncc") return std::nullopt;
   DIMKIT_REQUIRE(!model.empty(), "--similarity ", similarity,
                  " needs --model model.json (see docs/matching.md: converting the published MS-AFF)");
   DIMKIT_REQUIRE(std::filesystem::exists(model), "--model ", model, ": no such file");
@@ -110,7 +111,7 @@ matching::SimilarityFactory LoadSimilarity(const std::string& similarity, const 
                  {"features", features}, {"mlp", mlp_path}, {"feature_dim", spec.feature_dim},
                  {"tile", spec.tile}, {"overlap", spec.overlap},
                  {"learned_from_level", learned_from_scale}};
-  return matching::MakeLearnedFactory(setup);
+  return setup;
 }
 
 }  // namespace dimkit::apps

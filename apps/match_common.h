@@ -3,12 +3,14 @@
 #pragma once
 
 #include <cstdint>
+#include <optional>
 #include <iosfwd>
 #include <string>
 #include <vector>
 
 #include <nlohmann/json.hpp>
 
+#include "matching/learned.h"
 #include "matching/options.h"
 #include "matching/pyramid.h"
 
@@ -36,11 +38,12 @@ nlohmann::json LevelsJson(const matching::MatchResult& r);
 
 std::vector<std::string> SplitIds(const std::string& s);  // gt_command.cc
 
-// --similarity ncc | cosine | mlp with --model model.json: nullptr for ncc (the matcher's
-// default), else the learned factory, the model checked against its model.json before any work.
-// *model_json receives what the sidecar records.
-matching::SimilarityFactory LoadSimilarity(const std::string& similarity, const std::string& model,
-                                           int learned_from_scale, const matching::NccOptions& ncc,
-                                           double* feature_seconds, nlohmann::json* model_json);
+// --similarity ncc | cosine | mlp with --model model.json: nullopt for ncc (the matcher's
+// default), else the learned setup, the model checked against its model.json before any work
+// (matching::MakeLearnedFactory makes the factory). *model_json receives what the sidecar records.
+std::optional<matching::LearnedSetup> LoadSimilarity(const std::string& similarity,
+                                                     const std::string& model, int learned_from_scale,
+                                                     const matching::NccOptions& ncc,
+                                                     double* feature_seconds, nlohmann::json* model_json);
 
 }  // namespace dimkit::apps

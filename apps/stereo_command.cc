@@ -43,8 +43,9 @@ void RunStereo(StereoArgs& a, std::ostream& out, std::ostream& err) {
   FinishMatcherOptions(&a.options, a.aggregation, a.window);
   double feature_seconds = 0;
   json model_json;
-  const matching::SimilarityFactory factory =
+  const auto learned =
       LoadSimilarity(a.similarity, a.model, a.learned_from, a.options.ncc, &feature_seconds, &model_json);
+  const matching::SimilarityFactory factory = learned ? matching::MakeLearnedFactory(*learned) : nullptr;
   int dmin = 0, dmax = 0;
   {
     const size_t c = a.disparities.find(',');

@@ -5,6 +5,7 @@ dimkit_add_library(dimkit_matching
     geometry.cc
     learned.cc
     options.cc
+    priors.cc
     pyramid.cc
     sgm.cc
     similarity.cc
@@ -18,6 +19,8 @@ dimkit_add_library(dimkit_matching
     opencv_core
     opencv_features2d
     opencv_dnn
+    opencv_calib3d
+    opencv_imgproc
 )
 # sqrt without errno: otherwise every std::sqrt in the NCC kernel carries a branch for negative
 # input, and the loop stays scalar.

@@ -129,16 +129,18 @@ PlanarImage FeatureNetwork::Compute(const RasterF& image, bool normalise, Progre
         }
       if (progress) progress->Advance();
     }
-  if (normalise) {
-    const size_t plane = size_t(W) * H;
-    std::vector<float> norm(plane, 0.f);
-    for (int c = 0; c < C; ++c)
-      for (size_t i = 0; i < plane; ++i) norm[i] += f.data[c * plane + i] * f.data[c * plane + i];
-    for (float& n : norm) n = n > 0 ? 1.f / std::sqrt(n) : 0.f;
-    for (int c = 0; c < C; ++c)
-      for (size_t i = 0; i < plane; ++i) f.data[c * plane + i] *= norm[i];
-  }
+  if (normalise) NormalizeFeatures(&f);
   return f;
+}
+
+void NormalizeFeatures(PlanarImage* f) {
+  const size_t plane = size_t(f->width) * f->height;
+  std::vector<float> norm(plane, 0.f);
+  for (int c = 0; c < f->channels; ++c)
+    for (size_t i = 0; i < plane; ++i) norm[i] += f->data[c * plane + i] * f->data[c * plane + i];
+  for (float& n : norm) n = n > 0 ? 1.f / std::sqrt(n) : 0.f;  // NaN stays NaN
+  for (int c = 0; c < f->channels; ++c)
+    for (size_t i = 0; i < plane; ++i) f->data[c * plane + i] *= norm[i];
 }
 
 DecisionMlp::DecisionMlp(const std::string& onnx, int feature_dim, const std::string& where)
@@ -300,13 +302,13 @@ MakeLearnedFactory(const LearnedSetup& setup) {
   DIMKIT_REQUIRE(setup.learned_from_scale >= 1, "--learned-from-level: expected >= 1, got ", setup.learned_from_scale);
   // Per image (by address, within one match call): its features, or its MLP projection.
   struct Cache {
-    std::map<const RasterF*, std::shared_ptr<const PlanarImage>> features, projections;
+    std::map<std::pair<const RasterF*, int>, std::shared_ptr<const PlanarImage>> features, projections;
     const RasterF* ncc_ref = nullptr;
     std::shared_ptr<const NccReference> ncc_stats;
   };
   auto cache = std::make_shared<Cache>();
   return [setup, cache](int scale, const RasterF& ref, const RasterF& query,
-                        int) -> std::unique_ptr<PairSimilarity> {
+                        int q) -> std::unique_ptr<PairSimilarity> {
     if (scale > setup.learned_from_scale) {
       if (cache->ncc_ref != &ref) {
         cache->ncc_stats = std::make_shared<NccReference>(ref, setup.ncc);
@@ -314,30 +316,41 @@ MakeLearnedFactory(const LearnedSetup& setup) {
       }
       return std::make_unique<NccSimilarity>(ref, cache->ncc_stats, query, setup.ncc);
     }
-    auto features = [&](const RasterF* im) {
-      auto it = cache->features.find(im);
+    // Features of an image, native (key q = -1) or through pair q's prior.
+    const PairPrior* prior = q < int(setup.priors.size()) ? setup.priors[q].get() : nullptr;
+    auto features = [&](const RasterF* im, bool reference) {
+      const std::pair<const RasterF*, int> key{im, prior ? q : -1};
+      auto it = cache->features.find(key);
       if (it != cache->features.end()) return it->second;
       const auto t0 = std::chrono::steady_clock::now();
       const ModelSpec& spec = setup.features->Spec();
       const int inner = spec.tile - 2 * spec.overlap;
       Progress bar(StrCat("features 1/", scale), int64_t((im->Width() + inner - 1) / inner) * ((im->Height() + inner - 1) / inner),
                    setup.progress);
-      auto f = std::make_shared<const PlanarImage>(
-          setup.features->Compute(*im, setup.kind == LearnedKind::kCosine, &bar));
+      PlanarImage f;
+      if (prior) {
+        const AlignMaps maps = prior->Maps(scale, reference, im->Width(), im->Height());
+        f = FromAligned(setup.features->Compute(ToAligned(*im, maps), false, &bar), maps);
+      } else {
+        f = setup.features->Compute(*im, false, &bar);
+      }
+      if (setup.kind == LearnedKind::kCosine) NormalizeFeatures(&f);
       bar.Done();
       if (setup.seconds)
         *setup.seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-      cache->features[im] = f;
-      return f;
+      auto shared = std::make_shared<const PlanarImage>(std::move(f));
+      cache->features[key] = shared;
+      return shared;
     };
     if (setup.kind == LearnedKind::kCosine)
-      return std::make_unique<CosineSimilarity>(features(&ref), features(&query));
+      return std::make_unique<CosineSimilarity>(features(&ref, true), features(&query, false));
     auto projection = [&](const RasterF* im, bool reference) {
-      auto it = cache->projections.find(im);
+      const std::pair<const RasterF*, int> key{im, prior ? q : -1};
+      auto it = cache->projections.find(key);
       if (it != cache->projections.end()) return it->second;
-      auto p = std::make_shared<const PlanarImage>(reference ? setup.mlp->ProjectReference(*features(im))
-                                                             : setup.mlp->ProjectQuery(*features(im)));
-      cache->projections[im] = p;
+      auto p = std::make_shared<const PlanarImage>(reference ? setup.mlp->ProjectReference(*features(im, true))
+                                                             : setup.mlp->ProjectQuery(*features(im, false)));
+      cache->projections[key] = p;
       return p;
     };
     return std::make_unique<MlpSimilarity>(setup.mlp, projection(&ref, true), projection(&query, false));

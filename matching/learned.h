@@ -13,6 +13,7 @@
 
 #include "core/progress.h"
 #include "core/raster.h"
+#include "matching/priors.h"
 #include "matching/similarity.h"
 
 namespace dimkit::matching {
@@ -49,6 +50,9 @@ class FeatureNetwork {
   ModelSpec spec_;
   std::unique_ptr<Impl> impl_;
 };
+
+// Scales every pixel's feature vector to unit length (NaN vectors stay NaN).
+void NormalizeFeatures(PlanarImage* f);
 
 // The decision network as dense layers read from its ONNX file: y = W x + b, ReLU between
 // layers, a logit out; similarity = sigmoid(logit).
@@ -119,6 +123,9 @@ struct LearnedSetup {
   NccOptions ncc;                          // the coarser levels
   bool progress = false;
   double* seconds = nullptr;
+  // Per query (by index; empty = none): features of each pair computed in its aligned geometry
+  // and brought back (the reference's then differ per pair).
+  std::vector<std::shared_ptr<const PairPrior>> priors;
 };
 std::function<std::unique_ptr<PairSimilarity>(int, const RasterF&, const RasterF&, int)>
 MakeLearnedFactory(const LearnedSetup& setup);
