@@ -59,7 +59,9 @@ TEST(Priors, MapsInvertEachOther) {
   for (Rotate r : {Rotate::kNone, Rotate::kQuarter}) {
     auto prior = MakeEpipolarPrior(ref, sim::NadirPinhole(200, 150, 300, 15, 100, -0.05), r, 100, "a-b");
     const AlignMaps m = prior->Maps(1, true, 200, 150);
-    if (r == Rotate::kQuarter) EXPECT_EQ(m.to_x.Width(), 150);
+    if (r == Rotate::kQuarter) {
+      EXPECT_EQ(m.to_x.Width(), 150);
+    }
     PlanarImage aligned = PlanarImage::FromRaster(ToAligned(im, m));
     const PlanarImage back = FromAligned(aligned, m);
     double sum = 0;
