@@ -85,8 +85,8 @@ FeatureNetwork::FeatureNetwork(const ModelSpec& spec, const std::string& onnx, c
 FeatureNetwork::~FeatureNetwork() = default;
 
 PlanarImage FeatureNetwork::ComputeTile(const RasterF& tile) const {
-  DIMKIT_CHECK(tile.Width() == spec_.tile && tile.Height() == spec_.tile);
-  const int T = spec_.tile, shape[4] = {1, 1, T, T};
+  DIMKIT_CHECK(tile.Width() == tile.Height() && tile.Width() % spec_.pad_multiple == 0);
+  const int T = tile.Width(), shape[4] = {1, 1, T, T};
   cv::Mat in(4, shape, CV_32F);
   float* p = in.ptr<float>();
   for (size_t i = 0; i < tile.Size(); ++i)
@@ -101,7 +101,11 @@ PlanarImage FeatureNetwork::ComputeTile(const RasterF& tile) const {
 }
 
 PlanarImage FeatureNetwork::Compute(const RasterF& image, bool normalise, Progress* progress) const {
-  const int W = image.Width(), H = image.Height(), T = spec_.tile, o = spec_.overlap, C = spec_.feature_dim;
+  const int W = image.Width(), H = image.Height(), o = spec_.overlap, C = spec_.feature_dim;
+  // The graph is fully convolutional: an image smaller than a tile (the coarser levels) runs in
+  // a smaller square tile instead of a mostly mirrored one.
+  const int m = spec_.pad_multiple;
+  const int T = std::min(spec_.tile, ((std::max(W, H) + 2 * o + m - 1) / m) * m);
   const int inner = T - 2 * o;  // pixels kept per tile and axis
   PlanarImage f;
   f.width = W;

@@ -41,7 +41,8 @@ class FeatureNetwork {
   // discarded on inner sides, the image mirrored at its border. Channel-planar. With `normalise`,
   // every pixel's vector has unit length (for cosine).
   PlanarImage Compute(const RasterF& image, bool normalise, Progress* progress = nullptr) const;
-  // One tile exactly as the graph sees it (tile x tile input, no mirroring): for the tests.
+  // One square tile exactly as the graph sees it (side a multiple of pad_multiple, no
+  // mirroring). Compute uses tiles of spec.tile, smaller for images that fit in less.
   PlanarImage ComputeTile(const RasterF& tile) const;
   const ModelSpec& Spec() const { return spec_; }
 

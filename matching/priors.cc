@@ -116,7 +116,7 @@ class EpipolarPrior : public PairPrior {
     cv::eigen2cv(R, Rc);
     cv::eigen2cv(T, Tc);
     cv::stereoRectify(k(a), d(a), k(b), d(b), cv::Size(a.Width(), a.Height()), Rc, Tc, R1, R2, P1, P2, Q,
-                      cv::CALIB_ZERO_DISPARITY, 0);
+                      cv::CALIB_ZERO_DISPARITY, 1);  // alpha 1: every native pixel stays in the rectified image
     const PinholeCamera& cam = reference ? a : b;
     const cv::Mat Rr = reference ? R1 : R2, Pr = reference ? P1 : P2;
     DIMKIT_CHECK(cam.Width() == w && cam.Height() == h);

@@ -84,9 +84,52 @@ __attribute__((target("avx2,fma"))) void SampleBilinear1Avx2(
 
 }  // namespace
 
+// Many channels at the same positions (learned features): the offsets and weights once, then
+// one gather-and-blend pass per channel.
+DIMKIT_SIMD_CLONES
+static void SampleChannels(const float* __restrict data, size_t plane, int channels, int W, int H,
+                    const float* __restrict mu, const float* __restrict mv, int n,
+                    float* __restrict out, uint8_t* __restrict valid) {
+  thread_local std::vector<int32_t> offset;
+  thread_local std::vector<float> wx, wy;
+  offset.resize(n);
+  wx.resize(n);
+  wy.resize(n);
+  const float umax = static_cast<float>(W - 1), vmax = static_cast<float>(H - 1);
+  const int xm = std::max(0, W - 2), ym = std::max(0, H - 2);
+  for (int i = 0; i < n; ++i) {
+    const float u = mu[i], v = mv[i];
+    const bool ok = (u >= 0.f) & (u <= umax) & (v >= 0.f) & (v <= vmax);
+    const float uc = ok ? u : 0.f, vc = ok ? v : 0.f;
+    const int ix = std::min(static_cast<int>(uc), xm), iy = std::min(static_cast<int>(vc), ym);
+    offset[i] = iy * W + ix;
+    wx[i] = ok ? uc - ix : 0.f;
+    wy[i] = ok ? vc - iy : 0.f;
+    valid[i] = ok;
+  }
+  const int dx = W > 1 ? 1 : 0, dy = H > 1 ? W : 0;
+  const int32_t* __restrict o = offset.data();
+  const float* __restrict fx = wx.data();
+  const float* __restrict fy = wy.data();
+  for (int c = 0; c < channels; ++c) {
+    const float* __restrict p = data + c * plane;
+    float* __restrict dst = out + size_t(c) * n;
+    for (int i = 0; i < n; ++i) {
+      const float p00 = p[o[i]], p01 = p[o[i] + dx], p10 = p[o[i] + dy], p11 = p[o[i] + dy + dx];
+      const float top = p00 + fx[i] * (p01 - p00), bot = p10 + fx[i] * (p11 - p10);
+      dst[i] = valid[i] ? top + fy[i] * (bot - top) : 0.f;
+    }
+  }
+}
+
 void SampleBilinear(const PlanarImage& src, const float* mu, const float* mv, size_t n,
                     float* out, uint8_t* valid) {
   const size_t plane = static_cast<size_t>(src.width) * src.height;
+  if (src.channels > 1) {
+    SampleChannels(src.data.data(), plane, src.channels, src.width, src.height, mu, mv,
+                   static_cast<int>(n), out, valid);
+    return;
+  }
   for (int c = 0; c < src.channels; ++c)
 #if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
     if (kHasAvx2)
