@@ -147,22 +147,19 @@ void NccTile(const TileRegion& t, const float* q, const uint8_t* valid, const Ra
   const float nan = std::numeric_limits<float>::quiet_NaN();
   for (int y = 0; y < t.h; ++y) {
     const int want_hi = std::min(rh, cy0 + y + r + 1), want_lo = std::max(0, cy0 + y - r);
-    for (; hi < want_hi; ++hi) {
-      const size_t o = size_t(hi) * w;
+    // A row enters (sign 1) or leaves (sign -1) the window; times +-1 is exact in float.
+    auto slide = [&](int row, float sign) {
+      const size_t o = size_t(row) * w;
       const float* __restrict a1 = h1 + o;
       const float* __restrict a2 = h2 + o;
       const float* __restrict a3 = h3 + o;
       const float* __restrict a4 = h4 + o;
-      for (int x = 0; x < w; ++x) { v1[x] += a1[x]; v2[x] += a2[x]; v3[x] += a3[x]; v4[x] += a4[x]; }
-    }
-    for (; lo < want_lo; ++lo) {
-      const size_t o = size_t(lo) * w;
-      const float* __restrict a1 = h1 + o;
-      const float* __restrict a2 = h2 + o;
-      const float* __restrict a3 = h3 + o;
-      const float* __restrict a4 = h4 + o;
-      for (int x = 0; x < w; ++x) { v1[x] -= a1[x]; v2[x] -= a2[x]; v3[x] -= a3[x]; v4[x] -= a4[x]; }
-    }
+      for (int x = 0; x < w; ++x) {
+        v1[x] += sign * a1[x]; v2[x] += sign * a2[x]; v3[x] += sign * a3[x]; v4[x] += sign * a4[x];
+      }
+    };
+    for (; hi < want_hi; ++hi) slide(hi, 1.f);
+    for (; lo < want_lo; ++lo) slide(lo, -1.f);
     const float* __restrict n = n_.Row(t.y0 + y) + t.x0;
     const float* __restrict sr = sum_.Row(t.y0 + y) + t.x0;
     const float* __restrict dr = dev2_.Row(t.y0 + y) + t.x0;

@@ -166,19 +166,15 @@ TEST(PlaneSweep, VolumeEqualsNaiveOverAnEnvelope) {
   }
 }
 
-}  // namespace
-}  // namespace dimkit::matching
-
-namespace dimkit::matching {
-namespace {
+PlanarImage RandomPlanar(int w, int h, int channels, unsigned seed) {
+  std::mt19937 rng(seed);
+  PlanarImage p{w, h, channels, {}};
+  for (int i = 0; i < w * h * channels; ++i) p.data.push_back(float(rng() % 1792) / 7);
+  return p;
+}
 
 TEST(PairWarp, IntegerShiftCopiesWhatBilinearSamplingGives) {
-  std::mt19937 rng(9);
-  PlanarImage src;
-  src.width = 23;
-  src.height = 11;
-  src.channels = 2;
-  for (int i = 0; i < 2 * 23 * 11; ++i) src.data.push_back(float(rng() % 1000) / 7);
+  const PlanarImage src = RandomPlanar(23, 11, 2, 9);
   const PairWarp shift = PairWarp::Shift();
   for (int d : {-30, -5, 0, 3, 22, 40}) {
     const int x0 = 2, y0 = -1, w = 19, h = 13;  // the region may leave the image
@@ -196,45 +192,42 @@ TEST(PairWarp, IntegerShiftCopiesWhatBilinearSamplingGives) {
   EXPECT_FALSE(shift.SampleIntegerShift(src, 0.5, 0, 0, 2, 1, a.data(), va.data()));
 }
 
-}  // namespace
-}  // namespace dimkit::matching
-
-namespace dimkit::matching {
-namespace {
-
-// The sampler (AVX2 gathers where the CPU has them, else the scalar loop) against a plain
-// bilinear formula, positions inside, on the border, outside and NaN, counts not multiple of 8.
+// The sampler (AVX2 gathers where the CPU has them, else the scalar loop; one pass of offsets
+// for several channels) against a plain bilinear formula, positions inside, on the border,
+// outside and NaN, counts not multiple of 8.
 TEST(SampleBilinear, EqualsPlainBilinear) {
   std::mt19937 rng(21);
-  PlanarImage src;
-  src.width = 17;
-  src.height = 13;
-  src.channels = 1;
-  for (int i = 0; i < 17 * 13; ++i) src.data.push_back(float(rng() % 256));
   std::uniform_real_distribution<float> pos(-2, 18);
-  for (int n : {1, 7, 8, 9, 31, 100}) {
-    std::vector<float> mu(n), mv(n), out(n);
-    std::vector<uint8_t> valid(n);
-    for (int i = 0; i < n; ++i) {
-      mu[i] = pos(rng);
-      mv[i] = pos(rng) * 0.7f;
-      if (i % 11 == 3) mu[i] = 16;  // the last column exactly
-      if (i % 13 == 5) mv[i] = NAN;
-    }
-    SampleBilinear(src, mu.data(), mv.data(), n, out.data(), valid.data());
-    for (int i = 0; i < n; ++i) {
-      const bool inside = mu[i] >= 0 && mu[i] <= 16 && mv[i] >= 0 && mv[i] <= 12;
-      ASSERT_EQ(valid[i], inside ? 1 : 0) << i;
-      if (!inside) {
-        EXPECT_EQ(out[i], 0.f);
-        continue;
+  for (int channels : {1, 3}) {
+    const PlanarImage src = RandomPlanar(17, 13, channels, 21 + channels);
+    const size_t plane = 17 * 13;
+    for (int n : {1, 7, 8, 9, 31, 100}) {
+      std::vector<float> mu(n), mv(n), out(size_t(n) * channels);
+      std::vector<uint8_t> valid(n);
+      for (int i = 0; i < n; ++i) {
+        mu[i] = pos(rng);
+        mv[i] = pos(rng) * 0.7f;
+        if (i % 11 == 3) mu[i] = 16;  // the last column exactly
+        if (i % 13 == 5) mv[i] = NAN;
       }
-      const int x = std::min(int(mu[i]), 15), y = std::min(int(mv[i]), 11);
-      const double fx = mu[i] - x, fy = mv[i] - y;
-      auto at = [&](int a, int b) { return double(src.data[b * 17 + a]); };
-      const double want = (1 - fy) * ((1 - fx) * at(x, y) + fx * at(x + 1, y)) +
-                          fy * ((1 - fx) * at(x, y + 1) + fx * at(x + 1, y + 1));
-      EXPECT_NEAR(out[i], want, 1e-3) << i;
+      SampleBilinear(src, mu.data(), mv.data(), n, out.data(), valid.data());
+      for (int i = 0; i < n; ++i) {
+        const bool inside = mu[i] >= 0 && mu[i] <= 16 && mv[i] >= 0 && mv[i] <= 12;
+        ASSERT_EQ(valid[i], inside ? 1 : 0) << i;
+        for (int c = 0; c < channels; ++c) {
+          const float got = out[size_t(c) * n + i];
+          if (!inside) {
+            EXPECT_EQ(got, 0.f);
+            continue;
+          }
+          const int x = std::min(int(mu[i]), 15), y = std::min(int(mv[i]), 11);
+          const double fx = mu[i] - x, fy = mv[i] - y;
+          auto at = [&](int a, int b) { return double(src.data[c * plane + b * 17 + a]); };
+          const double want = (1 - fy) * ((1 - fx) * at(x, y) + fx * at(x + 1, y)) +
+                              fy * ((1 - fx) * at(x, y + 1) + fx * at(x + 1, y + 1));
+          EXPECT_NEAR(got, want, 1e-3) << i << " channel " << c;
+        }
+      }
     }
   }
 }
