@@ -37,19 +37,6 @@ struct MatchArgs {
   std::string bh = "0.05,0.6";
 };
 
-std::pair<double, double> ParsePair(const std::string& s, const std::string& flag) {
-  const size_t comma = s.find(',');
-  try {
-    DIMKIT_REQUIRE(comma != std::string::npos, "");
-    size_t a = 0, b = 0;
-    const double x = std::stod(s.substr(0, comma), &a), y = std::stod(s.substr(comma + 1), &b);
-    DIMKIT_REQUIRE(a == comma && b == s.size() - comma - 1, "");
-    return {x, y};
-  } catch (const std::exception&) {
-    throw InputError(StrCat(flag, ": expected MIN,MAX, got '", s, "'"));
-  }
-}
-
 // The world box of the scene's Lidar (robust z percentiles: header bounds hold the outliers).
 std::optional<std::pair<Eigen::Vector3d, Eigen::Vector3d>> LidarBox(const Scene& scene) {
   if (scene.lidar.empty()) return std::nullopt;
@@ -62,7 +49,7 @@ std::optional<std::pair<Eigen::Vector3d, Eigen::Vector3d>> LidarBox(const Scene&
 void RunMatch(MatchArgs& a, std::ostream& out, std::ostream& err) {
   const auto t_start = std::chrono::steady_clock::now();
   FinishMatcherOptions(&a.options, a.aggregation, a.window);
-  std::tie(a.selection.min_base_to_height, a.selection.max_base_to_height) = ParsePair(a.bh, "--bh");
+  std::tie(a.selection.min_base_to_height, a.selection.max_base_to_height) = ParseMinMax(a.bh, "--bh");
   a.selection.Check();
   DIMKIT_REQUIRE(a.prior == "none" || a.prior == "epipolar" || a.prior == "homography",
                  "--prior: expected epipolar, homography or none, got '", a.prior, "'");
@@ -108,7 +95,7 @@ void RunMatch(MatchArgs& a, std::ostream& out, std::ostream& err) {
     DIMKIT_REQUIRE(!explicit_views->empty(), "--views: no image id given");
   }
   if (!a.depth_range.empty()) {
-    range = ParsePair(a.depth_range, "--depth-range");
+    range = ParseMinMax(a.depth_range, "--depth-range");
     range_source = "--depth-range";
   } else if (auto box = LidarBox(scene); box && matching::ValueRangeFromBox(ref_cam, box->first, box->second)) {
     range = *matching::ValueRangeFromBox(ref_cam, box->first, box->second);
@@ -211,15 +198,9 @@ void RunMatch(MatchArgs& a, std::ostream& out, std::ostream& err) {
               a.max_memory_gb, StrCat("matching ", a.ref, " with ", chosen.size(), " queries"));
 
   // The work.
-  const RasterF ref_img = io::ReadGreyImage(scene.images[ref].image_path);
-  const double scale = io::ReadRasterInfo(scene.images[ref].image_path).type == "UInt16" ? 255.0 / 65535 : 1.0;
-  auto to8 = [&](RasterF r) {
-    if (scale != 1.0) for (float& v : r.Vector()) v = static_cast<float>(v * scale);
-    return r;
-  };
-  const RasterF ref8 = to8(ref_img);
+  const RasterF ref8 = ReadGreyAs8Bit(scene.images[ref].image_path);
   std::vector<RasterF> qimgs;
-  for (int i : chosen) qimgs.push_back(to8(io::ReadGreyImage(scene.images[i].image_path)));
+  for (int i : chosen) qimgs.push_back(ReadGreyAs8Bit(scene.images[i].image_path));
   std::vector<matching::View> qviews;
   for (size_t k = 0; k < chosen.size(); ++k) qviews.push_back({&qimgs[k], cams[chosen[k]].get()});
   const matching::MatchResult r = matching::MatchMultiView(
@@ -293,9 +274,7 @@ void SetupMatch(CLI::App* sub, std::ostream* out, std::ostream* err) {
   sub->add_option("--max-hypotheses", a->options.hypotheses.max_hypotheses, "refuse ranges needing more")->capture_default_str();
   sub->add_option("--prior", a->prior, "geometry prior of learned features: none | epipolar | homography")->capture_default_str();
   sub->add_option("--rotate", a->rotate, "turn pairs so that parallax runs along rows: auto | 0 | 90")->capture_default_str();
-  sub->add_option("--similarity", a->similarity, "ncc | cosine | mlp (learned: needs --model)")->capture_default_str();
-  sub->add_option("--model", a->model, "model.json of a learned similarity (tools/models/convert_torchscript.py)");
-  sub->add_option("--learned-from-level", a->learned_from, "learned similarity from level 1/N on (coarser: NCC)")->capture_default_str();
+  AddSimilarityFlags(sub, &a->similarity, &a->model, &a->learned_from);
   sub->add_option("--confidence", a->confidence, "also write the SGM confidence raster here");
   sub->add_option("--sidecar", a->sidecar, "JSON sidecar (default: --out with .json)");
   sub->add_option("--max-memory", a->max_memory_gb, "GB; refuse a match estimated above (0 = 80 % of RAM)")->capture_default_str();

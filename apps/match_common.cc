@@ -11,6 +11,7 @@
 #include "core/error.h"
 #include "core/progress.h"
 #include "io/atomic_file.h"
+#include "io/raster_io.h"
 #include "io/scene_io.h"
 #include "matching/learned.h"
 
@@ -34,6 +35,33 @@ void AddMatcherFlags(CLI::App* sub, matching::MatchOptions* o, std::string* aggr
   sub->add_option("--min-side", o->pyramid.min_side, "fewer levels if the coarsest short side would be smaller")->capture_default_str();
   sub->add_option("--envelope-steps", o->pyramid.envelope_steps, "a: envelope dilation, hypothesis steps")->capture_default_str();
   sub->add_option("--envelope-radius", o->pyramid.envelope_radius, "p: envelope neighbourhood radius, coarse pixels")->capture_default_str();
+}
+
+void AddSimilarityFlags(CLI::App* sub, std::string* similarity, std::string* model, int* learned_from) {
+  sub->add_option("--similarity", *similarity, "ncc | cosine | mlp (learned: needs --model)")->capture_default_str();
+  sub->add_option("--model", *model, "model.json of a learned similarity (tools/models/convert_torchscript.py)");
+  sub->add_option("--learned-from-level", *learned_from, "learned similarity from level 1/N on (coarser: NCC)")->capture_default_str();
+}
+
+RasterF ReadGreyAs8Bit(const std::string& path) {
+  DIMKIT_REQUIRE(std::filesystem::exists(path), path, ": no such file");
+  RasterF r = io::ReadGreyImage(path);
+  if (io::ReadRasterInfo(path).type == "UInt16")
+    for (float& v : r.Vector()) v = static_cast<float>(v * 255.0 / 65535);
+  return r;
+}
+
+std::pair<double, double> ParseMinMax(const std::string& s, const std::string& flag) {
+  const size_t comma = s.find(',');
+  try {
+    DIMKIT_REQUIRE(comma != std::string::npos, "");
+    size_t a = 0, b = 0;
+    const double x = std::stod(s.substr(0, comma), &a), y = std::stod(s.substr(comma + 1), &b);
+    DIMKIT_REQUIRE(a == comma && b == s.size() - comma - 1, "");
+    return {x, y};
+  } catch (const std::exception&) {
+    throw InputError(StrCat(flag, ": expected MIN,MAX, got '", s, "'"));
+  }
 }
 
 void FinishMatcherOptions(matching::MatchOptions* o, const std::string& aggregation, int window) {

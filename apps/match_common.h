@@ -4,6 +4,7 @@
 
 #include <cstdint>
 #include <optional>
+#include <utility>
 #include <iosfwd>
 #include <string>
 #include <vector>
@@ -12,6 +13,7 @@
 
 #include "matching/learned.h"
 #include "matching/options.h"
+#include "core/raster.h"
 #include "matching/pyramid.h"
 
 namespace CLI {
@@ -23,6 +25,16 @@ namespace dimkit::apps {
 // Flags of MatchOptions (similarity, SGM, pyramid); `aggregation` receives --aggregation's text.
 void AddMatcherFlags(CLI::App* sub, matching::MatchOptions* o, std::string* aggregation,
                      int* window);
+// --similarity, --model, --learned-from-level (the same in match and stereo).
+void AddSimilarityFlags(CLI::App* sub, std::string* similarity, std::string* model, int* learned_from);
+
+// A grey image on the 8-bit scale the matcher's thresholds assume (16-bit images scaled by
+// 255 / 65535, each by its own type); InputError when the file does not exist.
+RasterF ReadGreyAs8Bit(const std::string& path);
+
+// "MIN,MAX" of a flag; InputError naming the flag otherwise.
+std::pair<double, double> ParseMinMax(const std::string& s, const std::string& flag);
+
 // Applies --window and --aggregation to the options and checks them.
 void FinishMatcherOptions(matching::MatchOptions* o, const std::string& aggregation, int window);
 

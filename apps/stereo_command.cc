@@ -1,5 +1,6 @@
 // dimkit stereo --left L --right R --out DISP.tif --disparities MIN,MAX
 #include <chrono>
+#include <cmath>
 #include <filesystem>
 #include <iomanip>
 
@@ -30,14 +31,6 @@ struct StereoArgs {
   matching::MatchOptions options;
 };
 
-RasterF ReadGreyAs8Bit(const std::string& path) {
-  DIMKIT_REQUIRE(fs::exists(path), path, ": no such file");
-  RasterF r = io::ReadGreyImage(path);
-  if (io::ReadRasterInfo(path).type == "UInt16")
-    for (float& v : r.Vector()) v = static_cast<float>(v * 255.0 / 65535);
-  return r;
-}
-
 void RunStereo(StereoArgs& a, std::ostream& out, std::ostream& err) {
   const auto t0 = std::chrono::steady_clock::now();
   FinishMatcherOptions(&a.options, a.aggregation, a.window);
@@ -46,19 +39,10 @@ void RunStereo(StereoArgs& a, std::ostream& out, std::ostream& err) {
   const auto learned =
       LoadSimilarity(a.similarity, a.model, a.learned_from, a.options.ncc, &feature_seconds, &model_json);
   const matching::SimilarityFactory factory = learned ? matching::MakeLearnedFactory(*learned) : nullptr;
-  int dmin = 0, dmax = 0;
-  {
-    const size_t c = a.disparities.find(',');
-    try {
-      DIMKIT_REQUIRE(c != std::string::npos, "");
-      size_t u = 0, v = 0;
-      dmin = std::stoi(a.disparities.substr(0, c), &u);
-      dmax = std::stoi(a.disparities.substr(c + 1), &v);
-      DIMKIT_REQUIRE(u == c && v == a.disparities.size() - c - 1, "");
-    } catch (const std::exception&) {
-      throw InputError(StrCat("--disparities: expected MIN,MAX integers, got '", a.disparities, "'"));
-    }
-  }
+  const auto [lo, hi] = ParseMinMax(a.disparities, "--disparities");
+  DIMKIT_REQUIRE(lo == std::floor(lo) && hi == std::floor(hi) && std::fabs(lo) < 1e6 && std::fabs(hi) < 1e6,
+                 "--disparities: expected MIN,MAX integers, got '", a.disparities, "'");
+  const int dmin = static_cast<int>(lo), dmax = static_cast<int>(hi);
   DIMKIT_REQUIRE(dmin <= dmax, "--disparities: empty or inverted range ", dmin, ",", dmax);
   const std::string ext = fs::path(a.out).extension().string();
   DIMKIT_REQUIRE(ext == ".tif" || ext == ".tiff" || ext == ".pfm", "--out ", a.out,
@@ -103,9 +87,7 @@ void SetupStereo(CLI::App* sub, std::ostream* out, std::ostream* err) {
   sub->add_option("--right", a->right, "right image, same size")->required();
   sub->add_option("--out", a->out, "left-image disparities, float32 .tif or .pfm, NaN = none")->required();
   sub->add_option("--disparities", a->disparities, "MIN,MAX: left (u, v) matches right (u - d, v)")->required();
-  sub->add_option("--similarity", a->similarity, "ncc | cosine | mlp (learned: needs --model)")->capture_default_str();
-  sub->add_option("--model", a->model, "model.json of a learned similarity (tools/models/convert_torchscript.py)");
-  sub->add_option("--learned-from-level", a->learned_from, "learned similarity from level 1/N on (coarser: NCC)")->capture_default_str();
+  AddSimilarityFlags(sub, &a->similarity, &a->model, &a->learned_from);
   sub->add_option("--confidence", a->confidence, "also write the SGM confidence raster here");
   sub->add_option("--sidecar", a->sidecar, "JSON sidecar (default: --out with .json)");
   sub->add_option("--lr-tolerance", a->options.lr_tolerance, "left-right check, pixels (< 0 = off)")->capture_default_str();

@@ -11,6 +11,7 @@
 
 #include "core/error.h"
 #include "matching/geometry.h"
+#include "matching/sift.h"
 #include "matching/sweep.h"
 
 namespace dimkit::matching {
@@ -190,25 +191,8 @@ std::unique_ptr<PairPrior> MakeHomographyPrior(const Image8& ref_image, const Ca
                                                const Image8& query_image, const Camera& query,
                                                Rotate rotate, double value, const std::string& pair,
                                                int min_inliers) {
-  auto to_mat = [](const Image8& im) {
-    return cv::Mat(im.Height(), im.Width(), CV_8U, const_cast<uint8_t*>(im.Data())).clone();
-  };
-  cv::Ptr<cv::SIFT> sift = cv::SIFT::create(0, 3, 0.01);
-  std::vector<cv::KeyPoint> ka, kb;
-  cv::Mat da, db;
-  sift->detectAndCompute(to_mat(ref_image), cv::noArray(), ka, da);
-  sift->detectAndCompute(to_mat(query_image), cv::noArray(), kb, db);
   std::vector<cv::Point2f> pr, pq;
-  if (!da.empty() && !db.empty()) {
-    cv::BFMatcher matcher(cv::NORM_L2);
-    std::vector<std::vector<cv::DMatch>> knn;
-    matcher.knnMatch(db, da, knn, 2);
-    for (const auto& m : knn)
-      if (m.size() == 2 && m[0].distance < 0.75f * m[1].distance) {
-        pq.push_back(kb[m[0].queryIdx].pt);
-        pr.push_back(ka[m[0].trainIdx].pt);
-      }
-  }
+  RatioMatches(DetectSift(ref_image), DetectSift(query_image), &pr, &pq);
   DIMKIT_REQUIRE(int(pq.size()) >= min_inliers, "--prior homography: pair ", pair, ": only ", pq.size(),
                  " SIFT matches pass the ratio test (need ", min_inliers, ")");
   cv::Mat inl;

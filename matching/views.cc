@@ -8,6 +8,7 @@
 #include <opencv2/features2d.hpp>
 
 #include "core/error.h"
+#include "matching/sift.h"
 
 namespace dimkit::matching {
 namespace {
@@ -146,32 +147,38 @@ std::optional<std::pair<double, double>> ValueRangeFromBox(const Camera& ref,
   return std::make_pair(a, b);
 }
 
+SiftFeatures DetectSift(const Image8& image) {
+  const cv::Mat m(image.Height(), image.Width(), CV_8U, const_cast<uint8_t*>(image.Data()));
+  SiftFeatures f;
+  cv::SIFT::create(0, 3, 0.01)->detectAndCompute(m, cv::noArray(), f.keypoints, f.descriptors);
+  return f;
+}
+
+void RatioMatches(const SiftFeatures& a, const SiftFeatures& b, std::vector<cv::Point2f>* pa,
+                  std::vector<cv::Point2f>* pb) {
+  if (a.descriptors.empty() || b.descriptors.empty()) return;
+  std::vector<std::vector<cv::DMatch>> knn;
+  cv::BFMatcher(cv::NORM_L2).knnMatch(a.descriptors, b.descriptors, knn, 2);
+  for (const auto& m : knn)
+    if (m.size() == 2 && m[0].distance < 0.75f * m[1].distance) {
+      pa->push_back(a.keypoints[m[0].queryIdx].pt);
+      pb->push_back(b.keypoints[m[0].trainIdx].pt);
+    }
+}
+
 std::pair<double, double> ValueRangeFromMatches(const MatchView& ref,
                                                 const std::vector<MatchView>& queries,
                                                 const std::string& what, int* matches) {
-  auto to_mat = [](const Image8& im) {
-    return cv::Mat(im.Height(), im.Width(), CV_8U, const_cast<uint8_t*>(im.Data())).clone();
-  };
-  // All features, low contrast threshold: aerial images have large weakly textured areas.
-  cv::Ptr<cv::SIFT> sift = cv::SIFT::create(0, 3, 0.01);
-  std::vector<cv::KeyPoint> ka;
-  cv::Mat da;
-  sift->detectAndCompute(to_mat(*ref.image), cv::noArray(), ka, da);
+  const SiftFeatures fa = DetectSift(*ref.image);
   const Camera& rc = *ref.camera;
   std::vector<double> values;
   for (const MatchView& q : queries) {
-    std::vector<cv::KeyPoint> kb;
-    cv::Mat db;
-    sift->detectAndCompute(to_mat(*q.image), cv::noArray(), kb, db);
-    if (da.empty() || db.empty()) continue;
-    cv::BFMatcher matcher(cv::NORM_L2);
-    std::vector<std::vector<cv::DMatch>> knn;
-    matcher.knnMatch(da, db, knn, 2);
+    std::vector<cv::Point2f> pas, pbs;
+    RatioMatches(fa, DetectSift(*q.image), &pas, &pbs);
     // Any value on a line of sight serves as its origin.
     const double va = rc.ValueIsHeight() ? 0.0 : 10.0, vb = q.camera->ValueIsHeight() ? 0.0 : 10.0;
-    for (const auto& m : knn) {
-      if (m.size() < 2 || m[0].distance > 0.75f * m[1].distance) continue;
-      const cv::Point2f pa = ka[m[0].queryIdx].pt, pb = kb[m[0].trainIdx].pt;
+    for (size_t k = 0; k < pas.size(); ++k) {
+      const cv::Point2f pa = pas[k], pb = pbs[k];
       Eigen::Vector3d oa, dA, ob, dB;
       if (!LineOfSight(rc, pa.x, pa.y, va, &oa, &dA) || !LineOfSight(*q.camera, pb.x, pb.y, vb, &ob, &dB))
         continue;
