@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <atomic>
 #include <map>
 
 #include <Eigen/Core>
@@ -169,44 +170,47 @@ DecisionMlp::DecisionMlp(const std::string& onnx, int feature_dim, const std::st
     else layer.b.assign(layer.out, 0.f);
     layers_.push_back(std::move(layer));
   }
+  CheckLayers(where);
+}
+
+DecisionMlp::DecisionMlp(std::vector<Layer> layers, int feature_dim)
+    : layers_(std::move(layers)), feature_dim_(feature_dim) {
+  CheckLayers("the MLP");
+}
+
+void DecisionMlp::CheckLayers(const std::string& where) const {
   DIMKIT_REQUIRE(!layers_.empty(), where, ": no dense layer found (expected the MLP decision network)");
-  DIMKIT_REQUIRE(layers_.front().in == 2 * feature_dim, where, ": the MLP takes ", layers_.front().in,
+  DIMKIT_REQUIRE(layers_.front().in == 2 * feature_dim_, where, ": the MLP takes ", layers_.front().in,
                  " inputs, made for ", layers_.front().in / 2, "-dimensional features, but the features are ",
-                 feature_dim, "-dimensional");
+                 feature_dim_, "-dimensional");
   for (size_t i = 1; i < layers_.size(); ++i)
     DIMKIT_REQUIRE(layers_[i].in == layers_[i - 1].out, where, ": dense layers ", i - 1, " and ", i, " do not chain");
   DIMKIT_REQUIRE(layers_.back().out == 1, where, ": the MLP's last layer gives ", layers_.back().out,
                  " values; expected one logit");
+  for (const Layer& l : layers_)
+    DIMKIT_CHECK(l.w.size() == size_t(l.in) * l.out && l.b.size() == size_t(l.out));
 }
 
 namespace {
 using MatrixRM = Eigen::Matrix<float, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
 }
 
-PlanarImage DecisionMlp::ProjectReference(const PlanarImage& f) const {
-  DIMKIT_CHECK(f.channels == feature_dim_);
+void DecisionMlp::ReferenceHalf(const float* f, int n, int ld, float* out) const {
   const Layer& l = layers_.front();
-  const size_t n = size_t(f.width) * f.height;
-  PlanarImage p{f.width, f.height, l.out, std::vector<float>(size_t(l.out) * n)};
-  // W_R is the first feature_dim columns of W1: (out x C) times (C x n) planes.
+  // W_R is the first feature_dim columns of W1.
   Eigen::Map<const MatrixRM, 0, Eigen::OuterStride<>> wr(l.w.data(), l.out, feature_dim_, Eigen::OuterStride<>(l.in));
-  Eigen::Map<const MatrixRM> fm(f.data.data(), feature_dim_, n);
-  Eigen::Map<MatrixRM> pm(p.data.data(), l.out, n);
+  Eigen::Map<const MatrixRM, 0, Eigen::OuterStride<>> fm(f, feature_dim_, n, Eigen::OuterStride<>(ld));
+  Eigen::Map<MatrixRM> pm(out, l.out, n);
   pm.noalias() = wr * fm;
   for (int k = 0; k < l.out; ++k) pm.row(k).array() += l.b[k];
-  return p;
 }
 
-PlanarImage DecisionMlp::ProjectQuery(const PlanarImage& f) const {
-  DIMKIT_CHECK(f.channels == feature_dim_);
+void DecisionMlp::AddQueryHalf(const float* f, int n, float* out) const {
   const Layer& l = layers_.front();
-  const size_t n = size_t(f.width) * f.height;
-  PlanarImage p{f.width, f.height, l.out, std::vector<float>(size_t(l.out) * n)};
   Eigen::Map<const MatrixRM, 0, Eigen::OuterStride<>> wq(l.w.data() + feature_dim_, l.out, feature_dim_, Eigen::OuterStride<>(l.in));
-  Eigen::Map<const MatrixRM> fm(f.data.data(), feature_dim_, n);
-  Eigen::Map<MatrixRM> pm(p.data.data(), l.out, n);
-  pm.noalias() = wq * fm;
-  return p;
+  Eigen::Map<const MatrixRM> fm(f, feature_dim_, n);
+  Eigen::Map<MatrixRM> pm(out, l.out, n);
+  pm.noalias() += wq * fm;
 }
 
 void DecisionMlp::FromFirstLayer(const float* h1, int n, float* out) const {
@@ -262,39 +266,78 @@ void CosineSimilarity::Compute(const TileRegion& t, const float* s, const uint8_
 }
 
 MlpSimilarity::MlpSimilarity(std::shared_ptr<const DecisionMlp> mlp,
-                             std::shared_ptr<const PlanarImage> reference_projection,
-                             std::shared_ptr<const PlanarImage> query_projection)
-    : mlp_(std::move(mlp)), reference_(std::move(reference_projection)), query_(std::move(query_projection)) {
-  DIMKIT_CHECK(reference_->channels == mlp_->Hidden() && query_->channels == mlp_->Hidden());
+                             std::shared_ptr<const PlanarImage> reference_features,
+                             std::shared_ptr<const PlanarImage> query_features)
+    : mlp_(std::move(mlp)), reference_(std::move(reference_features)), query_(std::move(query_features)) {
+  static std::atomic<uint64_t> next_id{1};
+  id_ = next_id++;
+  DIMKIT_CHECK(reference_->channels == mlp_->FeatureDim() && query_->channels == mlp_->FeatureDim());
 }
 
 void MlpSimilarity::Compute(const TileRegion& t, const float* s, const uint8_t* valid, float* out) const {
-  const int K = mlp_->Hidden(), W = reference_->width;
+  const int K = mlp_->Hidden(), C = mlp_->FeatureDim(), W = reference_->width;
   const size_t rn = size_t(t.rw) * t.rh, plane = size_t(W) * reference_->height;
   const int ox = t.x0 - t.rx0, oy = t.y0 - t.ry0;
-  // The cells to evaluate: in the envelope and with a valid sample.
+  // The reference half of the tile, once per (pair, tile) on this thread: the sweep runs the
+  // hypotheses of one tile outer and its queries inner, so a few entries suffice.
+  struct TileHalf {
+    uint64_t id = 0;
+    int x0 = -1, y0 = -1, w = 0, h = 0;
+    std::vector<float> p;  // K x (w h)
+  };
+  thread_local std::vector<TileHalf> halves;
+  TileHalf* half = nullptr;
+  for (TileHalf& c : halves)
+    if (c.id == id_ && c.x0 == t.x0 && c.y0 == t.y0 && c.w == t.w && c.h == t.h) half = &c;
+  if (!half) {
+    // Replace an entry of another tile, else grow (one entry per query).
+    for (TileHalf& c : halves)
+      if (c.x0 != t.x0 || c.y0 != t.y0 || c.id == id_) { half = &c; break; }
+    if (!half) half = &halves.emplace_back();
+    half->id = id_, half->x0 = t.x0, half->y0 = t.y0, half->w = t.w, half->h = t.h;
+    thread_local std::vector<float> fr;
+    const int n = t.w * t.h;
+    fr.resize(size_t(C) * n);
+    for (int c = 0; c < C; ++c)
+      for (int y = 0; y < t.h; ++y) {
+        const float* src = reference_->data.data() + c * plane + size_t(t.y0 + y) * W + t.x0;
+        std::copy(src, src + t.w, fr.data() + size_t(c) * n + size_t(y) * t.w);
+      }
+    half->p.resize(size_t(K) * n);
+    mlp_->ReferenceHalf(fr.data(), n, n, half->p.data());
+  }
+  // The cells to evaluate: in the envelope, with a valid sample and a finite reference feature
+  // (a prior leaves NaN where a native pixel has no aligned position).
   thread_local std::vector<int> cells;
-  thread_local std::vector<float> h1, sim;
+  thread_local std::vector<float> fq, h1, sim;
   cells.clear();
+  const size_t tn = size_t(t.w) * t.h;
   for (int y = 0; y < t.h; ++y)
     for (int x = 0; x < t.w; ++x) {
       const size_t i = size_t(y) * t.w + x;
       out[i] = std::numeric_limits<float>::quiet_NaN();
       if ((t.needed && !t.needed[i]) || !valid[size_t(y + oy) * t.rw + ox + x]) continue;
+      if (!std::isfinite(half->p[i]) || !std::isfinite(s[size_t(y + oy) * t.rw + ox + x])) continue;
       cells.push_back(static_cast<int>(i));
     }
   const int n = static_cast<int>(cells.size());
   if (n == 0) return;
-  h1.resize(size_t(K) * n);
-  for (int k = 0; k < K; ++k) {
-    const float* pr = reference_->data.data() + k * plane;
-    const float* pq = s + k * rn;
-    float* row = h1.data() + size_t(k) * n;
+  fq.resize(size_t(C) * n);
+  for (int c = 0; c < C; ++c) {
+    const float* pq = s + c * rn;
+    float* row = fq.data() + size_t(c) * n;
     for (int j = 0; j < n; ++j) {
       const int x = cells[j] % t.w, y = cells[j] / t.w;
-      row[j] = pr[size_t(t.y0 + y) * W + t.x0 + x] + pq[size_t(y + oy) * t.rw + ox + x];
+      row[j] = pq[size_t(y + oy) * t.rw + ox + x];
     }
   }
+  h1.resize(size_t(K) * n);
+  for (int k = 0; k < K; ++k) {
+    const float* pr = half->p.data() + k * tn;
+    float* row = h1.data() + size_t(k) * n;
+    for (int j = 0; j < n; ++j) row[j] = pr[cells[j]];
+  }
+  mlp_->AddQueryHalf(fq.data(), n, h1.data());
   sim.resize(n);
   mlp_->FromFirstLayer(h1.data(), n, sim.data());
   for (int j = 0; j < n; ++j) out[cells[j]] = sim[j];
@@ -304,9 +347,11 @@ std::function<std::unique_ptr<PairSimilarity>(int, const RasterF&, const RasterF
 MakeLearnedFactory(const LearnedSetup& setup) {
   DIMKIT_CHECK(setup.features && (setup.kind == LearnedKind::kCosine || setup.mlp));
   DIMKIT_REQUIRE(setup.learned_from_scale >= 1, "--learned-from-level: expected >= 1, got ", setup.learned_from_scale);
-  // Per image (by address, within one match call): its features, or its MLP projection.
+  // Per image (by address, within one match call) of the current level: its features. Levels
+  // run coarse to fine, so a new level drops the previous one's.
   struct Cache {
-    std::map<std::pair<const RasterF*, int>, std::shared_ptr<const PlanarImage>> features, projections;
+    int scale = 0;
+    std::map<std::pair<const RasterF*, int>, std::shared_ptr<const PlanarImage>> features;
     const RasterF* ncc_ref = nullptr;
     std::shared_ptr<const NccReference> ncc_stats;
   };
@@ -319,6 +364,10 @@ MakeLearnedFactory(const LearnedSetup& setup) {
         cache->ncc_ref = &ref;
       }
       return std::make_unique<NccSimilarity>(ref, cache->ncc_stats, query, setup.ncc);
+    }
+    if (cache->scale != scale) {
+      cache->features.clear();
+      cache->scale = scale;
     }
     // Features of an image, native (key q = -1) or through pair q's prior.
     const PairPrior* prior = q < int(setup.priors.size()) ? setup.priors[q].get() : nullptr;
@@ -348,16 +397,7 @@ MakeLearnedFactory(const LearnedSetup& setup) {
     };
     if (setup.kind == LearnedKind::kCosine)
       return std::make_unique<CosineSimilarity>(features(&ref, true), features(&query, false));
-    auto projection = [&](const RasterF* im, bool reference) {
-      const std::pair<const RasterF*, int> key{im, prior ? q : -1};
-      auto it = cache->projections.find(key);
-      if (it != cache->projections.end()) return it->second;
-      auto p = std::make_shared<const PlanarImage>(reference ? setup.mlp->ProjectReference(*features(im, true))
-                                                             : setup.mlp->ProjectQuery(*features(im, false)));
-      cache->projections[key] = p;
-      return p;
-    };
-    return std::make_unique<MlpSimilarity>(setup.mlp, projection(&ref, true), projection(&query, false));
+    return std::make_unique<MlpSimilarity>(setup.mlp, features(&ref, true), features(&query, false));
   };
 }
 

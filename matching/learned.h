@@ -4,6 +4,7 @@
 // The model arrives in memory (model.json's fields and the ONNX bytes): io/ reads the files.
 #pragma once
 
+#include <cstdint>
 #include <functional>
 #include <memory>
 #include <string>
@@ -60,22 +61,30 @@ void NormalizeFeatures(PlanarImage* f);
 class DecisionMlp {
  public:
   DecisionMlp(const std::string& onnx_bytes, int feature_dim, const std::string& where);
+  // Dense layers given directly (out x in row-major weights, biases), for tests and tools.
+  struct Layer {
+    int in = 0, out = 0;
+    std::vector<float> w;  // out x in, row-major
+    std::vector<float> b;
+  };
+  DecisionMlp(std::vector<Layer> layers, int feature_dim);
   int Hidden() const { return static_cast<int>(layers_.front().b.size()); }
+  int FeatureDim() const { return feature_dim_; }
   // First layer split: [W_R | W_Q] [f_R; f_Q] + b = (W_R f_R + b) + W_Q f_Q.
   PlanarImage ProjectReference(const PlanarImage& features) const;
   PlanarImage ProjectQuery(const PlanarImage& features) const;
   // Similarities of n cells from their first-layer sums (Hidden() x n, column = cell, already
   // including b): ReLU, then the remaining layers as batched matrix products.
   void FromFirstLayer(const float* h1, int n, float* out) const;
+  // First-layer halves on n feature columns (feature_dim x n, column = cell, leading dimension
+  // ld): out (Hidden() x n) = W_R f (+ b) or += W_Q f.
+  void ReferenceHalf(const float* f, int n, int ld, float* out) const;
+  void AddQueryHalf(const float* f, int n, float* out) const;
   // The whole network on concatenated pairs (n x 2 feature_dim, row-major): for the tests.
   void Evaluate(const float* pairs, int n, float* out) const;
 
  private:
-  struct Layer {
-    int in = 0, out = 0;
-    std::vector<float> w;  // out x in, row-major
-    std::vector<float> b;
-  };
+  void CheckLayers(const std::string& where) const;
   std::vector<Layer> layers_;
   int feature_dim_;
 };
@@ -94,12 +103,15 @@ class CosineSimilarity : public PairSimilarity {
   std::shared_ptr<const PlanarImage> reference_, query_;
 };
 
-// The MLP on (reference, query) features: the query's first-layer projections are what the
-// sweep samples; only the cells inside the envelope (TileRegion::needed) are evaluated.
+// The MLP on (reference, query) features, with the first layer split: the reference half
+// W_R f_R + b of a tile is computed once per tile and pair (a thread-local cache) and reused by
+// every hypothesis; the query half W_Q f_Q is applied to the sampled features of the cells
+// (it is linear, so this equals sampling a projected image, at a sixth of the memory and of
+// the sampling). Only the cells inside the envelope (TileRegion::needed) are evaluated.
 class MlpSimilarity : public PairSimilarity {
  public:
-  MlpSimilarity(std::shared_ptr<const DecisionMlp> mlp, std::shared_ptr<const PlanarImage> reference_projection,
-                std::shared_ptr<const PlanarImage> query_projection);
+  MlpSimilarity(std::shared_ptr<const DecisionMlp> mlp, std::shared_ptr<const PlanarImage> reference_features,
+                std::shared_ptr<const PlanarImage> query_features);
   Range SimilarityRange() const override { return Range::kUnit; }
   int Margin() const override { return 0; }
   const PlanarImage& QuerySource() const override { return *query_; }
@@ -109,6 +121,7 @@ class MlpSimilarity : public PairSimilarity {
  private:
   std::shared_ptr<const DecisionMlp> mlp_;
   std::shared_ptr<const PlanarImage> reference_, query_;
+  uint64_t id_;  // tells the tile cache apart from objects that once had this address
 };
 
 // The similarity of each level for `dimkit match / stereo --similarity cosine|mlp`: NCC at the

@@ -4,6 +4,8 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <limits>
+#include <random>
 
 #include <gtest/gtest.h>
 
@@ -78,19 +80,88 @@ TEST(MsAff, MlpSimilaritiesEqualTorchScript) {
   for (int i = 0; i < n; ++i) worst = std::max(worst, double(std::fabs(got[i] - want[i])));
   EXPECT_LT(worst, 1e-4);
   // The split first layer gives the same as the whole network.
-  PlanarImage fr{1, n, spec.feature_dim, {}}, fq = fr;
-  fr.data.resize(size_t(n) * spec.feature_dim);
-  fq.data.resize(fr.data.size());
+  std::vector<float> fr(size_t(n) * spec.feature_dim), fq(fr.size());
   for (int i = 0; i < n; ++i)
     for (int c = 0; c < spec.feature_dim; ++c) {
-      fr.data[size_t(c) * n + i] = pairs[size_t(i) * 2 * spec.feature_dim + c];
-      fq.data[size_t(c) * n + i] = pairs[size_t(i) * 2 * spec.feature_dim + spec.feature_dim + c];
+      fr[size_t(c) * n + i] = pairs[size_t(i) * 2 * spec.feature_dim + c];
+      fq[size_t(c) * n + i] = pairs[size_t(i) * 2 * spec.feature_dim + spec.feature_dim + c];
     }
-  const PlanarImage pr = mlp.ProjectReference(fr), pq = mlp.ProjectQuery(fq);
-  std::vector<float> h1(pr.data.size()), split(n);
-  for (size_t i = 0; i < h1.size(); ++i) h1[i] = pr.data[i] + pq.data[i];
+  std::vector<float> h1(size_t(mlp.Hidden()) * n), split(n);
+  mlp.ReferenceHalf(fr.data(), n, n, h1.data());
+  mlp.AddQueryHalf(fq.data(), n, h1.data());
   mlp.FromFirstLayer(h1.data(), n, split.data());
   for (int i = 0; i < n; ++i) EXPECT_NEAR(split[i], want[i], 1e-4);
+}
+
+// MlpSimilarity (split first layer, per-tile reference half cached per thread) against the
+// whole network on concatenated features, over several tiles and two pairs interleaved as the
+// sweep calls them. Random weights: needs no model.
+TEST(MlpSimilarity, EqualsTheWholeNetworkOnEveryNeededCell) {
+  std::mt19937 rng(7);
+  std::normal_distribution<float> g(0.f, 0.5f);
+  const int C = 5, W = 11, H = 9;
+  auto layer = [&](int in, int out) {
+    DecisionMlp::Layer l;
+    l.in = in, l.out = out;
+    for (int i = 0; i < in * out; ++i) l.w.push_back(g(rng));
+    for (int i = 0; i < out; ++i) l.b.push_back(g(rng));
+    return l;
+  };
+  auto mlp = std::make_shared<const DecisionMlp>(
+      std::vector<DecisionMlp::Layer>{layer(2 * C, 7), layer(7, 6), layer(6, 1)}, C);
+  auto image = [&] {
+    auto p = std::make_shared<PlanarImage>(PlanarImage{W, H, C, std::vector<float>(size_t(C) * W * H)});
+    for (float& v : p->data) v = g(rng);
+    return p;
+  };
+  // Reference features per pair, as a prior makes them.
+  const std::vector<std::shared_ptr<PlanarImage>> refs{image(), image()}, queries{image(), image()};
+  for (auto& r : refs) r->data[3 * W + 4] = std::numeric_limits<float>::quiet_NaN();  // no feature
+  std::vector<std::unique_ptr<MlpSimilarity>> sims;
+  for (int q = 0; q < 2; ++q) sims.push_back(std::make_unique<MlpSimilarity>(mlp, refs[q], queries[q]));
+  // Tiles of 4 x 4 (clipped), region = tile + 1 px margin; "sampled" = the query's own pixels.
+  for (int pass = 0; pass < 2; ++pass)
+    for (int ty = 0; ty < H; ty += 4)
+      for (int tx = 0; tx < W; tx += 4)
+        for (int hyp = 0; hyp < 3; ++hyp)
+          for (size_t qi = 0; qi < sims.size(); ++qi) {
+            TileRegion t;
+            t.x0 = tx, t.y0 = ty, t.w = std::min(4, W - tx), t.h = std::min(4, H - ty);
+            t.rx0 = std::max(0, tx - 1), t.ry0 = std::max(0, ty - 1);
+            t.rw = std::min(W, tx + t.w + 1) - t.rx0, t.rh = std::min(H, ty + t.h + 1) - t.ry0;
+            const size_t rn = size_t(t.rw) * t.rh;
+            std::vector<float> sampled(C * rn);
+            std::vector<uint8_t> valid(rn), needed(size_t(t.w) * t.h);
+            const int shift = hyp;  // query pixel = reference pixel shifted left by hyp
+            for (int y = 0; y < t.rh; ++y)
+              for (int x = 0; x < t.rw; ++x) {
+                const int qx = t.rx0 + x - shift, qy = t.ry0 + y;
+                valid[y * t.rw + x] = qx >= 0;
+                for (int c = 0; c < C; ++c)
+                  sampled[c * rn + y * t.rw + x] = qx >= 0 ? queries[qi]->data[(c * H + qy) * W + qx] : 0.f;
+              }
+            for (size_t i = 0; i < needed.size(); ++i) needed[i] = (i + hyp + qi) % 3 != 0;
+            t.needed = needed.data();
+            std::vector<float> out(size_t(t.w) * t.h);
+            sims[qi]->Compute(t, sampled.data(), valid.data(), out.data());
+            for (int y = 0; y < t.h; ++y)
+              for (int x = 0; x < t.w; ++x) {
+                const int u = tx + x, v = ty + y, qx = u - shift;
+                const float got = out[y * t.w + x];
+                if (!needed[y * t.w + x] || qx < 0 || (u == 4 && v == 3)) {
+                  EXPECT_TRUE(std::isnan(got)) << u << "," << v;
+                  continue;
+                }
+                std::vector<float> pair(2 * C);
+                for (int c = 0; c < C; ++c) {
+                  pair[c] = refs[qi]->data[(c * H + v) * W + u];
+                  pair[C + c] = queries[qi]->data[(c * H + v) * W + qx];
+                }
+                float want;
+                mlp->Evaluate(pair.data(), 1, &want);
+                ASSERT_NEAR(got, want, 1e-5) << "tile " << tx << "," << ty << " query " << qi << " pixel " << u << "," << v;
+              }
+          }
 }
 
 TEST(MsAff, ModelsThatDisagreeWithModelJsonAreRefused) {
