@@ -5,10 +5,14 @@ dimkit_add_library(dimkit_core
     memory.cc
     point_cloud.cc
     progress.cc
+    rectification.cc
     rpc_camera.cc
   PUBLIC_DEPS
     Eigen3::Eigen
   PRIVATE_DEPS
     GDAL::GDAL
     TBB::tbb
+    opencv_core
+    opencv_calib3d
+    opencv_imgproc
 )

@@ -17,38 +17,6 @@
 namespace dimkit::matching {
 namespace {
 
-// A quarter turn clockwise of a W x H image: aligned (x', y') = (H - 1 - y, x), size H x W.
-void Turn(double x, double y, int h, double* xa, double* ya) {
-  *xa = h - 1 - y;
-  *ya = x;
-}
-void Unturn(double xa, double ya, int h, double* x, double* y) {
-  *x = ya;
-  *y = h - 1 - xa;
-}
-
-// Maps from two point functions: native -> aligned and aligned -> native.
-template <typename Fwd, typename Inv>
-AlignMaps BuildMaps(int w, int h, int aw, int ah, Fwd fwd, Inv inv) {
-  AlignMaps m{RasterF(aw, ah), RasterF(aw, ah), RasterF(w, h), RasterF(w, h)};
-  for (int y = 0; y < ah; ++y)
-    for (int x = 0; x < aw; ++x) {
-      double u, v;
-      inv(x, y, &u, &v);
-      m.to_x.At(x, y) = float(u);
-      m.to_y.At(x, y) = float(v);
-    }
-  for (int y = 0; y < h; ++y)
-    for (int x = 0; x < w; ++x) {
-      double u, v;
-      fwd(x, y, &u, &v);
-      const bool in = u >= 0 && v >= 0 && u <= aw - 1 && v <= ah - 1;
-      m.from_x.At(x, y) = in ? float(u) : kInvalidDepth;
-      m.from_y.At(x, y) = in ? float(v) : kInvalidDepth;
-    }
-  return m;
-}
-
 class HomographyPrior : public PairPrior {
  public:
   HomographyPrior(const Eigen::Matrix3d& h, bool turn, int inliers, int matches, int ref_w, int ref_h)
@@ -59,9 +27,9 @@ class HomographyPrior : public PairPrior {
     const int aw = turn_ ? hgt : rw, ah = turn_ ? rw : hgt;
     if (reference) {
       DIMKIT_CHECK(w == rw && h == hgt);
-      return BuildMaps(w, hgt, aw, ah,
-                       [&](double x, double y, double* u, double* v) { turn_ ? Turn(x, y, hgt, u, v) : (*u = x, *v = y, void()); },
-                       [&](double x, double y, double* u, double* v) { turn_ ? Unturn(x, y, hgt, u, v) : (*u = x, *v = y, void()); });
+      return BuildAlignMaps(w, hgt, aw, ah,
+                       [&](double x, double y, double* u, double* v) { turn_ ? QuarterTurn(x, y, hgt, u, v) : (*u = x, *v = y, void()); },
+                       [&](double x, double y, double* u, double* v) { turn_ ? QuarterUnturn(x, y, hgt, u, v) : (*u = x, *v = y, void()); });
     }
     // The full-resolution homography at level s: p_s = (p + 0.5) / s - 0.5.
     Eigen::Matrix3d S;
@@ -72,15 +40,15 @@ class HomographyPrior : public PairPrior {
       *u = p[2] > 0 ? p[0] / p[2] : NAN;
       *v = p[2] > 0 ? p[1] / p[2] : NAN;
     };
-    return BuildMaps(w, h, aw, ah,
+    return BuildAlignMaps(w, h, aw, ah,
                      [&](double x, double y, double* u, double* v) {
                        double rx, ry;
                        apply(H, x, y, &rx, &ry);
-                       if (turn_) Turn(rx, ry, hgt, u, v); else { *u = rx; *v = ry; }
+                       if (turn_) QuarterTurn(rx, ry, hgt, u, v); else { *u = rx; *v = ry; }
                      },
                      [&](double x, double y, double* u, double* v) {
                        double rx = x, ry = y;
-                       if (turn_) Unturn(x, y, hgt, &rx, &ry);
+                       if (turn_) QuarterUnturn(x, y, hgt, &rx, &ry);
                        apply(Hi, rx, ry, u, v);
                      });
   }
@@ -102,49 +70,9 @@ class EpipolarPrior : public PairPrior {
   AlignMaps Maps(int s, bool reference, int w, int h) const override {
     auto rs = ScaleCamera(ref_, s), qs = ScaleCamera(query_, s);
     const auto& a = static_cast<const PinholeCamera&>(*rs);
-    const auto& b = static_cast<const PinholeCamera&>(*qs);
-    auto k = [](const PinholeCamera& c) {
-      return cv::Mat((cv::Mat_<double>(3, 3) << c.fx(), 0, c.cx(), 0, c.fy(), c.cy(), 0, 0, 1));
-    };
-    auto d = [](const PinholeCamera& c) {
-      const Distortion& t = c.distortion();
-      return cv::Mat((cv::Mat_<double>(1, 5) << t.k1, t.k2, t.p1, t.p2, t.k3));
-    };
-    // x_b = R x_a + T with x = R_c (X - C).
-    const Eigen::Matrix3d R = b.rotation() * a.rotation().transpose();
-    const Eigen::Vector3d T = b.rotation() * (a.center() - b.center());
-    cv::Mat Rc, Tc, R1, R2, P1, P2, Q;
-    cv::eigen2cv(R, Rc);
-    cv::eigen2cv(T, Tc);
-    cv::stereoRectify(k(a), d(a), k(b), d(b), cv::Size(a.Width(), a.Height()), Rc, Tc, R1, R2, P1, P2, Q,
-                      cv::CALIB_ZERO_DISPARITY, 1);  // alpha 1: every native pixel stays in the rectified image
-    const PinholeCamera& cam = reference ? a : b;
-    const cv::Mat Rr = reference ? R1 : R2, Pr = reference ? P1 : P2;
-    DIMKIT_CHECK(cam.Width() == w && cam.Height() == h);
-    // Vertical rectification (baseline along columns) gives disparities along rows once turned.
-    const bool vertical = std::fabs(P2.at<double>(1, 3)) > std::fabs(P2.at<double>(0, 3));
-    const bool turn = turn_ || vertical;
-    cv::Mat mx, my;
-    cv::initUndistortRectifyMap(k(cam), d(cam), Rr, Pr, cv::Size(w, h), CV_32FC1, mx, my);
-    std::vector<cv::Point2f> native, rect;
-    native.reserve(size_t(w) * h);
-    for (int y = 0; y < h; ++y)
-      for (int x = 0; x < w; ++x) native.emplace_back(float(x), float(y));
-    cv::undistortPoints(native, rect, k(cam), d(cam), Rr, Pr);
-    const int aw = turn ? h : w, ah = turn ? w : h;
-    return BuildMaps(w, h, aw, ah,
-                     [&](double x, double y, double* u, double* v) {
-                       const cv::Point2f p = rect[size_t(y) * w + size_t(x)];
-                       if (turn) Turn(p.x, p.y, h, u, v); else { *u = p.x; *v = p.y; }
-                     },
-                     [&](double x, double y, double* u, double* v) {
-                       double rx = x, ry = y;
-                       if (turn) Unturn(x, y, h, &rx, &ry);
-                       const int ix = int(std::lround(rx)), iy = int(std::lround(ry));
-                       if (ix < 0 || iy < 0 || ix >= w || iy >= h) { *u = *v = NAN; return; }
-                       *u = mx.at<float>(iy, ix);
-                       *v = my.at<float>(iy, ix);
-                     });
+    DIMKIT_CHECK(a.Width() == w && a.Height() == h);
+    // alpha 1: every native pixel stays in the rectified image.
+    return RectifiedPair(a, static_cast<const PinholeCamera&>(*qs), 1.0, turn_).Maps(reference ? 0 : 1);
   }
   nlohmann::json ToJson() const override { return {{"prior", "epipolar"}, {"rotated_90", turn_}}; }
 

@@ -16,18 +16,13 @@
 #include <nlohmann/json.hpp>
 
 #include "core/camera.h"
+#include "core/rectification.h"
 #include "core/raster.h"
 #include "matching/similarity.h"
 
 namespace dimkit::matching {
 
-// One image of a pair at one pyramid level: where each aligned pixel comes from in the native
-// image (to make the aligned image), and where each native pixel lies in the aligned image (to
-// bring the aligned features back). NaN = nowhere.
-struct AlignMaps {
-  RasterF to_x, to_y;      // aligned size
-  RasterF from_x, from_y;  // native size
-};
+// AlignMaps (core/rectification.h): one image of a pair at one pyramid level.
 
 class PairPrior {
  public:
