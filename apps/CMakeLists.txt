@@ -5,6 +5,7 @@ dimkit_add_library(dimkit_apps
     coregister_command.cc
     demo_command.cc
     eval_command.cc
+    export_pairs_command.cc
     gt_command.cc
     gt_report.cc
     info_command.cc

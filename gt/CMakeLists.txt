@@ -8,6 +8,7 @@ dimkit_add_library(dimkit_gt
     pipeline.cc
     reproject.cc
     selection.cc
+    training_pairs.cc
     visibility.cc
     walls.cc
   PUBLIC_DEPS
@@ -20,6 +21,7 @@ dimkit_add_library(dimkit_gt
     opencv_core
     opencv_calib3d
     opencv_features2d
+    opencv_imgproc
     dimkit_pcl
 )
 # CGAL is header-only here; its exact predicates need frounding-math to be safe.

@@ -106,18 +106,19 @@ void SetGeo(GDALDataset* d, const RasterF::value_type*, const std::optional<GeoR
 }
 
 void WriteThroughMem(const std::string& path, const char* driver_name, int w, int h, int bands,
-                     const uint8_t* data, bool interleaved) {
+                     const void* data, bool interleaved, GDALDataType type = GDT_Byte) {
+  const int bytes = GDALGetDataTypeSizeBytes(type);
   EnsureGdal();
   GDALDriver* mem = GetGDALDriverManager()->GetDriverByName("MEM");
   GDALDriver* drv = GetGDALDriverManager()->GetDriverByName(driver_name);
   DIMKIT_CHECK(mem && drv);
-  DatasetPtr tmp(mem->Create("", w, h, bands, GDT_Byte, nullptr));
+  DatasetPtr tmp(mem->Create("", w, h, bands, type, nullptr));
   for (int b = 0; b < bands; ++b) {
-    const int pixel_space = interleaved ? bands : 1;
+    const GSpacing pixel_space = GSpacing(interleaved ? bands : 1) * bytes;
     const GSpacing line_space = static_cast<GSpacing>(w) * pixel_space;
     CPLErr err = tmp->GetRasterBand(b + 1)->RasterIO(
-        GF_Write, 0, 0, w, h, const_cast<uint8_t*>(data + (interleaved ? b : 0)), w, h,
-        GDT_Byte, pixel_space, line_space);
+        GF_Write, 0, 0, w, h, const_cast<uint8_t*>(static_cast<const uint8_t*>(data) + (interleaved ? b * bytes : 0)), w, h,
+        type, pixel_space, line_space);
     DIMKIT_CHECK(err == CE_None);
   }
   AtomicOutput out(path);
@@ -249,6 +250,14 @@ void WriteImage8(const std::string& path, const Image8& image) {
   DIMKIT_REQUIRE(ext == ".png" || ext == ".tif" || ext == ".tiff", path,
                  ": 8-bit images are written as .png or .tif, not '", ext, "'");
   WriteThroughMem(path, driver, image.Width(), image.Height(), 1, image.Data(), false);
+}
+
+void WriteImage16(const std::string& path, const Image16& image) {
+  const std::string ext = Lower(std::filesystem::path(path).extension().string());
+  DIMKIT_REQUIRE(ext == ".png" || ext == ".tif" || ext == ".tiff", path,
+                 ": 16-bit images are written as .png or .tif, not '", ext, "'");
+  WriteThroughMem(path, ext == ".png" ? "PNG" : "GTiff", image.Width(), image.Height(), 1, image.Data(), false,
+                  GDT_UInt16);
 }
 
 void WriteRgbPng(const std::string& path, int width, int height, const uint8_t* rgb) {

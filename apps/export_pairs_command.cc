@@ -1,0 +1,238 @@
+// dimkit export-pairs SCENE.json --out DIR [--gt GT_DIR] [--layout default|kitti] ...
+//
+// Epipolar training pairs with disparity GT and occlusion masks, in tiles; each tile folder is a
+// pair in the layout of formats.md. DIR/index.csv lists every tile and is written last, so a
+// folder without it is an interrupted export.
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <iomanip>
+#include <sstream>
+
+#include <CLI/CLI.hpp>
+
+#include "apps/commands.h"
+#include "apps/gt_report.h"
+#include "apps/match_common.h"
+#include "core/error.h"
+#include "core/progress.h"
+#include "gt/pipeline.h"
+#include "gt/training_pairs.h"
+#include "io/atomic_file.h"
+#include "io/cloud_io.h"
+#include "io/raster_io.h"
+#include "io/scene_io.h"
+
+namespace dimkit::apps {
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+namespace {
+
+struct ExportArgs {
+  std::string scene, out, gt_dir, images, layout = "default", resample = "depth-aware";
+  std::string bh = "0.05,0.6";
+  double min_valid = 0.05;
+  gt::PairExportOptions options;
+};
+
+// GT_DIR/<id>/depth.tif (what `dimkit gt` writes) or GT_DIR/<id>.tif (a truth folder).
+std::string FindGtDepth(const std::string& dir, const std::string& id) {
+  for (const fs::path& p : {fs::path(dir) / id / "depth.tif", fs::path(dir) / (id + ".tif"),
+                            fs::path(dir) / (id + ".pfm")})
+    if (fs::exists(p)) return p.string();
+  throw InputError(StrCat("--gt ", dir, ": no GT depth for image '", id, "' (expected ", id, "/depth.tif as dimkit gt "
+                          "writes, or ", id, ".tif)"));
+}
+
+std::string Fixed(double v, int digits) {
+  std::ostringstream s;
+  s << std::fixed << std::setprecision(digits) << v;
+  return s.str();
+}
+
+void RunExport(ExportArgs& a, std::ostream& out, std::ostream& err) {
+  const auto t0 = std::chrono::steady_clock::now();
+  std::tie(a.options.min_base_to_height, a.options.max_base_to_height) = ParseMinMax(a.bh, "--bh");
+  a.options.resample = gt::ParseDepthResample(a.resample);
+  a.options.Check();
+  DIMKIT_REQUIRE(a.layout == "default" || a.layout == "kitti", "--layout: expected default or kitti, got '", a.layout, "'");
+  DIMKIT_REQUIRE(a.min_valid >= 0 && a.min_valid <= 1, "--min-valid: expected in [0, 1], got ", a.min_valid);
+  const Scene scene = io::ReadScene(a.scene);
+  std::vector<int> which;
+  if (a.images.empty()) {
+    for (size_t i = 0; i < scene.images.size(); ++i) which.push_back(int(i));
+  } else {
+    for (const std::string& id : SplitIds(a.images)) {
+      const int i = scene.FindImage(id);
+      DIMKIT_REQUIRE(i >= 0, "--images: '", id, "' is not an image of ", a.scene);
+      which.push_back(i);
+    }
+  }
+  DIMKIT_REQUIRE(which.size() >= 2, a.scene, ": a pair needs two images, ", which.size(), " given");
+  // Inputs checked before any work: cameras, image sizes, GT files or the Lidar.
+  std::vector<std::unique_ptr<Camera>> cams;
+  std::vector<std::string> gt_files;
+  for (int i : which) {
+    const SceneImage& im = scene.images[i];
+    cams.push_back(io::ReadCamera(im.camera_path, scene.crs));
+    const io::RasterInfo info = io::ReadRasterInfo(im.image_path);
+    DIMKIT_REQUIRE(info.width == cams.back()->Width() && info.height == cams.back()->Height(), im.camera_path,
+                   ": camera is ", cams.back()->Width(), "x", cams.back()->Height(), " but its image ", im.image_path,
+                   " is ", info.width, "x", info.height);
+    if (!a.gt_dir.empty()) gt_files.push_back(FindGtDepth(a.gt_dir, im.id));
+  }
+  if (a.gt_dir.empty()) {
+    DIMKIT_REQUIRE(!scene.lidar.empty(), a.scene, ": no --gt given and the scene lists no 'lidar' to make GT from");
+    for (const auto& l : scene.lidar) DIMKIT_REQUIRE(fs::exists(l), l, ": no such file (listed in ", a.scene, ")");
+    io::OpenPointStreams(scene.lidar);  // every header validated
+  }
+  std::vector<Image8> images;
+  std::vector<DepthMap> depths;
+  std::vector<gt::PairView> views;
+  {
+    Progress bar(a.gt_dir.empty() ? "gt" : "read", int64_t(which.size()), Progress::DefaultEnabled());
+    for (size_t k = 0; k < which.size(); ++k) {
+      const SceneImage& im = scene.images[which[k]];
+      const RasterF grey = ReadGreyAs8Bit(im.image_path);
+      Image8 g8(grey.Width(), grey.Height());
+      for (size_t i = 0; i < grey.Size(); ++i) g8.Data()[i] = uint8_t(std::lround(std::clamp(grey.Data()[i], 0.f, 255.f)));
+      images.push_back(std::move(g8));
+      if (!a.gt_dir.empty()) {
+        depths.push_back(io::ReadFloatRaster(gt_files[k]));
+        DIMKIT_REQUIRE(depths.back().Width() == cams[k]->Width() && depths.back().Height() == cams[k]->Height(),
+                       gt_files[k], ": GT is ", depths.back().Width(), "x", depths.back().Height(), " but the camera of ",
+                       im.id, " is ", cams[k]->Width(), "x", cams[k]->Height());
+      } else {
+        auto lidar = io::OpenPointStreams(scene.lidar);
+        depths.push_back(gt::ComputeImageGt(lidar.get(), *cams[k], gt::GtOptions()).dense.value);
+      }
+      bar.Advance();
+    }
+    bar.Done();
+  }
+  for (size_t k = 0; k < which.size(); ++k)
+    views.push_back({scene.images[which[k]].id, cams[k].get(), &images[k], &depths[k]});
+
+  const std::vector<gt::PairCandidate> candidates = gt::ChoosePairs(views, a.options);
+  json cand_json = json::array();
+  int chosen = 0;
+  std::string reasons;
+  for (const gt::PairCandidate& c : candidates) {
+    cand_json.push_back(c.ToJson(views));
+    chosen += c.chosen;
+    if (!c.chosen && reasons.size() < 400) reasons += StrCat("; ", views[c.first].id, "-", views[c.second].id, ": ", c.reason);
+  }
+  DIMKIT_REQUIRE(chosen > 0, a.scene, ": no pair qualifies", reasons);
+
+  fs::create_directories(a.out);
+  std::ostringstream index;
+  index << "pair,tile,left,right,x,y,width,height,min_disparity,max_disparity,valid_share,occluded_share\n";
+  json pairs_json = json::array();
+  int64_t tiles_written = 0, tiles_skipped = 0;
+  Progress bar("pairs", chosen, Progress::DefaultEnabled());
+  for (const gt::PairCandidate& c : candidates) {
+    if (!c.chosen) continue;
+    const gt::TrainingPair p = gt::MakeTrainingPair(views[c.first], views[c.second], a.options);
+    const std::string name = p.left_id + "-" + p.right_id;
+    const std::vector<gt::TileBox> boxes = gt::MakeTiles(p.left.Width(), p.left.Height(), a.options.tile, a.options.tile_overlap);
+    int written = 0;
+    for (size_t k = 0; k < boxes.size(); ++k) {
+      const gt::TileStats st = gt::ComputeTileStats(p, boxes[k]);
+      if (st.valid_share < a.min_valid) {
+        ++tiles_skipped;
+        continue;
+      }
+      std::ostringstream tname;
+      tname << "t" << std::setw(3) << std::setfill('0') << k;
+      const fs::path dir = fs::path(a.out) / name / tname.str();
+      const gt::TrainingPair t = gt::CropTile(p, boxes[k]);
+      io::WriteImage8((dir / "left.tif").string(), t.left);
+      io::WriteImage8((dir / "right.tif").string(), t.right);
+      io::WriteFloatGeoTiff((dir / "disparity.tif").string(), t.disparity);
+      io::WriteImage8((dir / "occlusion.tif").string(), t.occlusion);
+      if (a.layout == "kitti") {
+        // uint16, d * 256, 0 = unknown (KITTI's convention; disparities below 1/256 px read as unknown).
+        Image16 k16(t.disparity.Width(), t.disparity.Height());
+        for (size_t i = 0; i < k16.Size(); ++i) {
+          const float d = t.disparity.Data()[i];
+          k16.Data()[i] = std::isfinite(d) && d > 0 ? uint16_t(std::min(65535.0, std::round(d * 256.0))) : 0;
+        }
+        io::WriteImage16((dir / "disparity.png").string(), k16);
+        io::WriteImage8((dir / "left.png").string(), t.left);
+        io::WriteImage8((dir / "right.png").string(), t.right);
+      }
+      json meta = t.meta;
+      meta["tile_stats"] = {{"min_disparity", st.min_disparity}, {"max_disparity", st.max_disparity},
+                            {"valid_share", st.valid_share}, {"occluded_share", st.occluded_share}};
+      io::WriteJsonFile((dir / "pair.json").string(), meta);
+      index << name << "," << tname.str() << "," << p.left_id << "," << p.right_id << "," << boxes[k].x << ","
+            << boxes[k].y << "," << boxes[k].w << "," << boxes[k].h << "," << Fixed(st.min_disparity, 3) << ","
+            << Fixed(st.max_disparity, 3) << "," << Fixed(st.valid_share, 4) << "," << Fixed(st.occluded_share, 4) << "\n";
+      ++written;
+      ++tiles_written;
+    }
+    const gt::TileStats whole = gt::ComputeTileStats(p, {0, 0, p.left.Width(), p.left.Height()});
+    pairs_json.push_back({{"pair", name}, {"left", p.left_id}, {"right", p.right_id}, {"overlap", c.overlap},
+                          {"base_to_height", c.base_to_height}, {"width", p.left.Width()}, {"height", p.left.Height()},
+                          {"tiles", written}, {"focal", p.meta["focal"]}, {"baseline", p.meta["baseline"]},
+                          {"min_disparity", whole.min_disparity}, {"max_disparity", whole.max_disparity},
+                          {"valid_share", whole.valid_share}, {"occluded_share", whole.occluded_share}});
+    bar.Advance();
+    out << "pair " << name << ": " << p.left.Width() << "x" << p.left.Height() << ", disparities "
+        << Fixed(whole.min_disparity, 1) << "-" << Fixed(whole.max_disparity, 1) << " px, "
+        << Fixed(100 * whole.valid_share, 1) << " % known, " << Fixed(100 * whole.occluded_share, 1)
+        << " % occluded, " << written << " tiles\n";
+  }
+  bar.Done();
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  json summary = {{"dimkit", "export-pairs"}, {"version", "0.1.0"}, {"scene", fs::absolute(a.scene).string()},
+                  {"gt", a.gt_dir.empty() ? json("computed from the scene's Lidar (dimkit gt defaults)")
+                                          : json(fs::absolute(a.gt_dir).string())},
+                  {"layout", a.layout},
+                  {"options", {{"min_overlap", a.options.min_overlap},
+                               {"bh", {a.options.min_base_to_height, a.options.max_base_to_height}},
+                               {"max_pairs", a.options.max_pairs}, {"alpha", a.options.alpha},
+                               {"resample", a.resample}, {"discontinuity", a.options.discontinuity},
+                               {"occlusion_px", a.options.occlusion_px}, {"tile", a.options.tile},
+                               {"tile_overlap", a.options.tile_overlap}, {"min_valid", a.min_valid}}},
+                  {"candidates", cand_json}, {"pairs", pairs_json}, {"tiles", tiles_written},
+                  {"tiles_skipped_low_valid", tiles_skipped}, {"seconds", seconds},
+                  {"inputs", {{"scene", HashFile(a.scene)}}}};
+  io::WriteJsonFile((fs::path(a.out) / "export.json").string(), summary);
+  io::WriteTextFile((fs::path(a.out) / "index.csv").string(), index.str());
+  out << "export-pairs: " << chosen << " pairs, " << tiles_written << " tiles (" << tiles_skipped
+      << " skipped below " << a.min_valid << " known), " << Fixed(seconds, 1) << " s -> " << a.out << "/index.csv\n";
+  (void)err;
+}
+
+}  // namespace
+
+void SetupExportPairs(CLI::App* sub, std::ostream* out, std::ostream* err) {
+  auto a = std::make_shared<ExportArgs>();
+  sub->add_option("scene", a->scene, "scene manifest (JSON)")->required();
+  sub->add_option("--out", a->out, "output folder (index.csv, export.json, <left>-<right>/tNNN/)")->required();
+  sub->add_option("--gt", a->gt_dir, "GT folder: <id>/depth.tif (dimkit gt) or <id>.tif; default: made from the Lidar");
+  sub->add_option("--images", a->images, "image ids to pair, comma separated (default: all)");
+  sub->add_option("--min-overlap", a->options.min_overlap, "share of the first image's GT seen by the second")->capture_default_str();
+  sub->add_option("--bh", a->bh, "B/H window, MIN,MAX")->capture_default_str();
+  sub->add_option("--max-pairs", a->options.max_pairs, "keep the best pairs by overlap (0 = all)")->capture_default_str();
+  sub->add_option("--alpha", a->options.alpha, "rectification alpha: 1 keeps every pixel (as match), 0 crops to valid")->capture_default_str();
+  sub->add_option("--resample", a->resample, "depth resampling: depth-aware | nearest")->capture_default_str();
+  sub->add_option("--discontinuity", a->options.discontinuity, "depth-aware: relative depth step not interpolated")->capture_default_str();
+  sub->add_option("--occlusion-px", a->options.occlusion_px, "disparity margin of a hiding surface, px")->capture_default_str();
+  sub->add_option("--tile", a->options.tile, "tile side, px")->capture_default_str();
+  sub->add_option("--tile-overlap", a->options.tile_overlap, "pixels shared by neighbouring tiles")->capture_default_str();
+  sub->add_option("--min-valid", a->min_valid, "skip tiles with a smaller share of known disparity")->capture_default_str();
+  sub->add_option("--layout", a->layout, "default, or kitti: also uint16 PNG disparities x256 and PNG images")->capture_default_str();
+  sub->footer(
+      "Each tile folder holds left.tif, right.tif (8-bit, rectified: left (u, v) is right (u - d, v)),\n"
+      "disparity.tif (float32, NaN = unknown), occlusion.tif (0 visible, 1 hidden in the right image,\n"
+      "2 outside it) and pair.json (ids, homographies, focal, baseline, tile box).\n"
+      "Examples:\n"
+      "  dimkit export-pairs data-samples/default/truth/scene.json --gt data-samples/default/truth/depth --out pairs\n"
+      "  dimkit gt scene.json --out gt && dimkit export-pairs scene.json --gt gt --out pairs --tile 512 --layout kitti");
+  sub->callback([a, out, err] { RunExport(*a, *out, *err); });
+}
+
+}  // namespace dimkit::apps
