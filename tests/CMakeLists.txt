@@ -35,3 +35,7 @@ dimkit_add_test(apps_export_pairs_command_test SRCS apps/export_pairs_command_te
 dimkit_add_test(matching_consistency_test SRCS matching/consistency_test.cc DEPS dimkit_matching dimkit_sim)
 dimkit_add_test(matching_learned_test SRCS matching/learned_test.cc DEPS dimkit_matching dimkit_io)
 dimkit_add_test(matching_priors_test SRCS matching/priors_test.cc DEPS dimkit_matching dimkit_sim)
+
+# tools/train (Python, Debian's /usr/bin/python3) against real export-pairs output.
+add_test(NAME tools_train_test COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/tests/tools/train_test.py)
+set_tests_properties(tools_train_test PROPERTIES ENVIRONMENT "DIMKIT=$<TARGET_FILE:dimkit>")
