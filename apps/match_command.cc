@@ -37,15 +37,6 @@ struct MatchArgs {
   std::string bh = "0.05,0.6";
 };
 
-// The world box of the scene's Lidar (robust z percentiles: header bounds hold the outliers).
-std::optional<std::pair<Eigen::Vector3d, Eigen::Vector3d>> LidarBox(const Scene& scene) {
-  if (scene.lidar.empty()) return std::nullopt;
-  for (const std::string& path : scene.lidar)
-    DIMKIT_REQUIRE(fs::exists(path), path, ": no such file (listed in the scene's 'lidar')");
-  auto stream = io::OpenPointStreams(scene.lidar);
-  return matching::RobustCloudBox(stream.get());
-}
-
 void RunMatch(MatchArgs& a, std::ostream& out, std::ostream& err) {
   const auto t_start = std::chrono::steady_clock::now();
   FinishMatcherOptions(&a.options, a.aggregation, a.window);
@@ -62,96 +53,17 @@ void RunMatch(MatchArgs& a, std::ostream& out, std::ostream& err) {
   DIMKIT_REQUIRE(ext == ".tif" || ext == ".tiff" || ext == ".pfm", "--out ", a.out,
                  ": expected a .tif or .pfm file name");
 
-  const Scene scene = io::ReadScene(a.scene);
-  const int ref = scene.FindImage(a.ref);
-  DIMKIT_REQUIRE(ref >= 0, "--ref: '", a.ref, "' is not an image of ", a.scene);
-  // Every camera, and every image's size against its camera, before any heavy work.
-  std::vector<std::unique_ptr<Camera>> cams;
-  for (const SceneImage& im : scene.images) {
-    cams.push_back(io::ReadCamera(im.camera_path, scene.crs));
-    DIMKIT_REQUIRE(fs::exists(im.image_path), im.image_path, ": no such file (image '", im.id,
-                   "' of ", a.scene, ")");
-    const io::RasterInfo info = io::ReadRasterInfo(im.image_path);
-    DIMKIT_REQUIRE(info.width == cams.back()->Width() && info.height == cams.back()->Height(),
-                   im.camera_path, ": camera is ", cams.back()->Width(), "x",
-                   cams.back()->Height(), " but its image ", im.image_path, " is ", info.width,
-                   "x", info.height);
-  }
+  const MatchInputs in = PrepareMatch(a.scene, a.ref, a.views, a.depth_range, a.selection);
+  const Scene& scene = in.scene;
+  const int ref = in.ref;
+  const std::vector<std::unique_ptr<Camera>>& cams = in.cams;
   const Camera& ref_cam = *cams[ref];
   const char* unit = ref_cam.ValueIsHeight() ? "height" : "depth";
-
-  // The range of values to search.
-  std::pair<double, double> range;
-  std::string range_source;
-  std::optional<std::vector<int>> explicit_views;
-  if (!a.views.empty()) {
-    explicit_views.emplace();
-    for (const std::string& id : SplitIds(a.views)) {
-      const int i = scene.FindImage(id);
-      DIMKIT_REQUIRE(i >= 0, "--views: '", id, "' is not an image of ", a.scene);
-      DIMKIT_REQUIRE(i != ref, "--views: '", id, "' is the reference itself");
-      explicit_views->push_back(i);
-    }
-    DIMKIT_REQUIRE(!explicit_views->empty(), "--views: no image id given");
-  }
-  if (!a.depth_range.empty()) {
-    range = ParseMinMax(a.depth_range, "--depth-range");
-    range_source = "--depth-range";
-  } else if (auto box = LidarBox(scene); box && matching::ValueRangeFromBox(ref_cam, box->first, box->second)) {
-    range = *matching::ValueRangeFromBox(ref_cam, box->first, box->second);
-    range_source = "lidar z percentiles 0.1-99.9";
-  } else {
-    // Sparse SIFT matches with the explicit views, else with up to 4 other images.
-    std::vector<int> with = explicit_views ? *explicit_views : std::vector<int>{};
-    for (size_t i = 0; !explicit_views && i < scene.images.size() && with.size() < 4; ++i)
-      if (int(i) != ref) with.push_back(int(i));
-    DIMKIT_REQUIRE(!with.empty(), a.scene, ": the scene has no image besides the reference");
-    const Image8 ref8 = io::ReadGrey8(scene.images[ref].image_path);
-    std::vector<Image8> imgs;
-    for (int i : with) imgs.push_back(io::ReadGrey8(scene.images[i].image_path));
-    std::vector<matching::MatchView> mv;
-    for (size_t k = 0; k < with.size(); ++k) mv.push_back({&imgs[k], cams[with[k]].get()});
-    int n = 0;
-    range = matching::ValueRangeFromMatches({&ref8, &ref_cam}, mv,
-                                            StrCat("reference ", a.ref, " (no Lidar, no --depth-range)"), &n);
-    range_source = StrCat("sift (", n, " matches with ", with.size(), " images)");
-  }
-  DIMKIT_REQUIRE(range.first < range.second, "--depth-range: empty or inverted range [",
-                 range.first, ", ", range.second, "]");
-  if (!ref_cam.ValueIsHeight())
-    DIMKIT_REQUIRE(range.first > 0, "--depth-range: depths must be > 0, got [", range.first, ", ",
-                   range.second, "]");
-
-  // The queries.
-  const double mid = ref_cam.ValueIsHeight() ? 0.5 * (range.first + range.second)
-                                             : 2.0 / (1.0 / range.first + 1.0 / range.second);
-  std::vector<const Camera*> others;
-  std::vector<int> other_index;
-  for (size_t i = 0; i < scene.images.size(); ++i)
-    if (int(i) != ref && (!explicit_views || std::count(explicit_views->begin(), explicit_views->end(), int(i)))) {
-      others.push_back(cams[i].get());
-      other_index.push_back(int(i));
-    }
-  matching::ViewSelectionOptions sel = a.selection;
-  if (explicit_views) {
-    // Given views are all used, whatever their B/H; they must still overlap.
-    sel.count = static_cast<int>(others.size());
-    sel.min_base_to_height = 0;
-    sel.max_base_to_height = 1e9;
-  }
-  std::vector<matching::ViewCandidate> ranked = matching::ChooseViews(ref_cam, others, mid, sel);
-  std::vector<int> chosen;
-  json views_json = json::array();
-  for (const auto& c : ranked) {
-    views_json.push_back(c.ToJson(scene.images[other_index[c.index]].id));
-    if (c.chosen) chosen.push_back(other_index[c.index]);
-    else if (explicit_views)
-      throw InputError(StrCat("--views: '", scene.images[other_index[c.index]].id,
-                              "' does not overlap the reference ", a.ref, " (", c.reason, ")"));
-  }
-  DIMKIT_REQUIRE(!chosen.empty(), "no query overlaps the reference ", a.ref, " within the B/H window [",
-                 sel.min_base_to_height, ", ", sel.max_base_to_height, "] and overlap >= ",
-                 sel.min_overlap, ": give --views or widen --bh");
+  const std::pair<double, double> range = in.range;
+  const std::string& range_source = in.range_source;
+  const double mid = in.mid;
+  const std::vector<int>& chosen = in.chosen;
+  const json& views_json = in.views_json;
   std::vector<const Camera*> qcams;
   for (int i : chosen) qcams.push_back(cams[i].get());
   // The queries' own depth maps for the consistency check: all present before any work.

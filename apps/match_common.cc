@@ -2,6 +2,7 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <iomanip>
 #include <ostream>
@@ -11,11 +12,15 @@
 #include "core/error.h"
 #include "core/progress.h"
 #include "io/atomic_file.h"
+#include "io/cloud_io.h"
 #include "io/raster_io.h"
 #include "io/scene_io.h"
 #include "matching/learned.h"
+#include "matching/views.h"
 
 namespace dimkit::apps {
+namespace fs = std::filesystem;
+using nlohmann::json;
 
 void AddMatcherFlags(CLI::App* sub, matching::MatchOptions* o, std::string* aggregation,
                      int* window) {
@@ -140,6 +145,116 @@ std::optional<matching::LearnedSetup> LoadSimilarity(const std::string& similari
                  {"tile", spec.tile}, {"overlap", spec.overlap},
                  {"learned_from_level", learned_from_scale}};
   return setup;
+}
+
+
+namespace {
+// The world box of the scene's Lidar (robust z percentiles: header bounds hold the outliers).
+std::optional<std::pair<Eigen::Vector3d, Eigen::Vector3d>> LidarBox(const Scene& scene) {
+  if (scene.lidar.empty()) return std::nullopt;
+  for (const std::string& path : scene.lidar)
+    DIMKIT_REQUIRE(fs::exists(path), path, ": no such file (listed in the scene's 'lidar')");
+  auto stream = io::OpenPointStreams(scene.lidar);
+  return matching::RobustCloudBox(stream.get());
+}
+}  // namespace
+
+MatchInputs PrepareMatch(const std::string& scene_path, const std::string& ref_id, const std::string& views,
+                         const std::string& depth_range, const matching::ViewSelectionOptions& selection) {
+  MatchInputs m;
+  m.scene = io::ReadScene(scene_path);
+  const Scene& scene = m.scene;
+  m.ref = scene.FindImage(ref_id);
+  const int ref = m.ref;
+  DIMKIT_REQUIRE(ref >= 0, "--ref: '", ref_id, "' is not an image of ", scene_path);
+  // Every camera, and every image's size against its camera, before any heavy work.
+  std::vector<std::unique_ptr<Camera>>& cams = m.cams;
+  for (const SceneImage& im : scene.images) {
+    cams.push_back(io::ReadCamera(im.camera_path, scene.crs));
+    DIMKIT_REQUIRE(fs::exists(im.image_path), im.image_path, ": no such file (image '", im.id,
+                   "' of ", scene_path, ")");
+    const io::RasterInfo info = io::ReadRasterInfo(im.image_path);
+    DIMKIT_REQUIRE(info.width == cams.back()->Width() && info.height == cams.back()->Height(),
+                   im.camera_path, ": camera is ", cams.back()->Width(), "x",
+                   cams.back()->Height(), " but its image ", im.image_path, " is ", info.width,
+                   "x", info.height);
+  }
+  const Camera& ref_cam = *cams[ref];
+
+  // The range of values to search.
+  std::pair<double, double>& range = m.range;
+  std::string& range_source = m.range_source;
+  std::optional<std::vector<int>> explicit_views;
+  if (!views.empty()) {
+    explicit_views.emplace();
+    for (const std::string& id : SplitIds(views)) {
+      const int i = scene.FindImage(id);
+      DIMKIT_REQUIRE(i >= 0, "--views: '", id, "' is not an image of ", scene_path);
+      DIMKIT_REQUIRE(i != ref, "--views: '", id, "' is the reference itself");
+      explicit_views->push_back(i);
+    }
+    DIMKIT_REQUIRE(!explicit_views->empty(), "--views: no image id given");
+  }
+  if (!depth_range.empty()) {
+    range = ParseMinMax(depth_range, "--depth-range");
+    range_source = "--depth-range";
+  } else if (auto box = LidarBox(scene); box && matching::ValueRangeFromBox(ref_cam, box->first, box->second)) {
+    range = *matching::ValueRangeFromBox(ref_cam, box->first, box->second);
+    range_source = "lidar z percentiles 0.1-99.9";
+  } else {
+    // Sparse SIFT matches with the explicit views, else with up to 4 other images.
+    std::vector<int> with = explicit_views ? *explicit_views : std::vector<int>{};
+    for (size_t i = 0; !explicit_views && i < scene.images.size() && with.size() < 4; ++i)
+      if (int(i) != ref) with.push_back(int(i));
+    DIMKIT_REQUIRE(!with.empty(), scene_path, ": the scene has no image besides the reference");
+    const Image8 ref8 = io::ReadGrey8(scene.images[ref].image_path);
+    std::vector<Image8> imgs;
+    for (int i : with) imgs.push_back(io::ReadGrey8(scene.images[i].image_path));
+    std::vector<matching::MatchView> mv;
+    for (size_t k = 0; k < with.size(); ++k) mv.push_back({&imgs[k], cams[with[k]].get()});
+    int n = 0;
+    range = matching::ValueRangeFromMatches({&ref8, &ref_cam}, mv,
+                                            StrCat("reference ", ref_id, " (no Lidar, no --depth-range)"), &n);
+    range_source = StrCat("sift (", n, " matches with ", with.size(), " images)");
+  }
+  DIMKIT_REQUIRE(range.first < range.second, "--depth-range: empty or inverted range [",
+                 range.first, ", ", range.second, "]");
+  if (!ref_cam.ValueIsHeight())
+    DIMKIT_REQUIRE(range.first > 0, "--depth-range: depths must be > 0, got [", range.first, ", ",
+                   range.second, "]");
+
+  // The queries.
+  m.mid = ref_cam.ValueIsHeight() ? 0.5 * (range.first + range.second)
+                                             : 2.0 / (1.0 / range.first + 1.0 / range.second);
+  std::vector<const Camera*> others;
+  std::vector<int> other_index;
+  for (size_t i = 0; i < scene.images.size(); ++i)
+    if (int(i) != ref && (!explicit_views || std::count(explicit_views->begin(), explicit_views->end(), int(i)))) {
+      others.push_back(cams[i].get());
+      other_index.push_back(int(i));
+    }
+  matching::ViewSelectionOptions sel = selection;
+  if (explicit_views) {
+    // Given views are all used, whatever their B/H; they must still overlap.
+    sel.count = static_cast<int>(others.size());
+    sel.min_base_to_height = 0;
+    sel.max_base_to_height = 1e9;
+  }
+  std::vector<matching::ViewCandidate> ranked = matching::ChooseViews(ref_cam, others, m.mid, sel);
+  std::vector<int>& chosen = m.chosen;
+  json& views_json = m.views_json;
+  views_json = json::array();
+  for (const auto& c : ranked) {
+    views_json.push_back(c.ToJson(scene.images[other_index[c.index]].id));
+    if (c.chosen) chosen.push_back(other_index[c.index]);
+    else if (explicit_views)
+      throw InputError(StrCat("--views: '", scene.images[other_index[c.index]].id,
+                              "' does not overlap the reference ", ref_id, " (", c.reason, ")"));
+  }
+  DIMKIT_REQUIRE(!chosen.empty(), "no query overlaps the reference ", ref_id, " within the B/H window [",
+                 sel.min_base_to_height, ", ", sel.max_base_to_height, "] and overlap >= ",
+                 sel.min_overlap, ": give --views or widen --bh");
+  return m;
 }
 
 }  // namespace dimkit::apps

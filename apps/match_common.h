@@ -3,6 +3,7 @@
 #pragma once
 
 #include <cstdint>
+#include <memory>
 #include <optional>
 #include <utility>
 #include <iosfwd>
@@ -14,6 +15,9 @@
 #include "matching/learned.h"
 #include "matching/options.h"
 #include "core/raster.h"
+#include "core/camera.h"
+#include "core/scene.h"
+#include "matching/views.h"
 #include "matching/pyramid.h"
 
 namespace CLI {
@@ -49,6 +53,23 @@ matching::LevelCallback LevelPrinter(std::ostream* err, const std::string& comma
 nlohmann::json LevelsJson(const matching::MatchResult& r);
 
 std::vector<std::string> SplitIds(const std::string& s);  // gt_command.cc
+
+// What `match` and `fuse` resolve before any heavy work: the scene, every camera (each checked
+// against its image's size), the value range (--depth-range, else the Lidar's robust box, else
+// SIFT matches) and the queries (--views, all of which must overlap, else chosen by overlap and
+// B/H). InputError naming the flag or file otherwise.
+struct MatchInputs {
+  Scene scene;
+  int ref = -1;
+  std::vector<std::unique_ptr<Camera>> cams;  // every image of the scene
+  std::pair<double, double> range;
+  std::string range_source;
+  double mid = 0;                // harmonic mean depth (or mean height) of the range
+  std::vector<int> chosen;       // query image indices
+  nlohmann::json views_json;     // every candidate, with why it was not chosen
+};
+MatchInputs PrepareMatch(const std::string& scene_path, const std::string& ref_id, const std::string& views,
+                         const std::string& depth_range, const matching::ViewSelectionOptions& selection);
 
 // --similarity ncc | cosine | mlp with --model model.json: nullopt for ncc (the matcher's
 // default), else the learned setup, the model checked against its model.json before any work
