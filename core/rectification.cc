@@ -90,6 +90,15 @@ bool RectifiedPair::ProjectAligned(int i, const Eigen::Vector3d& X, Eigen::Vecto
   return true;
 }
 
+Eigen::Vector3d RectifiedPair::UnprojectAligned(int i, double x, double y, double z) const {
+  double u = x, v = y;
+  if (turned_) QuarterUnturn(x, y, height_, &u, &v);
+  // P_i = K [I | t_i] in the first rectified frame: x1 = z K^-1 (u, v, 1) - t_i.
+  const Eigen::Vector3d t = k_.inverse() * projection_[i].col(3);
+  const Eigen::Vector3d x1 = z * (k_.inverse() * Eigen::Vector3d(u, v, 1.0)) - t;
+  return first_.center() + rotation_.transpose() * x1;
+}
+
 AlignMaps RectifiedPair::Maps(int i) const {
   DIMKIT_CHECK(i == 0 || i == 1);
   const PinholeCamera& cam = i == 0 ? first_ : second_;

@@ -65,6 +65,9 @@ class RectifiedPair {
   // World point -> aligned (x, y) of image i and the depth z along the rectified axis; false
   // behind the camera.
   bool ProjectAligned(int i, const Eigen::Vector3d& X, Eigen::Vector3d* xyz) const;
+  // Aligned (x, y) of image i at depth z along the rectified axis -> world point (the inverse
+  // of ProjectAligned).
+  Eigen::Vector3d UnprojectAligned(int i, double x, double y, double z) const;
   // Rectifying homography of image i: undistorted native pixel -> rectified pixel (before the
   // turn), row-major.
   const Eigen::Matrix3d& Homography(int i) const { return homography_[i]; }

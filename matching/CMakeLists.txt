@@ -2,6 +2,7 @@ dimkit_add_library(dimkit_matching
   SRCS
     consistency.cc
     cost_volume.cc
+    fusion.cc
     geometry.cc
     learned.cc
     options.cc
