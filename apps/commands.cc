@@ -17,6 +17,7 @@ const std::vector<CommandSpec>& Commands() {
       {"gt", "ground-truth depth maps from Lidar", SetupGt},
       {"match", "multi-view depth (or height) map of a reference image", SetupMatch},
       {"stereo", "disparity map of a rectified pair", SetupStereo},
+      {"fuse", "late fusion: pairwise two-view depth maps of a reference, fused", SetupFuse},
       {"export-pairs", "epipolar training pairs with disparity GT and occlusion masks", SetupExportPairs},
       {"eval", "metrics of one prediction against ground truth", SetupEval},
       {"report", "compare many eval runs in one report (HTML, Markdown, CSV)", SetupReport},

@@ -44,6 +44,7 @@ void SetupCoregister(CLI::App* sub, std::ostream* out, std::ostream* err);
 void SetupReport(CLI::App* sub, std::ostream* out, std::ostream* err);
 void SetupMatch(CLI::App* sub, std::ostream* out, std::ostream* err);
 void SetupStereo(CLI::App* sub, std::ostream* out, std::ostream* err);
+void SetupFuse(CLI::App* sub, std::ostream* out, std::ostream* err);
 void SetupExportPairs(CLI::App* sub, std::ostream* out, std::ostream* err);
 
 }  // namespace dimkit::apps
