@@ -1,98 +1,320 @@
-// dimkit demo [--out DIR]: the whole pipeline on the embedded sample, stage by stage.
+// dimkit demo [--out DIR] [--quick]: the whole toolkit on the embedded sample, stage by stage,
+// through the same command table users call: GT before and after co-registration, multi-view
+// matching with 2-5 views (NCC and the shipped learned model, epipolar and homography priors),
+// the late-fusion baseline, eval of every run, and the paper-style report.
+#include <algorithm>
+#include <chrono>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <iomanip>
+#include <map>
 #include <sstream>
+
+#include <unistd.h>
 
 #include <CLI/CLI.hpp>
 
 #include "apps/commands.h"
 #include "core/error.h"
+#include "eval/report.h"
+#include "io/atomic_file.h"
+#include "io/raster_io.h"
 #include "io/scene_io.h"
 
 namespace dimkit::apps {
 namespace fs = std::filesystem;
+using nlohmann::json;
 
 namespace {
-// Runs one stage through the same command table users call, so the demo exercises the CLI.
-void Stage(const std::string& title, std::vector<std::string> args, std::ostream& out,
-           std::ostream& err, const std::string& capture = "") {
-  out << "demo: " << title << ": dimkit";
-  for (const auto& a : args) out << " " << a;
-  out << "\n";
-  args.insert(args.begin(), "dimkit");
-  std::vector<const char*> argv;
-  for (const auto& a : args) argv.push_back(a.c_str());
-  std::ostringstream stage_out, stage_err;
-  const int code = RunDimkit(static_cast<int>(argv.size()), argv.data(), stage_out, stage_err);
-  if (!capture.empty()) {
-    std::ofstream(capture) << stage_out.str();
-  } else {
-    out << stage_out.str();
-  }
-  if (code != 0) throw Error(StrCat("demo stage '", title, "' failed: ", stage_err.str()));
-  err << stage_err.str();  // a stage's warnings
+
+std::string Quote(const std::string& s) {
+  if (s.find_first_of(" '\"$\\") == std::string::npos) return s;
+  std::string q = "'";
+  for (char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
+  return q + "'";
 }
+
+std::string SelfPath() {
+  std::error_code ec;
+  const fs::path p = fs::read_symlink("/proc/self/exe", ec);
+  return ec ? std::string("dimkit") : p.string();
+}
+
+std::string Fixed(double v, int d) {
+  std::ostringstream s;
+  s << std::fixed << std::setprecision(d) << v;
+  return s.str();
+}
+
+// Runs stages through RunDimkit: one terse line per stage on `out` with its time, the stage's
+// own output in DIR/logs/, and its command line in DIR/commands.sh so any stage can be rerun.
+class Stages {
+ public:
+  Stages(const fs::path& dir, std::ostream& out) : dir_(dir), out_(out) {
+    fs::create_directories(dir / "logs");
+    commands_ << "#!/usr/bin/env bash\n# Every command `dimkit demo` ran, in order: rerun any of them by hand.\n"
+              << "set -euo pipefail\nDIMKIT=${DIMKIT:-" << Quote(SelfPath()) << "}\n";
+  }
+  ~Stages() {
+    try {
+      io::WriteTextFile((dir_ / "commands.sh").string(), commands_.str());
+      fs::permissions(dir_ / "commands.sh", fs::perms::owner_exec | fs::perms::group_exec | fs::perms::others_exec,
+                      fs::perm_options::add);
+    } catch (...) {
+    }
+  }
+  // `group` names the line (stages of one kind share a group and a total time).
+  void Run(const std::string& group, const std::string& name, std::vector<std::string> args) {
+    commands_ << "\"$DIMKIT\"";
+    for (const auto& a : args) commands_ << " " << Quote(a);
+    commands_ << "\n";
+    args.insert(args.begin(), "dimkit");
+    args.insert(args.begin() + 1, "--quiet");
+    std::vector<const char*> argv;
+    for (const auto& a : args) argv.push_back(a.c_str());
+    std::ostringstream so, se;
+    const auto t0 = std::chrono::steady_clock::now();
+    const int code = RunDimkit(static_cast<int>(argv.size()), argv.data(), so, se);
+    const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    std::ofstream(dir_ / "logs" / (name + ".log")) << so.str() << se.str();
+    if (code != 0)
+      throw Error(StrCat("demo: stage '", name, "' failed (exit ", code, "): ", se.str(), "  log: ",
+                         (dir_ / "logs" / (name + ".log")).string()));
+    seconds_[group] += s;
+    if (std::find(order_.begin(), order_.end(), group) == order_.end()) order_.push_back(group);
+  }
+  // Prints the group's line once all its stages ran.
+  void Done(const std::string& group, const std::string& what) {
+    out_ << "demo: " << std::left << std::setw(46) << what << std::right << std::setw(8) << Fixed(seconds_[group], 1)
+         << " s\n"
+         << std::flush;
+  }
+  void Skip(const std::string& what, const std::string& why) {
+    out_ << "demo: " << what << ": skipped (" << why << ")\n";
+    skipped_.push_back(what + ": " + why);
+  }
+  const std::vector<std::string>& Order() const { return order_; }
+  double Seconds(const std::string& g) const { return seconds_.at(g); }
+  const std::vector<std::string>& Skipped() const { return skipped_; }
+
+ private:
+  fs::path dir_;
+  std::ostream& out_;
+  std::ostringstream commands_;
+  std::map<std::string, double> seconds_;
+  std::vector<std::string> order_, skipped_;
+};
+
+struct MatchRun {
+  std::string name, method, similarity, prior, fusion;
+  int views;
+  std::string eval_json;
+};
+
+double Metric(const std::string& eval_json, const std::string& key) {
+  return io::ReadJsonFile(eval_json)["metrics"].value(key, std::nan(""));
+}
+
 }  // namespace
 
 void SetupDemo(CLI::App* sub, std::ostream* out, std::ostream* err) {
   struct Args {
     std::string out = "dimkit-demo";
-    std::string scene;
+    std::string scene, model;
+    bool quick = false;
   };
   auto a = std::make_shared<Args>();
   sub->add_option("--out", a->out, "output folder")->capture_default_str();
   sub->add_option("--scene", a->scene,
                   "scene manifest to run on (default: the embedded sample data-samples/default, "
                   "or a freshly generated default scene when that is absent)");
+  sub->add_option("--model", a->model, "learned model (default: the shipped data-samples/models/dimkit-small)");
+  sub->add_flag("--quick", a->quick, "a first look: 2 and 3 views, NCC, learned cosine and late fusion");
+  sub->footer("Example:\n  dimkit demo --out out/demo           # about 10 minutes on 2 cores\n"
+              "  dimkit demo --quick --out out/quick   # under 2 minutes");
   sub->callback([a, out, err] {
+    const auto t_start = std::chrono::steady_clock::now();
     const fs::path o = fs::absolute(a->out);
     fs::create_directories(o);
+    Stages st(o, *out);
+    (void)err;
     std::string scene = a->scene;
     if (scene.empty()) {
       const fs::path embedded = fs::path(DIMKIT_SOURCE_DIR) / "data-samples" / "default" / "scene.json";
       if (fs::exists(embedded)) {
         scene = embedded.string();
-        *out << "demo: using the embedded sample " << scene << "\n";
+        *out << "demo: the embedded sample " << scene << "\n";
       } else {
-        Stage("1/7 synthetic scene", {"synth", "--out", (o / "scene").string()}, *out, *err);
+        st.Run("synth", "synth", {"synth", "--out", (o / "scene").string()});
+        st.Done("synth", "synthetic scene");
         scene = (o / "scene" / "scene.json").string();
       }
     }
     const Scene s = io::ReadScene(scene);
-    const std::string truth = (fs::path(scene).parent_path() / "truth").string();
-    DIMKIT_REQUIRE(fs::exists(truth), scene, ": the demo needs a synthetic scene with its truth/ folder");
+    const fs::path truth = fs::path(scene).parent_path() / "truth";
+    DIMKIT_REQUIRE(fs::exists(truth / "depth"), scene, ": the demo needs a synthetic scene with its truth/ folder");
     const std::string gsd = StrCat(s.gsd.value_or(0.08));
-    Stage("2/7 GT on the given (perturbed) cameras",
-          {"gt", scene, "--out", (o / "gt-given").string(), "--report", "--truth", truth}, *out, *err);
-    Stage("3/7 co-registration on the GCPs",
-          {"coregister", scene, "--out", (o / "corrected" / "scene.json").string(), "--report", (o / "corrected").string()},
-          *out, *err);
-    Stage("4/7 GT on the corrected cameras",
-          {"gt", (o / "corrected" / "scene.json").string(), "--out", (o / "gt-corrected").string(), "--report",
-           "--truth", truth}, *out, *err);
-    std::vector<std::string> runs;
+    std::string model = a->model;
+    if (model.empty()) model = (fs::path(DIMKIT_SOURCE_DIR) / "data-samples" / "models" / "dimkit-small" / "model.json").string();
+    const bool have_model = fs::exists(model);
+
+    // ---- GT and co-registration ----------------------------------------------------------
+    st.Run("gt-given", "gt_given", {"gt", scene, "--out", (o / "gt-given").string(), "--report", "--truth", truth.string()});
+    st.Done("gt-given", "GT on the given cameras");
+    const std::string corrected = (o / "corrected" / "scene.json").string();
+    st.Run("coregister", "coregister", {"coregister", scene, "--out", corrected, "--report", (o / "corrected").string()});
+    st.Done("coregister", "co-registration on the GCPs");
+    st.Run("gt", "gt_corrected", {"gt", corrected, "--out", (o / "gt-corrected").string(), "--report", "--truth", truth.string()});
+    st.Done("gt", "GT on the corrected cameras");
+    std::vector<std::string> gt_runs;
     for (const char* run : {"given", "corrected"})
       for (const auto& im : s.images) {
-        const std::string name = StrCat(run, "_", im.id);
-        const std::string json = (o / "eval" / (name + ".json")).string();
-        Stage(StrCat("5/7 eval ", name),
-              {"eval", "--pred", (o / (std::string("gt-") + run) / im.id / "depth.tif").string(),
-               "--gt", (fs::path(truth) / "depth" / (im.id + ".tif")).string(), "--gsd", gsd,
-               "--mask", "lidar_seen=" + (fs::path(truth) / "masks" / (im.id + "_lidar_seen.png")).string(),
-               "--label", StrCat("GT ", run, " cameras"), "--tag", StrCat("cameras=", run), "--tag", "image=" + im.id,
-               "--error-map", (o / "eval" / (name + "_error.png")).string(), "--error-range", "0.5",
-               "--json", json},
-              *out, *err, (o / "eval" / (name + ".txt")).string());
-        runs.push_back(json);
+        const std::string name = StrCat("gt_", run, "_", im.id);
+        const std::string j = (o / "eval" / (name + ".json")).string();
+        st.Run("eval-gt", "eval_" + name,
+               {"eval", "--pred", (o / (std::string("gt-") + run) / im.id / "depth.tif").string(), "--gt",
+                (truth / "depth" / (im.id + ".tif")).string(), "--gsd", gsd, "--mask",
+                "lidar_seen=" + (truth / "masks" / (im.id + "_lidar_seen.png")).string(), "--label",
+                StrCat("GT ", run, " cameras"), "--tag", StrCat("cameras=", run), "--tag", "image=" + im.id,
+                "--error-map", (o / "eval" / (name + "_error.png")).string(), "--error-range", "0.5", "--json", j});
+        gt_runs.push_back(j);
       }
-    std::vector<std::string> rep = {"report", "--out", (o / "report").string(), "--group-by", "image",
-                                    "--title", "dimkit demo: Lidar GT against exact truth, before and after co-registration"};
-    rep.insert(rep.end(), runs.begin(), runs.end());
-    Stage("6/7 report", rep, *out, *err, (o / "report" / "stdout.txt").string());
-    *out << "demo: 7/7 done. Report: " << (o / "report" / "report.html").string() << "\n"
-         << "      GT quality tables: " << (o / "gt-given" / "report.md").string() << ", "
-         << (o / "gt-corrected" / "report.md").string() << "\n"
-         << "      co-registration: " << (o / "corrected" / "coregister.md").string() << "\n";
+    st.Done("eval-gt", "eval of the GT against the exact truth");
+
+    // ---- Matching: 2-5 views x similarity x prior, and late fusion ------------------------
+    const std::string ref = s.FindImage("v02") >= 0 ? "v02" : s.images[s.images.size() / 2].id;
+    const int max_views = std::min<int>(5, int(s.images.size()));
+    std::vector<int> view_counts;
+    for (int n = 2; n <= (a->quick ? std::min(3, max_views) : max_views); ++n) view_counts.push_back(n);
+    const std::string ref_gt = (o / "gt-corrected" / ref / "depth.tif").string();
+    std::vector<MatchRun> runs;
+    if (!have_model) st.Skip("learned similarities", StrCat("no model at ", model, " (give --model)"));
+    for (int n : view_counts) {
+      std::vector<MatchRun> todo = {{"ncc", "NCC", "ncc", "none", "early", n, ""}};
+      if (have_model) {
+        todo.push_back({"cosine_epipolar", "learned cosine, epipolar", "cosine", "epipolar", "early", n, ""});
+        if (!a->quick) {
+          todo.push_back({"cosine_homography90", "learned cosine, homography + 90", "cosine", "homography", "early", n, ""});
+          todo.push_back({"mlp_epipolar", "learned MLP, epipolar", "mlp", "epipolar", "early", n, ""});
+        }
+      }
+      if (n >= 3) todo.push_back({"late_ncc", "late fusion (NCC)", "ncc", "none", "late", n, ""});
+      const auto tn = std::chrono::steady_clock::now();
+      for (MatchRun& r : todo) {
+        const std::string base = (o / "match" / StrCat(r.views, "v_", r.name)).string();
+        std::vector<std::string> args = r.fusion == "late"
+            ? std::vector<std::string>{"fuse", corrected, "--ref", ref, "--num-views", StrCat(n - 1), "--out", base + ".tif"}
+            : std::vector<std::string>{"match", corrected, "--ref", ref, "--num-views", StrCat(n - 1), "--out", base + ".tif"};
+        if (r.similarity != "ncc") {
+          args.insert(args.end(), {"--similarity", r.similarity, "--model", model, "--prior", r.prior});
+          if (r.prior == "homography") args.insert(args.end(), {"--rotate", "90"});
+        }
+        st.Run(r.fusion == "late" ? "late" : "match-" + r.similarity, StrCat("match_", n, "v_", r.name), args);
+        r.eval_json = base + ".eval.json";
+        st.Run("eval-match", StrCat("eval_", n, "v_", r.name),
+               {"eval", "--pred", base + ".tif", "--gt", ref_gt, "--gsd", gsd, "--label", r.method, "--tag",
+                StrCat("views=", n), "--tag", "image=" + ref, "--tag", "similarity=" + r.similarity, "--tag",
+                "prior=" + r.prior, "--tag", "fusion=" + r.fusion, "--error-map", base + "_error.png",
+                "--error-range", "1.0", "--hillshade", base + "_hillshade.png", "--json", r.eval_json});
+        runs.push_back(r);
+      }
+      const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - tn).count();
+      *out << "demo: " << std::left << std::setw(46) << StrCat("match + eval ", ref, ", ", n, " views (", todo.size(), " runs)")
+           << std::right << std::setw(8) << Fixed(secs, 1) << " s\n" << std::flush;
+    }
+    // The GT of the reference against the exact truth, in the same table.
+    const std::string gt_ref_eval = (o / "eval" / "gt_reference.json").string();
+    st.Run("eval-match", "eval_gt_reference",
+           {"eval", "--pred", ref_gt, "--gt", (truth / "depth" / (ref + ".tif")).string(), "--gsd", gsd, "--label",
+            "GT (corrected cameras) vs exact truth", "--tag", "views=GT", "--tag", "image=" + ref, "--hillshade",
+            (o / "eval" / "gt_reference_hillshade.png").string(), "--error-map",
+            (o / "eval" / "gt_reference_error.png").string(), "--error-range", "1.0", "--json", gt_ref_eval});
+
+    // ---- The paper's orderings, stated with their numbers ---------------------------------
+    auto find = [&](const std::string& name, int n) -> const MatchRun* {
+      for (const MatchRun& r : runs)
+        if (r.name == name && r.views == n) return &r;
+      return nullptr;
+    };
+    auto d3 = [&](const MatchRun* r) { return Metric(r->eval_json, "d_3"); };
+    std::vector<eval::ReportSection> sections;
+    {
+      eval::ReportSection sec{"The paper's orderings, as they fall here", {}, {}, {}};
+      // More views, better D_3xGSD.
+      for (const std::string& name : {std::string("ncc"), std::string("cosine_epipolar")}) {
+        std::string line;
+        bool rising = true;
+        double prev = -1;
+        int count = 0;
+        for (int n : view_counts)
+          if (const MatchRun* r = find(name, n)) {
+            const double v = d3(r);
+            line += StrCat(count++ ? ", " : "", n, " views ", Fixed(v, 1), " %");
+            rising &= v > prev;
+            prev = v;
+          }
+        if (count > 1)
+          sec.paragraphs.push_back(StrCat("More views, better D_3xGSD (", find(name, view_counts[0])->method, "): ",
+                                          rising ? "yes" : "no", " - ", line, "."));
+      }
+      auto compare = [&](const std::string& claim, const std::string& a_name, const std::string& b_name) {
+        std::string line;
+        int holds = 0, total = 0;
+        for (int n : view_counts) {
+          const MatchRun* x = find(a_name, n);
+          const MatchRun* y = find(b_name, n);
+          if (!x || !y) continue;
+          const double vx = d3(x), vy = d3(y);
+          line += StrCat(total ? "; " : "", n, " views ", Fixed(vx, 1), " vs ", Fixed(vy, 1));
+          holds += vx >= vy;
+          ++total;
+        }
+        if (total)
+          sec.paragraphs.push_back(StrCat(claim, ": ", holds == total ? "yes" : holds ? "partly" : "no", " (", holds,
+                                          " of ", total, " view counts) - D_3xGSD % ", line, "."));
+      };
+      compare("Learned >= NCC (learned cosine with the epipolar prior vs NCC)", "cosine_epipolar", "ncc");
+      compare("Learned MLP >= NCC", "mlp_epipolar", "ncc");
+      compare("Early >= late fusion (NCC, multi-view sweep vs fused pairwise stereo)", "ncc", "late_ncc");
+      compare("Epipolar >= homography + 90 degrees (learned cosine)", "cosine_epipolar", "cosine_homography90");
+      sec.paragraphs.push_back(
+          "Every matching run is evaluated against dimkit's own GT (corrected cameras), as the paper evaluates "
+          "against Lidar GT; the row 'GT (corrected cameras) vs exact truth' gives the GT's own error.");
+      sections.push_back(sec);
+    }
+    for (const std::string& s_ : st.Skipped()) sections.front().paragraphs.push_back("Skipped: " + s_);
+
+    // ---- Report ---------------------------------------------------------------------------
+    std::vector<eval::ReportRun> report_runs;
+    for (const MatchRun& r : runs) report_runs.push_back({r.eval_json, io::ReadJsonFile(r.eval_json)});
+    report_runs.push_back({gt_ref_eval, io::ReadJsonFile(gt_ref_eval)});
+    {
+      eval::ReportSection t{"Time per stage (seconds, 2 cores)", {}, {"stage", "seconds"}, {}};
+      for (const std::string& g : st.Order()) t.rows.push_back({g, Fixed(st.Seconds(g), 1)});
+      const double total = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
+      t.rows.push_back({"total", Fixed(total, 1)});
+      sections.push_back(t);
+    }
+    eval::ReportOptions ro;
+    ro.title = StrCat("dimkit demo: depth of ", ref, " by number of views, similarity, prior and fusion");
+    ro.group_by = "views";
+    ro.sections = sections;
+    const eval::ReportFiles files =
+        eval::BuildReport(report_runs, ro, [](const std::string& p) { return io::PngThumbnail(p, 320); });
+    const fs::path rep = o / "report";
+    io::WriteTextFile((rep / "report.html").string(), files.html);
+    io::WriteTextFile((rep / "report.md").string(), files.markdown);
+    io::WriteTextFile((rep / "results.csv").string(), files.csv);
+    // The GT report of the first demo (before / after co-registration), as before.
+    std::vector<std::string> gt_rep = {"report", "--out", (o / "report-gt").string(), "--group-by", "image", "--title",
+                                       "dimkit demo: Lidar GT against exact truth, before and after co-registration"};
+    gt_rep.insert(gt_rep.end(), gt_runs.begin(), gt_runs.end());
+    st.Run("report", "report_gt", gt_rep);
+    const double total = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
+    *out << "demo: done in " << Fixed(total, 0) << " s. Report: " << (rep / "report.html").string() << "\n"
+         << "      GT report: " << (o / "report-gt" / "report.html").string()
+         << "; every command: " << (o / "commands.sh").string() << "\n";
   });
 }
 

@@ -223,6 +223,21 @@ ReportFiles BuildReport(const std::vector<ReportRun>& runs, const ReportOptions&
      << runs[order[0]].eval.value("inlier_threshold", 0.0)
      << ". mu, sigma and NMAD over the inliers; D_x and completeness in percent of the evaluated "
         "pixels. Bold: best in its group.\n";
+  for (const ReportSection& sec : o.sections) {
+    md << "\n## " << sec.title << "\n\n";
+    for (const std::string& p : sec.paragraphs) md << p << "\n\n";
+    if (sec.header.empty()) continue;
+    md << "|";
+    for (const std::string& c : sec.header) md << " " << c << " |";
+    md << "\n|";
+    for (size_t k = 0; k < sec.header.size(); ++k) md << (k == 0 ? "---|" : "---:|");
+    md << "\n";
+    for (const auto& row : sec.rows) {
+      md << "|";
+      for (const std::string& c : row) md << " " << c << " |";
+      md << "\n";
+    }
+  }
   f.markdown = md.str();
 
   // ---- CSV -------------------------------------------------------------------------------
@@ -277,6 +292,20 @@ ReportFiles BuildReport(const std::vector<ReportRun>& runs, const ReportOptions&
   h << "</table>\n<p>Units: those of the rasters (metres for depth and height maps). &mu;, "
        "&sigma; and NMAD over the inliers (|e| &lt; threshold); D<sub>x</sub> = share of evaluated "
        "pixels with |e| &le; x&times;GSD; completeness = inliers / evaluated. Bold: best in its group.</p>\n";
+  for (const ReportSection& sec : o.sections) {
+    h << "<h2>" << Escape(sec.title) << "</h2>\n";
+    for (const std::string& p : sec.paragraphs) h << "<p>" << Escape(p) << "</p>\n";
+    if (sec.header.empty()) continue;
+    h << "<table>\n<tr>";
+    for (const std::string& c : sec.header) h << "<th>" << Escape(c) << "</th>";
+    h << "</tr>\n";
+    for (const auto& row : sec.rows) {
+      h << "<tr>";
+      for (size_t k = 0; k < row.size(); ++k) h << (k == 0 ? "<td>" : "<td class=\"n\">") << Escape(row[k]) << "</td>";
+      h << "</tr>\n";
+    }
+    h << "</table>\n";
+  }
 
   // Cumulative curves, x in multiples of GSD.
   std::vector<std::tuple<std::string, std::string, std::vector<std::pair<double, double>>>> cum, hist;
@@ -330,7 +359,9 @@ ReportFiles BuildReport(const std::vector<ReportRun>& runs, const ReportOptions&
         continue;  // moved or deleted since: the report still stands without it
       }
       thumbs << "<figure><img alt=\"" << key << "\" src=\"data:image/png;base64," << Base64(png)
-             << "\"><figcaption>" << Escape(Label(runs[i])) << ": " << key << "</figcaption></figure>\n";
+             << "\"><figcaption>" << Escape(Label(runs[i]))
+             << (Tag(runs[i], "image").empty() ? "" : ", image " + Escape(Tag(runs[i], "image"))) << ": "
+             << (std::string(key) == "error_map" ? "error map" : "hillshade") << "</figcaption></figure>\n";
     }
   }
   if (!thumbs.str().empty())

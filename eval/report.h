@@ -12,8 +12,18 @@
 
 namespace dimkit::eval {
 
+// A section of free text and an optional table, placed after the main table (the demo's
+// comparisons: each ordering the paper claims, stated with its numbers; timings per stage).
+struct ReportSection {
+  std::string title;
+  std::vector<std::string> paragraphs;           // plain text
+  std::vector<std::string> header;               // table columns (none = no table)
+  std::vector<std::vector<std::string>> rows;
+};
+
 struct ReportOptions {
   std::string title = "dimkit evaluation report";
+  std::vector<ReportSection> sections;
   std::string group_by;  // tag to group rows by; empty = "views" when every run has it, else none
   int thumbnail_px = 320;
   void Check() const;

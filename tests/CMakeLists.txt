@@ -33,6 +33,7 @@ dimkit_add_test(matching_pyramid_test SRCS matching/pyramid_test.cc DEPS dimkit_
 dimkit_add_test(apps_match_command_test SRCS apps/match_command_test.cc DEPS dimkit_apps)
 dimkit_add_test(apps_export_pairs_command_test SRCS apps/export_pairs_command_test.cc DEPS dimkit_apps)
 dimkit_add_test(apps_fuse_command_test SRCS apps/fuse_command_test.cc DEPS dimkit_apps)
+dimkit_add_test(apps_demo_command_test SRCS apps/demo_command_test.cc DEPS dimkit_apps)
 dimkit_add_test(matching_consistency_test SRCS matching/consistency_test.cc DEPS dimkit_matching dimkit_sim)
 dimkit_add_test(matching_fusion_test SRCS matching/fusion_test.cc DEPS dimkit_matching dimkit_sim)
 dimkit_add_test(matching_learned_test SRCS matching/learned_test.cc DEPS dimkit_matching dimkit_io)
