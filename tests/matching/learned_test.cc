@@ -39,35 +39,55 @@ std::vector<float> ReadF32(const std::string& path, size_t n) {
                   "../shared/models/msaff --out build/models/msaff, or ./scripts/test with "   \
                   "../shared/models present)"
 
-TEST(MsAff, OpenCvFeaturesEqualTorchScript) {
-  SKIP_WITHOUT_MODEL(dir);
+// OpenCV DNN's features of the reference image against those of torch at export, and tiled
+// inference against one tile.
+void CheckFeatures(const std::string& dir) {
   const nlohmann::json j = io::ReadJsonFile(dir + "/model.json");
   const ModelSpec spec = ModelSpec::FromJson(j, dir + "/model.json");
   FeatureNetwork net(spec, io::ReadTextFile(dir + "/" + j["features"].get<std::string>()), "features.onnx");
   const int T = spec.tile, C = spec.feature_dim;
   RasterF image(T, T);
   image.Vector() = ReadF32(dir + "/reference/image.f32", size_t(T) * T);
-  const std::vector<float> want = ReadF32(dir + "/reference/features.f32", size_t(C) * T * T);
   const PlanarImage got = net.ComputeTile(image);
   double worst = 0;
-  for (size_t i = 0; i < want.size(); ++i) worst = std::max(worst, double(std::fabs(got.data[i] - want[i])));
-  EXPECT_LT(worst, 1e-3) << "max |OpenCV DNN - TorchScript| over " << want.size() << " feature values";
-  // Tiled inference (tiles of T with the overlap discarded) against the single tile, away from
-  // the image border where mirroring and zero padding differ anyway.
-  const PlanarImage tiled = net.Compute(image, false);
+  if (j["reference"].contains("feature_pixels")) {
+    // Features at sampled pixels (y, x), channel-major: C x N (a shipped model stays small).
+    const int n = j["reference"]["features_shape"][1];
+    const std::vector<float> want = ReadF32(dir + "/reference/features.f32", size_t(C) * n);
+    std::vector<int32_t> pix(size_t(2) * n);
+    std::ifstream f(dir + "/" + j["reference"]["feature_pixels"].get<std::string>(), std::ios::binary);
+    f.read(reinterpret_cast<char*>(pix.data()), std::streamsize(pix.size() * 4));
+    ASSERT_EQ(size_t(f.gcount()), pix.size() * 4);
+    for (int c = 0; c < C; ++c)
+      for (int k = 0; k < n; ++k)
+        worst = std::max(worst, double(std::fabs(got.Channel(c)[pix[2 * k] * T + pix[2 * k + 1]] - want[size_t(c) * n + k])));
+  } else {
+    const std::vector<float> want = ReadF32(dir + "/reference/features.f32", size_t(C) * T * T);
+    for (size_t i = 0; i < want.size(); ++i) worst = std::max(worst, double(std::fabs(got.data[i] - want[i])));
+  }
+  EXPECT_LT(worst, 1e-3) << "max |OpenCV DNN - torch| over the reference feature values";
+  // Tiled inference against the single tile: tiles of T / 2 (the graph is fully convolutional,
+  // so OpenCV reshapes it) with the model's overlap discarded, so that the T x T image is cut
+  // into several tiles with seams inside it; compared away from the image border, where
+  // mirroring and zero padding differ anyway.
+  ModelSpec half = spec;
+  half.tile = T / 2;
+  ASSERT_GT(half.tile, 2 * spec.overlap);
+  FeatureNetwork small(half, io::ReadTextFile(dir + "/" + j["features"].get<std::string>()), "features.onnx");
+  const PlanarImage tiled = small.Compute(image, false);
   const int o = spec.overlap;
   double seam = 0;
   for (int c = 0; c < C; ++c)
     for (int y = o; y < T - o; ++y)
       for (int x = o; x < T - o; ++x)
         seam = std::max(seam, double(std::fabs(tiled.Channel(c)[y * T + x] - got.Channel(c)[y * T + x])));
-  RecordProperty("tile_seam_max_abs", std::to_string(seam));
-  EXPECT_LT(seam, 0.05) << "tiles of " << T << " with overlap " << o << " differ from one tile by " << seam;
+  ::testing::Test::RecordProperty("tile_seam_max_abs", std::to_string(seam));
+  EXPECT_LT(seam, 0.05) << "tiles of " << half.tile << " with overlap " << o << " differ from one tile by " << seam;
   std::cout << "features: max |OpenCV - TorchScript| = " << worst << ", tiled vs one tile = " << seam << "\n";
 }
 
-TEST(MsAff, MlpSimilaritiesEqualTorchScript) {
-  SKIP_WITHOUT_MODEL(dir);
+// The MLP read from ONNX (whole and split) against torch's similarities at export.
+void CheckMlp(const std::string& dir) {
   const nlohmann::json j = io::ReadJsonFile(dir + "/model.json");
   const ModelSpec spec = ModelSpec::FromJson(j, dir + "/model.json");
   DecisionMlp mlp(io::ReadTextFile(dir + "/" + j["mlp"].get<std::string>()), spec.feature_dim, "mlp.onnx");
@@ -92,6 +112,22 @@ TEST(MsAff, MlpSimilaritiesEqualTorchScript) {
   mlp.FromFirstLayer(h1.data(), n, split.data());
   for (int i = 0; i < n; ++i) EXPECT_NEAR(split[i], want[i], 1e-4);
 }
+
+TEST(MsAff, OpenCvFeaturesEqualTorchScript) {
+  SKIP_WITHOUT_MODEL(dir);
+  CheckFeatures(dir);
+}
+
+TEST(MsAff, MlpSimilaritiesEqualTorchScript) {
+  SKIP_WITHOUT_MODEL(dir);
+  CheckMlp(dir);
+}
+
+// The model dimkit ships (tools/train): always present, always checked.
+const std::string kShipped = std::string(DIMKIT_SOURCE_DIR) + "/data-samples/models/dimkit-small";
+
+TEST(ShippedModel, OpenCvFeaturesEqualTorch) { CheckFeatures(kShipped); }
+TEST(ShippedModel, MlpSimilaritiesEqualTorch) { CheckMlp(kShipped); }
 
 // MlpSimilarity (split first layer, per-tile reference half cached per thread) against the
 // whole network on concatenated features, over several tiles and two pairs interleaved as the
@@ -164,8 +200,8 @@ TEST(MlpSimilarity, EqualsTheWholeNetworkOnEveryNeededCell) {
           }
 }
 
-TEST(MsAff, ModelsThatDisagreeWithModelJsonAreRefused) {
-  SKIP_WITHOUT_MODEL(dir);
+TEST(ShippedModel, ModelsThatDisagreeWithModelJsonAreRefused) {
+  const std::string dir = kShipped;
   nlohmann::json j = io::ReadJsonFile(dir + "/model.json");
   const std::string onnx = io::ReadTextFile(dir + "/features.onnx");
   j["feature_dim"] = 32;

@@ -42,9 +42,37 @@ for sd in "$@"; do
     if [ -n "${MSAFF:-}" ] && [ "$n" = 3 ]; then run "$sd" "${n}v_msaff_cosine_homography" "$views" cosine homography "$MSAFF"; fi
   done
 done
+# Middlebury (out of distribution: lab scenes), when ../shared/data is there: bad > 1 and > 2 px
+# on the non-occluded pixels, holes filled, integer disparities (the truth is integer on tsukuba).
+mb=$root/../shared/data/middlebury
+mrows=()
+if [ -d "$mb" ]; then
+  for spec in "tsukuba im3.png im4.png 15 16" "venus im2.ppm im6.ppm 19 8"; do
+    set -- $spec
+    for sim in ncc cosine mlp; do
+      d="$out/middlebury/$1_$sim"
+      mkdir -p "$out/middlebury"
+      "$bin" --quiet stereo --left "$mb/$1/$2" --right "$mb/$1/$3" --disparities 0,$4 --similarity $sim \
+          $([ $sim = ncc ] || echo --model "$model") --levels 1 --fill-holes --subpixel false --out "$d.tif" > /dev/null
+      "$bin" eval --pred "$d.tif" --gt "$mb/$1/groundtruth.png" --gt-scale $5 --zero-invalid --gsd 1 --threshold 1000 \
+          --mask-min 255 --mask nonocc="$mb/$1/nonocc.png" --json "$d.eval.json" > /dev/null
+      mrows+=("$(/usr/bin/python3 -c "
+import json,sys
+j=json.load(open(sys.argv[1])); m=j['metrics']  # the nonocc mask's
+print(f'| {sys.argv[2]} | {sys.argv[3]} | {100-m[\"d_1\"]:.2f} | {100-m[\"d_2\"]:.2f} |')" "$d.eval.json" "$1" "$sim")")
+      echo "${mrows[-1]}" >&2
+    done
+  done
+fi
 {
   echo "| scene | run | MAE m | NMAD m | D_1xGSD % | D_1.5xGSD % | D_3xGSD % | completeness % | s |"
   echo "|---|---|---:|---:|---:|---:|---:|---:|---:|"
   printf '%s\n' "${rows[@]}"
+  if [ ${#mrows[@]} -gt 0 ]; then
+    echo
+    echo "| Middlebury | similarity | bad > 1 px % (nonocc) | bad > 2 px % |"
+    echo "|---|---|---:|---:|"
+    printf '%s\n' "${mrows[@]}"
+  fi
 } > "$out/table.md"
 cat "$out/table.md"

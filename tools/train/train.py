@@ -373,8 +373,13 @@ def export(torch, net, mlp, a, out, log, extra):
         p += [np.concatenate([feat[:, i, j], feat[:, k, l]]) for i, j, k, l in idx[16:]]
         p = np.stack(p).astype(np.float32)
         sims = torch.sigmoid(mlp(torch.from_numpy(p))).reshape(-1).numpy()
-    for name, arr in (("image", img), ("features", feat), ("pairs", p), ("similarities", sims)):
+    # Features at 2048 pixels rather than the whole tile (64 x 512 x 512 floats would be 67 MB).
+    pix = np.stack([rng.integers(0, a.tile, 2048), rng.integers(0, a.tile, 2048)], 1).astype(np.int32)
+    samples = feat[:, pix[:, 0], pix[:, 1]]
+    for name, arr in (("image", img), ("features", samples), ("pairs", p), ("similarities", sims)):
         np.ascontiguousarray(arr, dtype="<f4").tofile(os.path.join(out, "reference", name + ".f32"))
+    np.ascontiguousarray(pix, dtype="<i4").tofile(os.path.join(out, "reference", "feature_pixels.i32"))
+    torch.save({"features": net.state_dict(), "mlp": mlp.state_dict()}, os.path.join(out, "weights.pt"))
     model = {
         "name": "dimkit-small: compact MS-AFF-like features trained on dimkit's synthetic pairs",
         "features": "features.onnx",
@@ -386,7 +391,8 @@ def export(torch, net, mlp, a, out, log, extra):
         "input": {"scale": 1 / 255.0, "mean": MEAN, "std": STD},
         "mlp_layers": [2 * a.feature_dim, a.mlp_hidden, a.mlp_hidden, 1],
         "reference": {"image": "reference/image.f32", "image_shape": [a.tile, a.tile],
-                      "features": "reference/features.f32", "features_shape": [a.feature_dim, a.tile, a.tile],
+                      "features": "reference/features.f32", "features_shape": [a.feature_dim, len(pix)],
+                      "feature_pixels": "reference/feature_pixels.i32",
                       "pairs": "reference/pairs.f32", "pairs_shape": [len(p), 2 * a.feature_dim],
                       "similarities": "reference/similarities.f32"},
         "training": extra,
