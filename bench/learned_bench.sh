@@ -11,11 +11,11 @@ bin=${DIMKIT_BUILD_DIR:-build}/apps/dimkit
 scene=data-samples/default/truth/scene.json
 truth=data-samples/default/truth/depth/v02.tif
 mkdir -p "$out"
-run() {  # name views similarity prior
-  local name=$1 views=$2 sim=$3 prior=$4
+run() {  # name views similarity prior [rotate]
+  local name=$1 views=$2 sim=$3 prior=$4 rotate=${5:-auto}
   local t0=$(date +%s.%N)
   "$bin" match "$scene" --ref v02 --views "$views" --similarity "$sim" --model "$model" \
-      --prior "$prior" --out "$out/$name.tif" --quiet > /dev/null
+      --prior "$prior" --rotate "$rotate" --out "$out/$name.tif" --quiet > /dev/null
   "$bin" eval --pred "$out/$name.tif" --gt "$truth" --gsd 0.08 --json "$out/$name.eval.json" \
       --label "$name" --tag "similarity=$sim" --tag "prior=$prior" --tag "views=$views" > /dev/null
   /usr/bin/python3 - "$out/$name" "$(date +%s.%N)" "$t0" <<'PY'
@@ -29,8 +29,14 @@ print(f"{base.split('/')[-1]:24s} mae {m['mae']:.3f} nmad {m['nmad']:.3f} D1 {m[
       f"finest sweep {fin['cost_cells'] / fin['sweep_seconds'] / 1e6:6.1f} M cells/s, total {t1 - t0:6.1f} s")
 PY
 }
-for views in v01,v03 v01,v03,v00,v04; do
+# VIEWS="v01 v01,v03,v00" MLP=1 bench/learned_bench.sh ... picks the view sets (default 3 and 5
+# views) and adds the MLP runs (slow: minutes each).
+for views in ${VIEWS:-v01,v03 v01,v03,v00,v04}; do
   n=$(( $(tr ',' '\n' <<< "$views" | wc -l) + 1 ))
   run "ncc_${n}v" "$views" ncc none
   for prior in none epipolar homography; do run "cosine_${prior}_${n}v" "$views" cosine "$prior"; done
+  run "cosine_homography90_${n}v" "$views" cosine homography 90
+  if [ -n "${MLP:-}" ]; then
+    for prior in none epipolar homography; do run "mlp_${prior}_${n}v" "$views" mlp "$prior"; done
+  fi
 done
