@@ -200,6 +200,23 @@ def offsets(torch, shape, gen):
     return mag * sign
 
 
+def targets(torch, xr, occ, width, gen, two_sided):
+    """The match column xr of each left pixel (NaN = unknown) and negatives at xr +/- U[1, 4]
+    (one, or one on each side), with the visible and hidden pixels whose samples all lie in the
+    right window of `width` columns."""
+    xr = torch.from_numpy(xr.astype(np.float32))
+    occ = torch.from_numpy(occ.astype(np.int64))
+    known = torch.isfinite(xr)
+    xr = torch.where(known, xr, torch.zeros_like(xr))
+    n1 = xr + offsets(torch, xr.shape, gen)
+    inside = known & (xr >= 0) & (xr <= width - 1) & (n1 >= 0) & (n1 <= width - 1)
+    n2 = None
+    if two_sided:
+        n2 = xr - torch.sign(n1 - xr) * (1 + 3 * torch.rand(xr.shape, generator=gen))  # the other side
+        inside &= (n2 >= 0) & (n2 <= width - 1)
+    return xr, n1, n2, inside & (occ == 0), inside & (occ == 1)
+
+
 def to_input(torch, a):
     return torch.from_numpy((a.astype(np.float32) / 255.0 - MEAN) / STD).unsqueeze(1)
 
@@ -237,15 +254,7 @@ def train_features(torch, net, sampler, a, log):
         L, R, xr, occ = sampler.batch(a.batch)
         fl = F.normalize(net(to_input(torch, L)), dim=1)
         fr = F.normalize(net(to_input(torch, R)), dim=1)
-        xr = torch.from_numpy(xr.astype(np.float32))
-        occ = torch.from_numpy(occ.astype(np.int64))
-        W = fr.shape[-1]
-        known = torch.isfinite(xr)
-        xr = torch.where(known, xr, torch.zeros_like(xr))
-        n1 = xr + offsets(torch, xr.shape, gen)
-        n2 = xr - torch.sign(n1 - xr) * (1 + 3 * torch.rand(xr.shape, generator=gen))  # the other side
-        inside = known & (xr >= 0) & (xr <= W - 1) & (n1 >= 0) & (n1 <= W - 1) & (n2 >= 0) & (n2 <= W - 1)
-        vis, hid = inside & (occ == 0), inside & (occ == 1)
+        xr, n1, n2, vis, hid = targets(torch, xr, occ, fr.shape[-1], gen, True)
         s_pos = (fl * sample_row(torch, fr, xr)).sum(1)
         s_n1 = (fl * sample_row(torch, fr, n1)).sum(1)
         s_n2 = (fl * sample_row(torch, fr, n2)).sum(1)
@@ -288,14 +297,7 @@ def train_mlp(torch, net, mlp, sampler, a, log):
         L, R, xr, occ = sampler.batch(a.batch)
         with torch.no_grad():  # frozen features, raw as the matcher feeds them
             fl, fr = net(to_input(torch, L)), net(to_input(torch, R))
-            xr = torch.from_numpy(xr.astype(np.float32))
-            occ = torch.from_numpy(occ.astype(np.int64))
-            W = fr.shape[-1]
-            known = torch.isfinite(xr)
-            xr = torch.where(known, xr, torch.zeros_like(xr))
-            n1 = xr + offsets(torch, xr.shape, gen)
-            inside = known & (xr >= 0) & (xr <= W - 1) & (n1 >= 0) & (n1 <= W - 1)
-            vis, hid = inside & (occ == 0), inside & (occ == 1)
+            xr, n1, _, vis, hid = targets(torch, xr, occ, fr.shape[-1], gen, False)
             C = fl.shape[1]
             ref = fl.permute(0, 2, 3, 1)
             pos = sample_row(torch, fr, xr).permute(0, 2, 3, 1)
@@ -327,29 +329,6 @@ def train_mlp(torch, net, mlp, sampler, a, log):
 # Export
 # ---------------------------------------------------------------------------------------------
 
-def fix_identity_initializers(path):
-    """OpenCV 4.6 rejects Identity nodes on initializers (the exporter makes them for weights
-    used more than once, such as the shared stem): replace each by a copy of its initializer."""
-    import onnx
-    from onnx import numpy_helper
-    model = onnx.load(path)
-    g = model.graph
-    inits = {i.name: i for i in g.initializer}
-    keep, added = [], 0
-    for node in g.node:
-        if node.op_type == "Identity" and node.input[0] in inits:
-            g.initializer.append(numpy_helper.from_array(numpy_helper.to_array(inits[node.input[0]]).copy(),
-                                                         node.output[0]))
-            added += 1
-        else:
-            keep.append(node)
-    del g.node[:]
-    g.node.extend(keep)
-    onnx.checker.check_model(model)
-    onnx.save(model, path)
-    return added
-
-
 def export(torch, net, mlp, a, out, log, extra):
     os.makedirs(os.path.join(out, "reference"), exist_ok=True)
     fpath, mpath = os.path.join(out, "features.onnx"), os.path.join(out, "mlp.onnx")
@@ -360,6 +339,10 @@ def export(torch, net, mlp, a, out, log, extra):
                           output_names=["features"], do_constant_folding=True)
         torch.onnx.export(mlp, torch.zeros(1, 2 * a.feature_dim), mpath, opset_version=11, input_names=["pair"],
                           output_names=["logit"], do_constant_folding=True)
+    # The converter's fix for OpenCV 4.6 (Identity nodes on initializers, which the exporter makes
+    # for weights used more than once, such as the shared stem).
+    sys.path.insert(0, os.path.join(HERE, "..", "models"))
+    from convert_torchscript import fix_identity_initializers
     fixed = fix_identity_initializers(fpath) + fix_identity_initializers(mpath)
     # Reference outputs for dimkit's C++ test (OpenCV DNN must reproduce them).
     rng = np.random.default_rng(1)
