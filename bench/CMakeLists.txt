@@ -1,5 +1,7 @@
 # Benchmarks: run by hand (not by ctest); each prints medians, a peer's figure and peak memory.
 dimkit_add_bench(las_read_bench SRCS las_read_bench.cc DEPS dimkit_io)
+dimkit_add_bench(laz_bench SRCS laz_bench.cc DEPS dimkit_io)
+target_compile_definitions(laz_bench PRIVATE DIMKIT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 dimkit_add_bench(eval_bench SRCS eval_bench.cc DEPS dimkit_eval dimkit_io GDAL::GDAL)
 dimkit_add_bench(gt_bench SRCS gt_bench.cc DEPS dimkit_gt dimkit_sim)
 dimkit_add_bench(stereo_bench SRCS stereo_bench.cc

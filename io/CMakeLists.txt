@@ -3,6 +3,7 @@ dimkit_add_library(dimkit_io
     atomic_file.cc
     cloud_io.cc
     las.cc
+    laz.cc
     pcl_cloud_io.cc
     raster_io.cc
     scene_io.cc

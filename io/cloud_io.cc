@@ -107,14 +107,12 @@ std::unique_ptr<PointStream> OpenPointStreams(const std::vector<std::string>& pa
 CloudFormat CloudFormatOf(const std::string& path) {
   std::string ext = std::filesystem::path(path).extension().string();
   std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return std::tolower(c); });
-  if (ext == ".las") return CloudFormat::kLas;
+  if (ext == ".las" || ext == ".laz") return CloudFormat::kLas;  // LasReader decodes LAZ
   if (ext == ".ply") return CloudFormat::kPly;
   if (ext == ".pcd") return CloudFormat::kPcd;
   if (ext == ".xyz" || ext == ".txt") return CloudFormat::kXyz;
-  DIMKIT_REQUIRE(ext != ".laz", path, ": LAZ (compressed LAS) is not read; decompress it first, "
-                 "e.g. 'laszip -i in.laz -o out.las' or 'pdal translate in.laz out.las'");
   throw InputError(StrCat(path, ": unknown point cloud extension '", ext,
-                          "' (expected .las, .ply, .pcd or .xyz)"));
+                          "' (expected .las, .laz, .ply, .pcd or .xyz)"));
 }
 
 std::unique_ptr<PointStream> OpenPointStream(const std::string& path) {

@@ -79,11 +79,10 @@ LasHeader ParseLasHeader(const uint8_t* d, size_t available, uint64_t file_size,
     h.min[k] = Get<double>(d + 187 + 16 * k);
   }
 
-  // LAZ marks compression in the two high bits of the point format byte.
-  DIMKIT_REQUIRE((format_byte & 0xC0) == 0, name, ": the file is LAZ-compressed (point format "
-                 "byte ", int(format_byte), "); decompress it to LAS first, e.g. with "
-                 "'laszip -i in.laz -o out.las' or 'pdal translate in.laz out.las'");
-  h.point_format = format_byte;
+  // LAZ marks compression in the two high bits of the point format byte (bit 7; some writers
+  // set bit 6 too).
+  h.compressed = (format_byte & 0xC0) != 0;
+  h.point_format = format_byte & 0x3F;
   DIMKIT_REQUIRE(h.point_format <= 10, name, ": field 'point_data_format': expected 0 to 10, got ",
                  int(h.point_format));
   DIMKIT_REQUIRE(h.point_format <= 5 || h.version_minor >= 4, name,
@@ -122,7 +121,7 @@ LasHeader ParseLasHeader(const uint8_t* d, size_t available, uint64_t file_size,
                    "_offset': not a finite number");
   }
   const uint64_t data_bytes = file_size - h.offset_to_point_data;
-  DIMKIT_REQUIRE(h.point_count <= data_bytes / h.record_length, name,
+  DIMKIT_REQUIRE(h.compressed || h.point_count <= data_bytes / h.record_length, name,
                  ": field 'number_of_point_records': the header states ", h.point_count,
                  " points of ", h.record_length, " bytes, the file holds ", data_bytes,
                  " bytes of point data (", data_bytes / h.record_length,
@@ -139,8 +138,129 @@ LasReader::LasReader(const std::string& path) : path_(path) {
   uint8_t head[kHeader14Size] = {};
   const size_t got = std::fread(head, 1, sizeof(head), file_);
   header_ = ParseLasHeader(head, got, size, path);
+  if (header_.compressed) {
+    try {
+      OpenLaz(size);
+    } catch (...) {
+      std::fclose(file_);
+      file_ = nullptr;
+      throw;
+    }
+    return;
+  }
   DIMKIT_REQUIRE(std::fseek(file_, static_cast<long>(header_.offset_to_point_data), SEEK_SET) == 0,
                  path, ": cannot seek to the point data");
+}
+
+struct LasReader::Laz {
+  LazInfo info;
+  std::vector<uint64_t> starts, sizes;  // per chunk: file offset and bytes
+  size_t chunk = 0;                     // next chunk to decode
+  std::vector<uint8_t> bytes, records;  // the current chunk's compressed bytes and records
+  size_t served = 0, decoded = 0;       // records of the current chunk handed out / decoded
+};
+
+namespace {
+std::vector<uint8_t> ReadAt(std::FILE* f, uint64_t offset, uint64_t n, const std::string& path, const char* what) {
+  std::vector<uint8_t> b(n);
+  DIMKIT_REQUIRE(std::fseek(f, long(offset), SEEK_SET) == 0 && std::fread(b.data(), 1, n, f) == n, path,
+                 ": truncated file: cannot read ", what, " (", n, " bytes at ", offset, ")");
+  return b;
+}
+}  // namespace
+
+void LasReader::OpenLaz(uint64_t file_size) {
+  laz_ = std::make_unique<Laz>();
+  // The laszip VLR among the VLRs between the header and the point data.
+  uint64_t pos = header_.header_size;
+  bool found = false;
+  for (uint32_t i = 0; i < header_.number_of_vlrs && pos + 54 <= header_.offset_to_point_data; ++i) {
+    const std::vector<uint8_t> vh = ReadAt(file_, pos, 54, path_, "a VLR header");
+    const uint16_t record_id = Get<uint16_t>(vh.data() + 18), length = Get<uint16_t>(vh.data() + 20);
+    const std::string user(reinterpret_cast<const char*>(vh.data() + 2), strnlen(reinterpret_cast<const char*>(vh.data() + 2), 16));
+    DIMKIT_REQUIRE(pos + 54 + length <= header_.offset_to_point_data, path_, ": VLR ", i, " (", user,
+                   ") runs past the point data");
+    if (user == "laszip encoded" && record_id == 22204) {
+      const std::vector<uint8_t> payload = ReadAt(file_, pos + 54, length, path_, "the laszip VLR");
+      laz_->info = ParseLazVlr(payload.data(), payload.size(), path_);
+      found = true;
+    }
+    pos += 54 + length;
+  }
+  DIMKIT_REQUIRE(found, path_, ": LAZ (compressed point format byte) but no laszip VLR (user 'laszip encoded', record 22204)");
+  DIMKIT_REQUIRE(laz_->info.RecordLength() == header_.record_length, path_, ": the laszip items make ",
+                 laz_->info.RecordLength(), "-byte records, the header says ", header_.record_length);
+  const uint64_t n = header_.point_count;
+  if (n == 0) return;
+  if (laz_->info.compressor == 1) {
+    // Point-wise without chunks: one stream of every point.
+    laz_->info.chunk_size = uint32_t(std::min<uint64_t>(n, 0xFFFFFFFEu));
+    laz_->starts = {header_.offset_to_point_data};
+    laz_->sizes = {file_size - header_.offset_to_point_data};
+    return;
+  }
+  DIMKIT_REQUIRE(laz_->info.chunk_size != 0xFFFFFFFFu && laz_->info.chunk_size > 0, path_,
+                 ": variable LAZ chunk sizes are not supported for point formats 0-5");
+  const std::vector<uint8_t> ptr = ReadAt(file_, header_.offset_to_point_data, 8, path_, "the chunk table offset");
+  const int64_t table = Get<int64_t>(ptr.data());
+  const uint64_t first = header_.offset_to_point_data + 8;
+  DIMKIT_REQUIRE(table > int64_t(first) && uint64_t(table) < file_size, path_, ": the LAZ chunk table offset ", table,
+                 " is outside the file (a writer interrupted before writing it?)");
+  const std::vector<uint8_t> t = ReadAt(file_, uint64_t(table), file_size - uint64_t(table), path_, "the chunk table");
+  laz_->sizes = DecodeLazChunkTable(t.data(), t.size(), path_);
+  const uint64_t needed = (n + laz_->info.chunk_size - 1) / laz_->info.chunk_size;
+  DIMKIT_REQUIRE(laz_->sizes.size() >= needed, path_, ": the LAZ chunk table lists ", laz_->sizes.size(),
+                 " chunks, ", n, " points in chunks of ", laz_->info.chunk_size, " need ", needed);
+  uint64_t at = first;
+  for (uint64_t s : laz_->sizes) {
+    laz_->starts.push_back(at);
+    at += s;
+    DIMKIT_REQUIRE(at <= uint64_t(table), path_, ": corrupt LAZ chunk table: chunk ", laz_->starts.size() - 1,
+                   " runs past the table at ", table);
+  }
+}
+
+const uint8_t* LasReader::NextRecords(size_t n) {
+  const size_t rec = header_.record_length;
+  if (!laz_) {
+    buffer_.resize(n * rec);
+    const size_t got = std::fread(buffer_.data(), rec, n, file_);
+    DIMKIT_REQUIRE(got == n, path_, ": truncated point data: point ", read_ + got, " of ", header_.point_count,
+                   " could not be read");
+    return buffer_.data();
+  }
+  // Records from decoded chunks, decoding the next one when the current is used up.
+  buffer_.resize(n * rec);
+  size_t filled = 0;
+  while (filled < n) {
+    Laz& z = *laz_;
+    if (z.served == z.decoded) {
+      DIMKIT_REQUIRE(z.chunk < z.starts.size(), path_, ": LAZ chunks end before the header's ", header_.point_count,
+                     " points");
+      const uint64_t done = read_ + filled;
+      const size_t count = size_t(std::min<uint64_t>(z.info.chunk_size, header_.point_count - done));
+      z.bytes = ReadAt(file_, z.starts[z.chunk], z.sizes[z.chunk], path_, "a LAZ chunk");
+      z.records.resize(count * rec);
+      DecodeLazChunk(z.info, z.bytes.data(), z.bytes.size(), count, z.records.data(),
+                     StrCat(path_, " (chunk ", z.chunk, ")"));
+      z.decoded = count;
+      z.served = 0;
+      ++z.chunk;
+    }
+    const size_t take = std::min(n - filled, z.decoded - z.served);
+    std::memcpy(buffer_.data() + filled * rec, z.records.data() + z.served * rec, take * rec);
+    z.served += take;
+    filled += take;
+  }
+  return buffer_.data();
+}
+
+const uint8_t* LasReader::ReadRecords(size_t n) {
+  DIMKIT_REQUIRE(n <= header_.point_count - read_, path_, ": asked for ", n, " records, ",
+                 header_.point_count - read_, " remain");
+  const uint8_t* p = NextRecords(n);
+  read_ += n;
+  return p;
 }
 
 LasReader::~LasReader() {
@@ -153,13 +273,9 @@ bool LasReader::Next(size_t max_points, PointChunk* chunk) {
   chunk->Resize(n);
   if (n == 0) return false;
   const size_t rec = header_.record_length;
-  buffer_.resize(n * rec);
-  const size_t got = std::fread(buffer_.data(), rec, n, file_);
-  DIMKIT_REQUIRE(got == n, path_, ": truncated point data: point ", read_ + got,
-                 " of ", header_.point_count, " could not be read");
+  const uint8_t* p = NextRecords(n);
   const double sx = header_.scale[0], sy = header_.scale[1], sz = header_.scale[2];
   const double ox = header_.offset[0], oy = header_.offset[1], oz = header_.offset[2];
-  const uint8_t* p = buffer_.data();
   double* x = chunk->x.data();
   double* y = chunk->y.data();
   double* z = chunk->z.data();

@@ -3,7 +3,8 @@
 // The reader streams point records in chunks (bounded memory for any file size), steps by the
 // header's record length (so extra bytes are skipped), uses the 64-bit counts of LAS 1.4, and
 // applies scale and offset in double. Every malformed header is an InputError naming the file
-// and the field. LAZ (compressed) files are refused with a message to decompress them first.
+// and the field. LAZ files are decoded chunk by chunk through io/laz.h (point formats 0-5 with
+// LASzip's version 2 items); others are refused with a message naming what is not supported.
 #pragma once
 
 #include <array>
@@ -14,6 +15,7 @@
 #include <vector>
 
 #include "core/point_cloud.h"
+#include "io/laz.h"
 
 namespace dimkit::io {
 
@@ -31,6 +33,7 @@ struct LasHeader {
   std::array<uint64_t, 15> points_by_return{};
   std::array<double, 3> scale{}, offset{}, min{}, max{};
   uint64_t file_size = 0;  // of the file the header was read from
+  bool compressed = false; // LAZ: the point format byte had its high bits set
 };
 
 // Smallest record of each point data format 0-10, in bytes.
@@ -50,6 +53,9 @@ class LasReader : public PointStream {
 
   const LasHeader& Header() const { return header_; }
   bool Next(size_t max_points, PointChunk* chunk) override;
+  // The raw records (Header().record_length bytes each) of the next n points, decoded when the
+  // file is LAZ; valid until the next call. Mixing with Next() is fine: both advance.
+  const uint8_t* ReadRecords(size_t n);
   int64_t ExpectedCount() const override { return static_cast<int64_t>(header_.point_count); }
   std::string Name() const override { return path_; }
 
@@ -59,6 +65,12 @@ class LasReader : public PointStream {
   std::FILE* file_ = nullptr;
   uint64_t read_ = 0;
   std::vector<uint8_t> buffer_;
+  // LAZ: the compressor, each chunk's file offset and byte size, and the decoded records of
+  // the current chunk.
+  struct Laz;
+  std::unique_ptr<Laz> laz_;
+  void OpenLaz(uint64_t file_size);
+  const uint8_t* NextRecords(size_t n);
 };
 
 struct LasWriterOptions {

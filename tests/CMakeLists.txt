@@ -5,6 +5,7 @@ dimkit_add_test(core_counting_sort_test SRCS core/counting_sort_test.cc DEPS dim
 dimkit_add_test(core_memory_test SRCS core/memory_test.cc DEPS dimkit_core)
 dimkit_add_test(core_rpc_camera_test SRCS core/rpc_camera_test.cc DEPS dimkit_core dimkit_io GDAL::GDAL)
 dimkit_add_test(io_las_test SRCS io/las_test.cc DEPS dimkit_io)
+dimkit_add_test(io_laz_test SRCS io/laz_test.cc DEPS dimkit_io)
 dimkit_add_test(io_raster_io_test SRCS io/raster_io_test.cc DEPS dimkit_io GDAL::GDAL)
 dimkit_add_test(io_scene_io_test SRCS io/scene_io_test.cc DEPS dimkit_io)
 dimkit_add_test(io_cloud_io_test SRCS io/cloud_io_test.cc DEPS dimkit_io)

@@ -43,7 +43,7 @@ TEST(CloudIo, XyzWithCommentsAndErrors) {
   EXPECT_INPUT_ERROR(ReadPointCloud(dir.Path("c.xyz")), "line 1", "'x y z'");
 }
 
-TEST(CloudIo, StreamsLasAndRefusesLazAndUnknown) {
+TEST(CloudIo, StreamsLasAndRefusesUnknown) {
   testing::ScratchDir dir;
   WritePointCloud(dir.Path("c.las"), Sample());
   auto s = OpenPointStream(dir.Path("c.las"));
@@ -51,9 +51,10 @@ TEST(CloudIo, StreamsLasAndRefusesLazAndUnknown) {
   const CloudSummary sum = Summarise(s.get(), 64);
   EXPECT_EQ(sum.points, 300u);
   EXPECT_NEAR(sum.min[0], 612345.125, 0.0006);
+  // .laz goes to the LAS reader, which decodes LAZ (tests/io/laz_test.cc) and names what is wrong.
   std::ofstream(dir.Path("c.laz")) << "LASF";
-  EXPECT_INPUT_ERROR(OpenPointStream(dir.Path("c.laz")), "c.laz", "decompress");
-  EXPECT_INPUT_ERROR(OpenPointStream(dir.Path("c.e57")), "c.e57", ".las, .ply, .pcd or .xyz");
+  EXPECT_INPUT_ERROR(OpenPointStream(dir.Path("c.laz")), "c.laz", "truncated header");
+  EXPECT_INPUT_ERROR(OpenPointStream(dir.Path("c.e57")), "c.e57", ".las, .laz, .ply, .pcd or .xyz");
   EXPECT_INPUT_ERROR(OpenPointStream(dir.Path("none.ply")), "none.ply", "no such file");
 }
 

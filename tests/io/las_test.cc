@@ -159,7 +159,7 @@ TEST(LasReader, BadInputsNameFileAndField) {
   EXPECT_INPUT_ERROR(LasReader(with([](auto& b) { b.resize(100); })), "bad.las",
                      "truncated header");
   EXPECT_INPUT_ERROR(LasReader(with([](auto& b) { b[104] = 0x83; })), "bad.las", "LAZ",
-                     "decompress");
+                     "no laszip VLR");
   EXPECT_INPUT_ERROR(LasReader(with([](auto& b) { b[24] = 2; })), "bad.las", "version");
   EXPECT_INPUT_ERROR(LasReader(with([](auto& b) { b[25] = 5; })), "version", "1.0 to 1.4");
   EXPECT_INPUT_ERROR(LasReader(with([](auto& b) { b[104] = 11; })), "point_data_format");
