@@ -193,14 +193,18 @@ void LasReader::OpenLaz(uint64_t file_size) {
   const uint64_t n = header_.point_count;
   if (n == 0) return;
   if (laz_->info.compressor == 1) {
-    // Point-wise without chunks: one stream of every point.
-    laz_->info.chunk_size = uint32_t(std::min<uint64_t>(n, 0xFFFFFFFEu));
+    // Point-wise without chunks: one stream of every point, decoded whole (bounded as chunks are).
+    DIMKIT_REQUIRE(n <= 10000000u, path_, ": unchunked LAZ of ", n, " points: at most 10 million are read");
+    laz_->info.chunk_size = uint32_t(n);
     laz_->starts = {header_.offset_to_point_data};
     laz_->sizes = {file_size - header_.offset_to_point_data};
     return;
   }
   DIMKIT_REQUIRE(laz_->info.chunk_size != 0xFFFFFFFFu && laz_->info.chunk_size > 0, path_,
                  ": variable LAZ chunk sizes are not supported for point formats 0-5");
+  // A chunk is decoded whole: bound it (LASzip writes 50 000; a corrupt VLR could say 4e9).
+  DIMKIT_REQUIRE(laz_->info.chunk_size <= 10000000u, path_, ": LAZ chunk size ", laz_->info.chunk_size,
+                 " points is implausible (LASzip writes 50000; at most 10 million are read)");
   const std::vector<uint8_t> ptr = ReadAt(file_, header_.offset_to_point_data, 8, path_, "the chunk table offset");
   const int64_t table = Get<int64_t>(ptr.data());
   const uint64_t first = header_.offset_to_point_data + 8;
