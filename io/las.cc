@@ -8,19 +8,11 @@
 
 #include "core/error.h"
 #include "io/atomic_file.h"
+#include "io/little_endian.h"
 
 namespace dimkit::io {
 namespace {
 
-// LAS is little-endian; so is every machine dimkit targets (checked at compile time).
-static_assert(std::endian::native == std::endian::little, "LAS I/O assumes little-endian");
-
-template <typename T>
-T Get(const uint8_t* p) {
-  T v;
-  std::memcpy(&v, p, sizeof(T));
-  return v;
-}
 
 template <typename T>
 void Put(std::vector<uint8_t>* buf, size_t at, T value) {
@@ -54,8 +46,8 @@ LasHeader ParseLasHeader(const uint8_t* d, size_t available, uint64_t file_size,
                  file_size, " bytes, a LAS header needs at least ", kLegacyHeaderSize);
   LasHeader h;
   h.file_size = file_size;
-  h.file_source_id = Get<uint16_t>(d + 4);
-  h.global_encoding = Get<uint16_t>(d + 6);
+  h.file_source_id = GetLe<uint16_t>(d + 4);
+  h.global_encoding = GetLe<uint16_t>(d + 6);
   h.version_major = d[24];
   h.version_minor = d[25];
   DIMKIT_REQUIRE(h.version_major == 1 && h.version_minor <= 4, name,
@@ -63,20 +55,20 @@ LasHeader ParseLasHeader(const uint8_t* d, size_t available, uint64_t file_size,
                  int(h.version_minor));
   h.system_identifier = FixedString(d + 26, 32);
   h.generating_software = FixedString(d + 58, 32);
-  h.creation_day = Get<uint16_t>(d + 90);
-  h.creation_year = Get<uint16_t>(d + 92);
-  h.header_size = Get<uint16_t>(d + 94);
-  h.offset_to_point_data = Get<uint32_t>(d + 96);
-  h.number_of_vlrs = Get<uint32_t>(d + 100);
+  h.creation_day = GetLe<uint16_t>(d + 90);
+  h.creation_year = GetLe<uint16_t>(d + 92);
+  h.header_size = GetLe<uint16_t>(d + 94);
+  h.offset_to_point_data = GetLe<uint32_t>(d + 96);
+  h.number_of_vlrs = GetLe<uint32_t>(d + 100);
   const uint8_t format_byte = d[104];
-  h.record_length = Get<uint16_t>(d + 105);
-  const uint32_t legacy_count = Get<uint32_t>(d + 107);
-  for (int i = 0; i < 5; ++i) h.points_by_return[i] = Get<uint32_t>(d + 111 + 4 * i);
+  h.record_length = GetLe<uint16_t>(d + 105);
+  const uint32_t legacy_count = GetLe<uint32_t>(d + 107);
+  for (int i = 0; i < 5; ++i) h.points_by_return[i] = GetLe<uint32_t>(d + 111 + 4 * i);
   for (int k = 0; k < 3; ++k) {
-    h.scale[k] = Get<double>(d + 131 + 8 * k);
-    h.offset[k] = Get<double>(d + 155 + 8 * k);
-    h.max[k] = Get<double>(d + 179 + 16 * k);
-    h.min[k] = Get<double>(d + 187 + 16 * k);
+    h.scale[k] = GetLe<double>(d + 131 + 8 * k);
+    h.offset[k] = GetLe<double>(d + 155 + 8 * k);
+    h.max[k] = GetLe<double>(d + 179 + 16 * k);
+    h.min[k] = GetLe<double>(d + 187 + 16 * k);
   }
 
   // LAZ marks compression in the two high bits of the point format byte (bit 7; some writers
@@ -107,8 +99,8 @@ LasHeader ParseLasHeader(const uint8_t* d, size_t available, uint64_t file_size,
 
   h.point_count = legacy_count;
   if (h.version_minor >= 4) {
-    const uint64_t count64 = Get<uint64_t>(d + 247);
-    for (int i = 0; i < 15; ++i) h.points_by_return[i] = Get<uint64_t>(d + 255 + 8 * i);
+    const uint64_t count64 = GetLe<uint64_t>(d + 247);
+    for (int i = 0; i < 15; ++i) h.points_by_return[i] = GetLe<uint64_t>(d + 255 + 8 * i);
     DIMKIT_REQUIRE(legacy_count == 0 || legacy_count == count64, name,
                    ": field 'legacy_number_of_point_records' (", legacy_count,
                    ") disagrees with 'number_of_point_records' (", count64, ")");
@@ -176,7 +168,7 @@ void LasReader::OpenLaz(uint64_t file_size) {
   bool found = false;
   for (uint32_t i = 0; i < header_.number_of_vlrs && pos + 54 <= header_.offset_to_point_data; ++i) {
     const std::vector<uint8_t> vh = ReadAt(file_, pos, 54, path_, "a VLR header");
-    const uint16_t record_id = Get<uint16_t>(vh.data() + 18), length = Get<uint16_t>(vh.data() + 20);
+    const uint16_t record_id = GetLe<uint16_t>(vh.data() + 18), length = GetLe<uint16_t>(vh.data() + 20);
     const std::string user(reinterpret_cast<const char*>(vh.data() + 2), strnlen(reinterpret_cast<const char*>(vh.data() + 2), 16));
     DIMKIT_REQUIRE(pos + 54 + length <= header_.offset_to_point_data, path_, ": VLR ", i, " (", user,
                    ") runs past the point data");
@@ -206,7 +198,7 @@ void LasReader::OpenLaz(uint64_t file_size) {
   DIMKIT_REQUIRE(laz_->info.chunk_size <= 10000000u, path_, ": LAZ chunk size ", laz_->info.chunk_size,
                  " points is implausible (LASzip writes 50000; at most 10 million are read)");
   const std::vector<uint8_t> ptr = ReadAt(file_, header_.offset_to_point_data, 8, path_, "the chunk table offset");
-  const int64_t table = Get<int64_t>(ptr.data());
+  const int64_t table = GetLe<int64_t>(ptr.data());
   const uint64_t first = header_.offset_to_point_data + 8;
   DIMKIT_REQUIRE(table > int64_t(first) && uint64_t(table) < file_size, path_, ": the LAZ chunk table offset ", table,
                  " is outside the file (a writer interrupted before writing it?)");
@@ -291,20 +283,20 @@ bool LasReader::Next(size_t max_points, PointChunk* chunk) {
   // differ only in where the return bits and the class live.
   if (header_.point_format <= 5) {
     for (size_t i = 0; i < n; ++i, p += rec) {
-      x[i] = Get<int32_t>(p) * sx + ox;
-      y[i] = Get<int32_t>(p + 4) * sy + oy;
-      z[i] = Get<int32_t>(p + 8) * sz + oz;
-      intensity[i] = Get<uint16_t>(p + 12);
+      x[i] = GetLe<int32_t>(p) * sx + ox;
+      y[i] = GetLe<int32_t>(p + 4) * sy + oy;
+      z[i] = GetLe<int32_t>(p + 8) * sz + oz;
+      intensity[i] = GetLe<uint16_t>(p + 12);
       ret[i] = p[14] & 0x07;
       nret[i] = (p[14] >> 3) & 0x07;
       cls[i] = p[15] & 0x1F;
     }
   } else {
     for (size_t i = 0; i < n; ++i, p += rec) {
-      x[i] = Get<int32_t>(p) * sx + ox;
-      y[i] = Get<int32_t>(p + 4) * sy + oy;
-      z[i] = Get<int32_t>(p + 8) * sz + oz;
-      intensity[i] = Get<uint16_t>(p + 12);
+      x[i] = GetLe<int32_t>(p) * sx + ox;
+      y[i] = GetLe<int32_t>(p + 4) * sy + oy;
+      z[i] = GetLe<int32_t>(p + 8) * sz + oz;
+      intensity[i] = GetLe<uint16_t>(p + 12);
       ret[i] = p[14] & 0x0F;
       nret[i] = p[14] >> 4;
       cls[i] = p[16];

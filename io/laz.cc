@@ -5,20 +5,11 @@
 #include <memory>
 
 #include "core/error.h"
+#include "io/little_endian.h"
 
 namespace dimkit::io {
 namespace {
 
-template <typename T>
-T Get(const uint8_t* p) {
-  T v;
-  std::memcpy(&v, p, sizeof(T));
-  return v;
-}
-template <typename T>
-void Put(uint8_t* p, T v) {
-  std::memcpy(p, &v, sizeof(T));
-}
 
 // Item types of the LASzip VLR.
 enum ItemType : uint16_t { kByte = 0, kPoint10 = 6, kGpsTime11 = 7, kRgb12 = 8, kPoint14 = 10, kRgb14 = 11,
@@ -358,10 +349,10 @@ class Point10 : public ItemDecoder {
       returns();
       if (changed & 16) {
         const uint16_t v = uint16_t(ic_intensity_.Decompress(d, last_intensity_[m], m < 3 ? m : 3));
-        Put<uint16_t>(last_ + 12, v);
+        PutLe<uint16_t>(last_ + 12, v);
         last_intensity_[m] = v;
       } else {
-        Put<uint16_t>(last_ + 12, last_intensity_[m]);
+        PutLe<uint16_t>(last_ + 12, last_intensity_[m]);
       }
       if (changed & 8) last_[15] = uint8_t(d->DecodeSymbol(Model(&classification_, last_[15])));
       if (changed & 4) {
@@ -369,7 +360,7 @@ class Point10 : public ItemDecoder {
         last_[16] = Fold(v + last_[16]);
       }
       if (changed & 2) last_[17] = uint8_t(d->DecodeSymbol(Model(&user_data_, last_[17])));
-      if (changed & 1) Put<uint16_t>(last_ + 18, uint16_t(ic_point_source_.Decompress(d, Get<uint16_t>(last_ + 18))));
+      if (changed & 1) PutLe<uint16_t>(last_ + 18, uint16_t(ic_point_source_.Decompress(d, GetLe<uint16_t>(last_ + 18))));
     } else {
       returns();
     }
@@ -377,15 +368,15 @@ class Point10 : public ItemDecoder {
     // context; z: the last height of the same return level. The contexts grow with the bit
     // length of the preceding corrections.
     int32_t diff = ic_dx_.Decompress(d, last_dx_[m].Get(), n == 1);
-    Put<int32_t>(last_, int32_t(uint32_t(Get<int32_t>(last_)) + uint32_t(diff)));
+    PutLe<int32_t>(last_, int32_t(uint32_t(GetLe<int32_t>(last_)) + uint32_t(diff)));
     last_dx_[m].Add(diff);
     uint32_t kb = ic_dx_.K();
     diff = ic_dy_.Decompress(d, last_dy_[m].Get(), (n == 1) + (kb < 20 ? kb & ~1u : 20));
-    Put<int32_t>(last_ + 4, int32_t(uint32_t(Get<int32_t>(last_ + 4)) + uint32_t(diff)));
+    PutLe<int32_t>(last_ + 4, int32_t(uint32_t(GetLe<int32_t>(last_ + 4)) + uint32_t(diff)));
     last_dy_[m].Add(diff);
     kb = (ic_dx_.K() + ic_dy_.K()) / 2;
     const int32_t z = ic_z_.Decompress(d, last_height_[l], (n == 1) + (kb < 18 ? kb & ~1u : 18));
-    Put<int32_t>(last_ + 8, z);
+    PutLe<int32_t>(last_ + 8, z);
     last_height_[l] = z;
     std::memcpy(item, last_, 20);
   }
@@ -424,12 +415,12 @@ class GpsTime11 : public ItemDecoder {
     multi_.Init();
     zero_diff_.Init();
     ic_.Init();
-    time_[0] = Get<int64_t>(item);
+    time_[0] = GetLe<int64_t>(item);
     time_[1] = time_[2] = time_[3] = 0;
   }
   void Read(Decoder* d, uint8_t* item) override {
     ReadTime(d);
-    Put<int64_t>(item, time_[last_]);
+    PutLe<int64_t>(item, time_[last_]);
   }
 
  private:
@@ -579,16 +570,16 @@ int LazInfo::RecordLength() const {
 LazInfo ParseLazVlr(const uint8_t* d, size_t size, const std::string& name) {
   DIMKIT_REQUIRE(size >= 34, name, ": the laszip VLR holds ", size, " bytes, expected at least 34");
   LazInfo info;
-  info.compressor = Get<uint16_t>(d);
-  info.coder = Get<uint16_t>(d + 2);
+  info.compressor = GetLe<uint16_t>(d);
+  info.coder = GetLe<uint16_t>(d + 2);
   info.version_major = d[4];
   info.version_minor = d[5];
-  info.chunk_size = Get<uint32_t>(d + 12);
-  const uint16_t n = Get<uint16_t>(d + 32);
+  info.chunk_size = GetLe<uint32_t>(d + 12);
+  const uint16_t n = GetLe<uint16_t>(d + 32);
   DIMKIT_REQUIRE(size >= 34 + 6u * n, name, ": the laszip VLR lists ", n, " items but holds ", size, " bytes");
   for (uint16_t i = 0; i < n; ++i) {
     const uint8_t* p = d + 34 + 6 * i;
-    info.items.push_back({Get<uint16_t>(p), Get<uint16_t>(p + 2), Get<uint16_t>(p + 4)});
+    info.items.push_back({GetLe<uint16_t>(p), GetLe<uint16_t>(p + 2), GetLe<uint16_t>(p + 4)});
   }
   DIMKIT_REQUIRE(info.coder == 0, name, ": LAZ coder ", info.coder, " is unknown (expected 0, arithmetic)");
   DIMKIT_REQUIRE(info.compressor == 1 || info.compressor == 2, name, ": LAZ compressor ", info.compressor,
@@ -639,7 +630,7 @@ void DecodeLazChunk(const LazInfo& info, const uint8_t* data, size_t size, size_
 
 std::vector<uint64_t> DecodeLazChunkTable(const uint8_t* t, size_t size, const std::string& name) {
   DIMKIT_REQUIRE(size >= 8, name, ": LAZ chunk table truncated (", size, " bytes)");
-  const uint32_t version = Get<uint32_t>(t), n = Get<uint32_t>(t + 4);
+  const uint32_t version = GetLe<uint32_t>(t), n = GetLe<uint32_t>(t + 4);
   DIMKIT_REQUIRE(version == 0, name, ": LAZ chunk table version ", version, " is unknown (expected 0)");
   DIMKIT_REQUIRE(n < (1u << 26), name, ": LAZ chunk table claims ", n, " chunks");
   std::vector<uint64_t> sizes(n);
