@@ -83,7 +83,17 @@ class BitModel {
 
 class SymbolModel {
  public:
-  explicit SymbolModel(uint32_t symbols) : symbols_(symbols), distribution_(symbols), count_(symbols) {}
+  // Large alphabets keep a lookup table from the top bits of a scaled value to the range of
+  // symbols it can be (FastAC's decoder table): a few comparisons instead of a bisection.
+  explicit SymbolModel(uint32_t symbols) : symbols_(symbols), distribution_(symbols), count_(symbols) {
+    if (symbols_ > 16) {
+      uint32_t table_bits = 3;
+      while (symbols_ > (1u << (table_bits + 2))) ++table_bits;
+      table_size_ = 1u << table_bits;
+      table_shift_ = kLengthShift - table_bits;
+      table_.assign(table_size_ + 2, 0);
+    }
+  }
   void Init() {
     std::fill(count_.begin(), count_.end(), 1u);
     total_ = 0;
@@ -96,11 +106,19 @@ class SymbolModel {
       total_ = 0;
       for (uint32_t& c : count_) total_ += (c = (c + 1) >> 1);
     }
-    uint32_t sum = 0;
+    uint32_t sum = 0, s = 0;
     const uint32_t scale = 0x80000000u / total_;
     for (uint32_t k = 0; k < symbols_; ++k) {
       distribution_[k] = (scale * sum) >> (31 - kLengthShift);
       sum += count_[k];
+      if (table_size_) {
+        const uint32_t w = distribution_[k] >> table_shift_;
+        while (s < w) table_[++s] = k - 1;
+      }
+    }
+    if (table_size_) {
+      table_[0] = 0;
+      while (s <= table_size_) table_[++s] = symbols_ - 1;
     }
     update_cycle_ = (5 * update_cycle_) >> 2;
     const uint32_t max_cycle = (symbols_ + 6) << 3;
@@ -108,7 +126,8 @@ class SymbolModel {
     symbols_until_update_ = update_cycle_;
   }
   uint32_t symbols_;
-  std::vector<uint32_t> distribution_, count_;
+  std::vector<uint32_t> distribution_, count_, table_;
+  uint32_t table_size_ = 0, table_shift_ = 0;
   uint32_t total_ = 0, update_cycle_ = 0, symbols_until_update_ = 0;
 };
 
@@ -135,10 +154,24 @@ class Decoder {
     if (--m->bits_until_update_ == 0) m->Update();
     return sym;
   }
-  // Bisection over the cumulative distribution (LASzip also keeps a lookup table for large
-  // alphabets; it only speeds up the same decision).
+  // The symbol whose cumulative range holds the value: through the lookup table for large
+  // alphabets, by bisection for small ones (the same decision either way).
   uint32_t DecodeSymbol(SymbolModel* m) {
     uint32_t n = m->symbols_, sym = 0, x = 0, y = length_;
+    if (m->table_size_) {
+      const uint32_t dv = value_ / (length_ >>= kLengthShift);
+      const uint32_t t = dv >> m->table_shift_;
+      sym = m->table_[t];
+      n = m->table_[t + 1] + 1;
+      while (n > sym + 1) {
+        const uint32_t k = (sym + n) >> 1;
+        if (m->distribution_[k] > dv) n = k;
+        else sym = k;
+      }
+      x = m->distribution_[sym] * length_;
+      if (sym != m->symbols_ - 1) y = m->distribution_[sym + 1] * length_;
+      return Finish(m, sym, x, y);
+    }
     length_ >>= kLengthShift;
     uint32_t k = n >> 1;
     do {
@@ -151,6 +184,9 @@ class Decoder {
         x = z;
       }
     } while ((k = (sym + n) >> 1) != sym);
+    return Finish(m, sym, x, y);
+  }
+  uint32_t Finish(SymbolModel* m, uint32_t sym, uint32_t x, uint32_t y) {
     value_ -= x;
     length_ = y - x;
     if (length_ < kMinLength) Renormalise();
