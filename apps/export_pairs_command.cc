@@ -94,10 +94,7 @@ void RunExport(ExportArgs& a, std::ostream& out, std::ostream& err) {
     Progress bar(a.gt_dir.empty() ? "gt" : "read", int64_t(which.size()), Progress::DefaultEnabled());
     for (size_t k = 0; k < which.size(); ++k) {
       const SceneImage& im = scene.images[which[k]];
-      const RasterF grey = ReadGreyAs8Bit(im.image_path);
-      Image8 g8(grey.Width(), grey.Height());
-      for (size_t i = 0; i < grey.Size(); ++i) g8.Data()[i] = uint8_t(std::lround(std::clamp(grey.Data()[i], 0.f, 255.f)));
-      images.push_back(std::move(g8));
+      images.push_back(io::ReadGrey8(im.image_path));
       if (!a.gt_dir.empty()) {
         depths.push_back(io::ReadFloatRaster(gt_files[k]));
         DIMKIT_REQUIRE(depths.back().Width() == cams[k]->Width() && depths.back().Height() == cams[k]->Height(),

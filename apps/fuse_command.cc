@@ -52,13 +52,13 @@ void RunFuse(FuseArgs& a, std::ostream& out, std::ostream& err) {
   for (int i : in.chosen)
     DIMKIT_REQUIRE(!in.cams[i]->ValueIsHeight(), "fuse: query '", in.scene.images[i].id,
                    "' is an RPC image; late fusion rectifies pinhole pairs only");
-  const RasterF ref_img = ReadGreyAs8Bit(in.scene.images[in.ref].image_path);
+  const RasterF ref_img = io::ReadGreyAs8Bit(in.scene.images[in.ref].image_path);
   std::vector<DepthMap> maps;
   json pairs = json::array();
   for (size_t k = 0; k < in.chosen.size(); ++k) {
     const int i = in.chosen[k];
     const std::string id = in.scene.images[i].id, pair = a.ref + "-" + id;
-    const RasterF q = ReadGreyAs8Bit(in.scene.images[i].image_path);
+    const RasterF q = io::ReadGreyAs8Bit(in.scene.images[i].image_path);
     const auto tp = std::chrono::steady_clock::now();
     matching::PairDepthInfo info;
     // A fresh factory per pair: its caches know images by address.

@@ -110,9 +110,9 @@ void RunMatch(MatchArgs& a, std::ostream& out, std::ostream& err) {
               a.max_memory_gb, StrCat("matching ", a.ref, " with ", chosen.size(), " queries"));
 
   // The work.
-  const RasterF ref8 = ReadGreyAs8Bit(scene.images[ref].image_path);
+  const RasterF ref8 = io::ReadGreyAs8Bit(scene.images[ref].image_path);
   std::vector<RasterF> qimgs;
-  for (int i : chosen) qimgs.push_back(ReadGreyAs8Bit(scene.images[i].image_path));
+  for (int i : chosen) qimgs.push_back(io::ReadGreyAs8Bit(scene.images[i].image_path));
   std::vector<matching::View> qviews;
   for (size_t k = 0; k < chosen.size(); ++k) qviews.push_back({&qimgs[k], cams[chosen[k]].get()});
   const matching::MatchResult r = matching::MatchMultiView(

@@ -48,14 +48,6 @@ void AddSimilarityFlags(CLI::App* sub, std::string* similarity, std::string* mod
   sub->add_option("--learned-from-level", *learned_from, "learned similarity from level 1/N on (coarser: NCC)")->capture_default_str();
 }
 
-RasterF ReadGreyAs8Bit(const std::string& path) {
-  DIMKIT_REQUIRE(std::filesystem::exists(path), path, ": no such file");
-  RasterF r = io::ReadGreyImage(path);
-  if (io::ReadRasterInfo(path).type == "UInt16")
-    for (float& v : r.Vector()) v = static_cast<float>(v * 255.0 / 65535);
-  return r;
-}
-
 std::pair<double, double> ParseMinMax(const std::string& s, const std::string& flag) {
   const size_t comma = s.find(',');
   try {

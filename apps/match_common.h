@@ -32,9 +32,6 @@ void AddMatcherFlags(CLI::App* sub, matching::MatchOptions* o, std::string* aggr
 // --similarity, --model, --learned-from-level (the same in match and stereo).
 void AddSimilarityFlags(CLI::App* sub, std::string* similarity, std::string* model, int* learned_from);
 
-// A grey image on the 8-bit scale the matcher's thresholds assume (16-bit images scaled by
-// 255 / 65535, each by its own type); InputError when the file does not exist.
-RasterF ReadGreyAs8Bit(const std::string& path);
 
 // "MIN,MAX" of a flag; InputError naming the flag otherwise.
 std::pair<double, double> ParseMinMax(const std::string& s, const std::string& flag);

@@ -54,7 +54,7 @@ void RunStereo(StereoArgs& a, std::ostream& out, std::ostream& err) {
                  ": a rectified pair has one size");
   CheckMemory(matching::EstimateMatchBytes(li.width, li.height, 1, dmax - dmin + 1, a.options),
               a.max_memory_gb, "this pair");
-  const RasterF left = ReadGreyAs8Bit(a.left), right = ReadGreyAs8Bit(a.right);
+  const RasterF left = io::ReadGreyAs8Bit(a.left), right = io::ReadGreyAs8Bit(a.right);
   const matching::MatchResult r = matching::MatchStereo(left, right, dmin, dmax, a.options, factory,
                                                         LevelPrinter(&err, "stereo"),
                                                         Progress::DefaultEnabled());

@@ -194,18 +194,20 @@ RasterF ReadGreyImage(const std::string& path) {
   return r;
 }
 
+RasterF ReadGreyAs8Bit(const std::string& path) {
+  DIMKIT_REQUIRE(std::filesystem::exists(path), path, ": no such file");
+  RasterF r = ReadGreyImage(path);
+  if (ReadRasterInfo(path).type == "UInt16")
+    for (float& v : r.Vector()) v = static_cast<float>(v * 255.0 / 65535);
+  return r;
+}
+
 Image8 ReadGrey8(const std::string& path) {
-  const RasterF grey = ReadGreyImage(path);
-  float maxv = 0;
-  for (float v : grey.Vector())
-    if (std::isfinite(v)) maxv = std::max(maxv, v);
-  const float scale = maxv > 255.5f ? 255.0f / 65535.0f : 1.0f;
+  const RasterF grey = ReadGreyAs8Bit(path);
   Image8 out(grey.Width(), grey.Height());
   for (size_t i = 0; i < grey.Size(); ++i) {
     const float v = grey.Data()[i];
-    out.Data()[i] = std::isfinite(v)
-                        ? static_cast<uint8_t>(std::clamp(std::lround(v * scale), 0L, 255L))
-                        : 0;
+    out.Data()[i] = std::isfinite(v) ? static_cast<uint8_t>(std::clamp(std::lround(v), 0L, 255L)) : 0;
   }
   return out;
 }

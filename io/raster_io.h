@@ -28,7 +28,10 @@ RasterF ReadFloatRaster(const std::string& path, int band = 1);
 // An image as grey in its native range (0-255 or 0-65535): one band as is, three or more bands
 // (RGB) as luminance 0.299 R + 0.587 G + 0.114 B; palettes through the palette.
 RasterF ReadGreyImage(const std::string& path);
-// The same rounded to 8 bits; 16-bit images are scaled by 255/65535.
+// The same on the 8-bit scale the matcher's thresholds assume: 16-bit images scaled by
+// 255/65535, decided by the file's type (not by its content, so a dark 16-bit image stays dark).
+RasterF ReadGreyAs8Bit(const std::string& path);
+// That, rounded and clamped to 8 bits.
 Image8 ReadGrey8(const std::string& path);
 
 // A mask: 255 where the stored (palette-resolved) value >= min_value, else 0.
