@@ -5,6 +5,7 @@
 #include <cstring>
 #include <filesystem>
 #include <limits>
+#include <thread>
 
 #include "core/error.h"
 #include "io/atomic_file.h"
@@ -121,7 +122,8 @@ LasHeader ParseLasHeader(const uint8_t* d, size_t available, uint64_t file_size,
   return h;
 }
 
-LasReader::LasReader(const std::string& path) : path_(path) {
+LasReader::LasReader(const std::string& path, int threads) : path_(path) {
+  threads_ = threads > 0 ? threads : int(std::max(1u, std::min(8u, std::thread::hardware_concurrency())));
   std::error_code ec;
   const auto size = std::filesystem::file_size(path, ec);
   DIMKIT_REQUIRE(!ec, path, ": cannot open (", ec.message(), ")");
@@ -146,10 +148,12 @@ LasReader::LasReader(const std::string& path) : path_(path) {
 
 struct LasReader::Laz {
   LazInfo info;
-  std::vector<uint64_t> starts, sizes;  // per chunk: file offset and bytes
-  size_t chunk = 0;                     // next chunk to decode
-  std::vector<uint8_t> bytes, records;  // the current chunk's compressed bytes and records
-  size_t served = 0, decoded = 0;       // records of the current chunk handed out / decoded
+  std::vector<uint64_t> starts, sizes, counts;  // per chunk: file offset, bytes and points
+  size_t chunk = 0;                             // next chunk to decode
+  // A batch of chunks decoded together (one per thread), served in order: memory stays bounded
+  // by threads x chunk size.
+  std::vector<std::vector<uint8_t>> records;
+  size_t batch = 0, served = 0;  // current chunk of the batch, records of it handed out
 };
 
 namespace {
@@ -188,25 +192,40 @@ void LasReader::OpenLaz(uint64_t file_size) {
     // Point-wise without chunks: one stream of every point, decoded whole (bounded as chunks are).
     DIMKIT_REQUIRE(n <= 10000000u, path_, ": unchunked LAZ of ", n, " points: at most 10 million are read");
     laz_->info.chunk_size = uint32_t(n);
+    laz_->counts = {n};
     laz_->starts = {header_.offset_to_point_data};
     laz_->sizes = {file_size - header_.offset_to_point_data};
     return;
   }
-  DIMKIT_REQUIRE(laz_->info.chunk_size != 0xFFFFFFFFu && laz_->info.chunk_size > 0, path_,
-                 ": variable LAZ chunk sizes are not supported for point formats 0-5");
+  const bool variable = laz_->info.chunk_size == 0xFFFFFFFFu;
+  DIMKIT_REQUIRE(variable || laz_->info.chunk_size > 0, path_, ": LAZ chunk size 0 in a chunked file");
   // A chunk is decoded whole: bound it (LASzip writes 50 000; a corrupt VLR could say 4e9).
-  DIMKIT_REQUIRE(laz_->info.chunk_size <= 10000000u, path_, ": LAZ chunk size ", laz_->info.chunk_size,
+  constexpr uint64_t kMaxChunk = 10000000u;
+  DIMKIT_REQUIRE(variable || laz_->info.chunk_size <= kMaxChunk, path_, ": LAZ chunk size ", laz_->info.chunk_size,
                  " points is implausible (LASzip writes 50000; at most 10 million are read)");
   const std::vector<uint8_t> ptr = ReadAt(file_, header_.offset_to_point_data, 8, path_, "the chunk table offset");
-  const int64_t table = GetLe<int64_t>(ptr.data());
+  int64_t table = GetLe<int64_t>(ptr.data());
+  if (table == -1) {
+    // Written to a stream that could not seek back: the offset is in the file's last 8 bytes.
+    const std::vector<uint8_t> tail = ReadAt(file_, file_size - 8, 8, path_, "the chunk table offset at the end");
+    table = GetLe<int64_t>(tail.data());
+  }
   const uint64_t first = header_.offset_to_point_data + 8;
   DIMKIT_REQUIRE(table > int64_t(first) && uint64_t(table) < file_size, path_, ": the LAZ chunk table offset ", table,
                  " is outside the file (a writer interrupted before writing it?)");
   const std::vector<uint8_t> t = ReadAt(file_, uint64_t(table), file_size - uint64_t(table), path_, "the chunk table");
-  laz_->sizes = DecodeLazChunkTable(t.data(), t.size(), path_);
-  const uint64_t needed = (n + laz_->info.chunk_size - 1) / laz_->info.chunk_size;
-  DIMKIT_REQUIRE(laz_->sizes.size() >= needed, path_, ": the LAZ chunk table lists ", laz_->sizes.size(),
-                 " chunks, ", n, " points in chunks of ", laz_->info.chunk_size, " need ", needed);
+  LazChunkTable ct = DecodeLazChunkTable(t.data(), t.size(), variable, path_);
+  laz_->sizes = std::move(ct.bytes);
+  uint64_t listed = 0;
+  for (size_t c = 0; c < laz_->sizes.size(); ++c) {
+    const uint64_t points = variable ? ct.points[c] : std::min<uint64_t>(laz_->info.chunk_size, n - std::min(n, listed));
+    DIMKIT_REQUIRE(points <= kMaxChunk, path_, ": LAZ chunk ", c, " of ", points,
+                   " points is implausible (at most 10 million are read)");
+    laz_->counts.push_back(points);
+    listed += points;
+  }
+  DIMKIT_REQUIRE(listed >= n, path_, ": the LAZ chunk table lists ", laz_->sizes.size(), " chunks of ", listed,
+                 " points in all, the header says ", n);
   uint64_t at = first;
   for (uint64_t s : laz_->sizes) {
     laz_->starts.push_back(at);
@@ -225,30 +244,62 @@ const uint8_t* LasReader::NextRecords(size_t n) {
                    " could not be read");
     return buffer_.data();
   }
-  // Records from decoded chunks, decoding the next one when the current is used up.
+  // Records from decoded chunks, decoding the next batch when the current one is used up.
   buffer_.resize(n * rec);
   size_t filled = 0;
+  Laz& z = *laz_;
   while (filled < n) {
-    Laz& z = *laz_;
-    if (z.served == z.decoded) {
-      DIMKIT_REQUIRE(z.chunk < z.starts.size(), path_, ": LAZ chunks end before the header's ", header_.point_count,
-                     " points");
-      const uint64_t done = read_ + filled;
-      const size_t count = size_t(std::min<uint64_t>(z.info.chunk_size, header_.point_count - done));
-      z.bytes = ReadAt(file_, z.starts[z.chunk], z.sizes[z.chunk], path_, "a LAZ chunk");
-      z.records.resize(count * rec);
-      DecodeLazChunk(z.info, z.bytes.data(), z.bytes.size(), count, z.records.data(),
-                     StrCat(path_, " (chunk ", z.chunk, ")"));
-      z.decoded = count;
-      z.served = 0;
-      ++z.chunk;
-    }
-    const size_t take = std::min(n - filled, z.decoded - z.served);
-    std::memcpy(buffer_.data() + filled * rec, z.records.data() + z.served * rec, take * rec);
+    if (z.batch == z.records.size()) DecodeBatch(read_ + filled);
+    const std::vector<uint8_t>& chunk = z.records[z.batch];
+    const size_t available = chunk.size() / rec - z.served;
+    const size_t take = std::min(n - filled, available);
+    std::memcpy(buffer_.data() + filled * rec, chunk.data() + z.served * rec, take * rec);
     z.served += take;
     filled += take;
+    if (z.served * rec == chunk.size()) ++z.batch, z.served = 0;
   }
   return buffer_.data();
+}
+
+void LasReader::DecodeBatch(uint64_t done) {
+  Laz& z = *laz_;
+  const size_t rec = header_.record_length;
+  DIMKIT_REQUIRE(z.chunk < z.starts.size(), path_, ": LAZ chunks end before the header's ", header_.point_count,
+                 " points");
+  const size_t batch = std::min<size_t>(size_t(threads_), z.starts.size() - z.chunk);
+  std::vector<std::vector<uint8_t>> bytes(batch);
+  z.records.resize(batch);
+  std::vector<std::string> names(batch);
+  uint64_t first = done;
+  std::vector<size_t> counts(batch);
+  for (size_t b = 0; b < batch; ++b) {
+    const size_t c = z.chunk + b;
+    counts[b] = size_t(std::min<uint64_t>(z.counts[c], header_.point_count - std::min(header_.point_count, first)));
+    first += counts[b];
+    bytes[b] = ReadAt(file_, z.starts[c], z.sizes[c], path_, "a LAZ chunk");
+    z.records[b].resize(counts[b] * rec);
+    names[b] = StrCat(path_, " (chunk ", c, ")");
+  }
+  // Chunks are independent streams: decode them side by side, and rethrow the first failure.
+  std::vector<std::exception_ptr> errors(batch);
+  auto decode = [&](size_t b) {
+    try {
+      DecodeLazChunk(z.info, bytes[b].data(), bytes[b].size(), counts[b], z.records[b].data(), names[b]);
+    } catch (...) {
+      errors[b] = std::current_exception();
+    }
+  };
+  std::vector<std::thread> workers;
+  for (size_t b = 1; b < batch; ++b) workers.emplace_back(decode, b);
+  decode(0);
+  for (std::thread& w : workers) w.join();
+  for (const std::exception_ptr& e : errors)
+    if (e) std::rethrow_exception(e);
+  z.chunk += batch;
+  z.batch = 0;
+  z.served = 0;
+  // Empty chunks (possible with variable sizes) are skipped.
+  while (z.batch < z.records.size() && z.records[z.batch].empty()) ++z.batch;
 }
 
 const uint8_t* LasReader::ReadRecords(size_t n) {

@@ -46,7 +46,8 @@ LasHeader ParseLasHeader(const uint8_t* data, size_t available, uint64_t file_si
 
 class LasReader : public PointStream {
  public:
-  explicit LasReader(const std::string& path);
+  // LAZ chunks are decoded `threads` at a time (0: one per core, at most 8).
+  explicit LasReader(const std::string& path, int threads = 0);
   ~LasReader() override;
   LasReader(const LasReader&) = delete;
   LasReader& operator=(const LasReader&) = delete;
@@ -69,7 +70,9 @@ class LasReader : public PointStream {
   // the current chunk.
   struct Laz;
   std::unique_ptr<Laz> laz_;
+  int threads_ = 1;
   void OpenLaz(uint64_t file_size);
+  void DecodeBatch(uint64_t done);
   const uint8_t* NextRecords(size_t n);
 };
 

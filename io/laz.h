@@ -1,12 +1,13 @@
 // LASzip decompression, written here (no Debian package provides LASzip or laz-perf).
 //
-// This first step decodes the point-wise chunked compressor of point formats 0-5 with LASzip's
-// version 2 items (POINT10, GPSTIME11, RGB12, BYTE), the items LASzip has written since 2012:
-// an adaptive arithmetic decoder (after Amir Said's FastAC, as LASzip uses it), integer
-// correctors coded by their bit length, and the per-item predictors. Chunks are independent
-// and located through the chunk table, so a reader decodes one chunk at a time (bounded memory).
-// Not yet: the layered compressor of formats 6-10 (v3 items), v1 items; both are refused with a
-// message naming the item.
+// Both LASzip compressors are decoded: the point-wise one of point formats 0-5 (items POINT10,
+// GPSTIME11, RGB12 and BYTE in their version 1 and 2 codings; compressor 1 is one stream,
+// compressor 2 independent chunks) and the layered, chunked one of formats 6-10 (POINT14,
+// RGB14, RGBNIR14 and BYTE14, version 3), where each chunk holds one arithmetic-coded layer per
+// field group and the predictors keep a context per scanner channel. Fixed and variable chunk
+// sizes come from the chunk table, so a reader decodes one chunk at a time (bounded memory) and
+// chunks can be decoded in parallel. The arithmetic decoder follows Amir Said's FastAC, as
+// LASzip uses it. Waveform packets (formats 4, 5, 9, 10) are refused by name.
 #pragma once
 
 #include <cstddef>
@@ -39,8 +40,14 @@ LazInfo ParseLazVlr(const uint8_t* data, size_t size, const std::string& name);
 void DecodeLazChunk(const LazInfo& info, const uint8_t* data, size_t size, size_t count, uint8_t* records,
                     const std::string& name);
 
-// The chunk table at `table` (its u32 version, u32 count and the arithmetic-coded byte sizes):
-// the byte size of each chunk. InputError naming `name` when it is malformed.
-std::vector<uint64_t> DecodeLazChunkTable(const uint8_t* table, size_t size, const std::string& name);
+struct LazChunkTable {
+  std::vector<uint64_t> bytes;   // per chunk
+  std::vector<uint64_t> points;  // per chunk, only for variable chunk sizes
+};
+
+// The chunk table at `table` (its u32 version, u32 count and the arithmetic-coded entries):
+// each chunk's byte size and, when `variable` (chunk_size 0xFFFFFFFF), its point count.
+// InputError naming `name` when it is malformed.
+LazChunkTable DecodeLazChunkTable(const uint8_t* table, size_t size, bool variable, const std::string& name);
 
 }  // namespace dimkit::io
