@@ -6,6 +6,7 @@ dimkit_add_library(dimkit_apps
     demo_command.cc
     eval_command.cc
     export_pairs_command.cc
+    convert_command.cc
     fuse_command.cc
     gt_command.cc
     gt_report.cc

@@ -46,5 +46,6 @@ void SetupMatch(CLI::App* sub, std::ostream* out, std::ostream* err);
 void SetupStereo(CLI::App* sub, std::ostream* out, std::ostream* err);
 void SetupFuse(CLI::App* sub, std::ostream* out, std::ostream* err);
 void SetupExportPairs(CLI::App* sub, std::ostream* out, std::ostream* err);
+void SetupConvert(CLI::App* sub, std::ostream* out, std::ostream* err);
 
 }  // namespace dimkit::apps

@@ -11,8 +11,8 @@ namespace dimkit::io {
 
 enum class CloudFormat { kLas, kPly, kPcd, kXyz };
 
-// From the extension (case-insensitive): .las, .ply, .pcd, .xyz/.txt. .laz is refused with a
-// message to decompress; anything else is an InputError listing what is accepted.
+// From the extension (case-insensitive): .las and .laz (decoded by io/laz.h), .ply, .pcd,
+// .xyz/.txt; anything else is an InputError listing what is accepted.
 CloudFormat CloudFormatOf(const std::string& path);
 
 // Opens a point cloud file as a stream. LAS and XYZ stream from disk; PLY and PCD are loaded by

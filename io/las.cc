@@ -8,6 +8,7 @@
 #include <thread>
 
 #include "core/error.h"
+#include "core/progress.h"
 #include "io/atomic_file.h"
 #include "io/little_endian.h"
 
@@ -54,6 +55,7 @@ LasHeader ParseLasHeader(const uint8_t* d, size_t available, uint64_t file_size,
   DIMKIT_REQUIRE(h.version_major == 1 && h.version_minor <= 4, name,
                  ": field 'version': expected 1.0 to 1.4, got ", int(h.version_major), ".",
                  int(h.version_minor));
+  std::memcpy(h.guid.data(), d + 8, 16);
   h.system_identifier = FixedString(d + 26, 32);
   h.generating_software = FixedString(d + 58, 32);
   h.creation_day = GetLe<uint16_t>(d + 90);
@@ -99,7 +101,10 @@ LasHeader ParseLasHeader(const uint8_t* d, size_t available, uint64_t file_size,
                  " needs at least ", min_record, " bytes, got ", h.record_length);
 
   h.point_count = legacy_count;
+  if (h.version_minor >= 3) h.waveform_start = GetLe<uint64_t>(d + 227);
   if (h.version_minor >= 4) {
+    h.evlr_start = GetLe<uint64_t>(d + 235);
+    h.evlr_count = GetLe<uint32_t>(d + 243);
     const uint64_t count64 = GetLe<uint64_t>(d + 247);
     for (int i = 0; i < 15; ++i) h.points_by_return[i] = GetLe<uint64_t>(d + 255 + 8 * i);
     DIMKIT_REQUIRE(legacy_count == 0 || legacy_count == count64, name,
@@ -357,6 +362,210 @@ bool LasReader::Next(size_t max_points, PointChunk* chunk) {
   return true;
 }
 
+std::vector<uint8_t> EncodeLasHeader(const LasHeader& h) {
+  const bool v14 = h.version_minor >= 4;
+  std::vector<uint8_t> b(v14 ? kHeader14Size : kLegacyHeaderSize, 0);
+  std::memcpy(b.data(), "LASF", 4);
+  PutLe<uint16_t>(b.data() + 4, h.file_source_id);
+  PutLe<uint16_t>(b.data() + 6, h.global_encoding);
+  std::memcpy(b.data() + 8, h.guid.data(), 16);
+  b[24] = 1;
+  b[25] = h.version_minor;
+  std::memcpy(b.data() + 26, h.system_identifier.data(), std::min<size_t>(31, h.system_identifier.size()));
+  std::memcpy(b.data() + 58, h.generating_software.data(), std::min<size_t>(31, h.generating_software.size()));
+  PutLe<uint16_t>(b.data() + 90, h.creation_day);
+  PutLe<uint16_t>(b.data() + 92, h.creation_year);
+  PutLe<uint16_t>(b.data() + 94, uint16_t(b.size()));
+  PutLe<uint32_t>(b.data() + 96, h.offset_to_point_data);
+  PutLe<uint32_t>(b.data() + 100, h.number_of_vlrs);
+  b[104] = h.point_format;
+  PutLe<uint16_t>(b.data() + 105, h.record_length);
+  const bool legacy = h.point_format <= 5 && h.point_count <= std::numeric_limits<uint32_t>::max();
+  PutLe<uint32_t>(b.data() + 107, legacy ? uint32_t(h.point_count) : 0);
+  for (int i = 0; i < 5; ++i) PutLe<uint32_t>(b.data() + 111 + 4 * i, legacy ? uint32_t(h.points_by_return[i]) : 0);
+  for (int k = 0; k < 3; ++k) {
+    PutLe<double>(b.data() + 131 + 8 * k, h.scale[k]);
+    PutLe<double>(b.data() + 155 + 8 * k, h.offset[k]);
+    PutLe<double>(b.data() + 179 + 16 * k, h.max[k]);
+    PutLe<double>(b.data() + 187 + 16 * k, h.min[k]);
+  }
+  if (v14) {
+    PutLe<uint64_t>(b.data() + 227, h.waveform_start);
+    PutLe<uint64_t>(b.data() + 235, h.evlr_start);
+    PutLe<uint32_t>(b.data() + 243, h.evlr_count);
+    PutLe<uint64_t>(b.data() + 247, h.point_count);
+    for (int i = 0; i < 15; ++i) PutLe<uint64_t>(b.data() + 255 + 8 * i, h.points_by_return[i]);
+  }
+  return b;
+}
+
+std::vector<LasVlr> ReadLasVlrs(const std::string& path, const LasHeader& h) {
+  std::FILE* f = std::fopen(path.c_str(), "rb");
+  DIMKIT_REQUIRE(f != nullptr, path, ": cannot open for reading");
+  std::vector<LasVlr> out;
+  try {
+    uint64_t pos = h.header_size;
+    for (uint32_t i = 0; i < h.number_of_vlrs; ++i) {
+      DIMKIT_REQUIRE(pos + 54 <= h.offset_to_point_data, path, ": VLR ", i, " of ", h.number_of_vlrs,
+                     " starts past the point data (offset ", h.offset_to_point_data, ")");
+      const std::vector<uint8_t> vh = ReadAt(f, pos, 54, path, "a VLR header");
+      LasVlr v;
+      v.reserved = GetLe<uint16_t>(vh.data());
+      v.user_id = FixedString(vh.data() + 2, 16);
+      v.record_id = GetLe<uint16_t>(vh.data() + 18);
+      const uint16_t length = GetLe<uint16_t>(vh.data() + 20);
+      v.description = FixedString(vh.data() + 22, 32);
+      DIMKIT_REQUIRE(pos + 54 + length <= h.offset_to_point_data, path, ": VLR ", i, " (", v.user_id, "/",
+                     v.record_id, ") of ", length, " bytes runs past the point data");
+      v.data = ReadAt(f, pos + 54, length, path, "a VLR");
+      out.push_back(std::move(v));
+      pos += 54 + length;
+    }
+    uint64_t epos = h.evlr_start;
+    for (uint32_t i = 0; i < h.evlr_count; ++i) {
+      DIMKIT_REQUIRE(epos >= h.offset_to_point_data && epos + 60 <= h.file_size, path, ": EVLR ", i, " of ",
+                     h.evlr_count, " starts at ", epos, ", outside the file (", h.file_size, " bytes)");
+      const std::vector<uint8_t> vh = ReadAt(f, epos, 60, path, "an EVLR header");
+      LasVlr v;
+      v.extended = true;
+      v.reserved = GetLe<uint16_t>(vh.data());
+      v.user_id = FixedString(vh.data() + 2, 16);
+      v.record_id = GetLe<uint16_t>(vh.data() + 18);
+      const uint64_t length = GetLe<uint64_t>(vh.data() + 20);
+      v.description = FixedString(vh.data() + 28, 32);
+      DIMKIT_REQUIRE(length <= h.file_size - epos - 60, path, ": EVLR ", i, " (", v.user_id, "/", v.record_id,
+                     ") of ", length, " bytes runs past the end of the file");
+      v.data = ReadAt(f, epos + 60, length, path, "an EVLR");
+      out.push_back(std::move(v));
+      epos += 60 + length;
+    }
+  } catch (...) {
+    std::fclose(f);
+    throw;
+  }
+  std::fclose(f);
+  return out;
+}
+
+namespace {
+void PutFixed(std::vector<uint8_t>* b, size_t at, const std::string& s, size_t n) {
+  std::memcpy(b->data() + at, s.data(), std::min(n, s.size()));
+}
+
+std::vector<uint8_t> EncodeVlr(const LasVlr& v) {
+  const size_t head = v.extended ? 60 : 54;
+  std::vector<uint8_t> b(head, 0);
+  PutLe<uint16_t>(b.data(), v.reserved);
+  PutFixed(&b, 2, v.user_id, 16);
+  PutLe<uint16_t>(b.data() + 18, v.record_id);
+  if (v.extended) {
+    PutLe<uint64_t>(b.data() + 20, v.data.size());
+    PutFixed(&b, 28, v.description, 32);
+  } else {
+    PutLe<uint16_t>(b.data() + 20, uint16_t(v.data.size()));
+    PutFixed(&b, 22, v.description, 32);
+  }
+  b.insert(b.end(), v.data.begin(), v.data.end());
+  return b;
+}
+
+void WriteAll(std::FILE* f, const std::vector<uint8_t>& b, const std::string& path) {
+  if (!b.empty() && std::fwrite(b.data(), 1, b.size(), f) != b.size())
+    throw Error(StrCat(path, ": write failed (disk full?)"));
+}
+}  // namespace
+
+LasConversion ConvertLasTo14(const std::string& in, const std::string& out, bool progress) {
+  LasReader reader(in);
+  const LasHeader src = reader.Header();
+  LasConversion report;
+  report.points = src.point_count;
+  report.point_format = src.point_format;
+  // What describes the compressed layout would be false in an uncompressed file.
+  std::vector<LasVlr> keep;
+  for (LasVlr& v : ReadLasVlrs(in, src)) {
+    if (v.user_id == "laszip encoded" && v.record_id == 22204) {
+      report.dropped.push_back("laszip encoded/22204 (the compression, now undone)");
+    } else if (v.user_id == "copc") {
+      report.dropped.push_back(StrCat("copc/", v.record_id, " (COPC octree offsets into the compressed file)"));
+    } else {
+      // A VLR longer than 65535 bytes can only be an EVLR.
+      if (!v.extended && v.data.size() > 65535) v.extended = true;
+      keep.push_back(std::move(v));
+    }
+  }
+  report.vlrs_kept = keep.size();
+  LasHeader h = src;
+  h.version_minor = 4;
+  h.compressed = false;
+  h.header_size = uint16_t(kHeader14Size);
+  h.number_of_vlrs = 0;
+  std::vector<uint8_t> vlr_bytes, evlr_bytes;
+  for (const LasVlr& v : keep) {
+    const std::vector<uint8_t> b = EncodeVlr(v);
+    (v.extended ? evlr_bytes : vlr_bytes).insert((v.extended ? evlr_bytes : vlr_bytes).end(), b.begin(), b.end());
+    if (!v.extended) ++h.number_of_vlrs;
+  }
+  h.evlr_count = uint32_t(keep.size() - h.number_of_vlrs);
+  DIMKIT_REQUIRE(kHeader14Size + vlr_bytes.size() <= std::numeric_limits<uint32_t>::max(), in,
+                 ": VLRs too large for a LAS header");
+  h.offset_to_point_data = uint32_t(kHeader14Size + vlr_bytes.size());
+  h.waveform_start = 0;  // waveform data (formats 4, 5, 9, 10) is not carried over
+  if (h.point_format >= 6) h.global_encoding |= 0x10;  // WKT, which formats 6-10 require
+  h.global_encoding &= uint16_t(~0x06);                // no internal or external waveform data
+
+  AtomicOutput file(out);
+  std::FILE* f = std::fopen(file.TempPath().c_str(), "wb");
+  DIMKIT_REQUIRE(f != nullptr, out, ": cannot open for writing");
+  try {
+    WriteAll(f, EncodeLasHeader(h), out);
+    WriteAll(f, vlr_bytes, out);
+    // Records byte for byte; bounds and return counts from the records themselves.
+    std::array<int64_t, 3> lo{}, hi{};
+    lo.fill(std::numeric_limits<int64_t>::max());
+    hi.fill(std::numeric_limits<int64_t>::min());
+    h.points_by_return.fill(0);
+    Progress bar(StrCat("convert ", std::filesystem::path(in).filename().string()), int64_t(src.point_count),
+                 progress && Progress::DefaultEnabled());
+    const size_t rec = src.record_length;
+    for (uint64_t done = 0; done < src.point_count;) {
+      const size_t n = size_t(std::min<uint64_t>(1 << 20, src.point_count - done));
+      const uint8_t* p = reader.ReadRecords(n);
+      for (size_t i = 0; i < n; ++i) {
+        const uint8_t* r = p + i * rec;
+        for (int k = 0; k < 3; ++k) {
+          const int64_t v = GetLe<int32_t>(r + 4 * k);
+          lo[k] = std::min(lo[k], v);
+          hi[k] = std::max(hi[k], v);
+        }
+        const int ret = src.point_format >= 6 ? r[14] & 15 : r[14] & 7;
+        if (ret >= 1) ++h.points_by_return[size_t(ret - 1)];
+      }
+      if (std::fwrite(p, rec, n, f) != n) throw Error(StrCat(out, ": write failed (disk full?)"));
+      done += n;
+      bar.Advance(int64_t(n));
+    }
+    bar.Done();
+    for (int k = 0; k < 3; ++k) {
+      h.min[k] = src.point_count ? double(lo[k]) * h.scale[k] + h.offset[k] : 0.0;
+      h.max[k] = src.point_count ? double(hi[k]) * h.scale[k] + h.offset[k] : 0.0;
+    }
+    h.evlr_start = h.evlr_count ? h.offset_to_point_data + src.point_count * rec : 0;
+    WriteAll(f, evlr_bytes, out);
+    std::fseek(f, 0, SEEK_SET);
+    WriteAll(f, EncodeLasHeader(h), out);
+    const bool ok = std::fflush(f) == 0;
+    std::fclose(f);
+    f = nullptr;
+    if (!ok) throw Error(StrCat(out, ": write failed"));
+  } catch (...) {
+    if (f) std::fclose(f);
+    throw;
+  }
+  file.Commit();
+  return report;
+}
+
 // ---------------------------------------------------------------------------------------------
 
 bool LasWriterOptions::Check(std::string* error) const {
@@ -388,36 +597,22 @@ struct LasWriter::Impl {
   int RecordLength() const { return LasMinimumRecordLength(Format()); }
 
   std::vector<uint8_t> Header() const {
-    const bool v14 = options.version_minor == 4;
-    std::vector<uint8_t> h(v14 ? kHeader14Size : kLegacyHeaderSize, 0);
-    std::memcpy(h.data(), "LASF", 4);
+    LasHeader h;
+    h.version_minor = uint8_t(options.version_minor);
     // Bit 4: CRS given as WKT, required with formats 6-10.
-    Put<uint16_t>(&h, 6, v14 ? 0x10 : 0);
-    h[24] = 1;
-    h[25] = static_cast<uint8_t>(options.version_minor);
-    std::memcpy(h.data() + 26, "dimkit", 6);
-    std::memcpy(h.data() + 58, options.software.data(), std::min<size_t>(31, options.software.size()));
-    Put<uint16_t>(&h, 94, static_cast<uint16_t>(h.size()));
-    Put<uint32_t>(&h, 96, point_offset);
-    Put<uint32_t>(&h, 100, options.crs_wkt.empty() ? 0 : 1);
-    h[104] = static_cast<uint8_t>(Format());
-    Put<uint16_t>(&h, 105, static_cast<uint16_t>(RecordLength()));
-    // 1.4 keeps the legacy fields zero when the count does not fit in 32 bits.
-    const bool legacy_fits = count <= std::numeric_limits<uint32_t>::max();
-    Put<uint32_t>(&h, 107, legacy_fits ? static_cast<uint32_t>(count) : 0);
-    for (int i = 0; i < 5; ++i)
-      Put<uint32_t>(&h, 111 + 4 * i, legacy_fits ? static_cast<uint32_t>(by_return[i]) : 0);
-    for (int k = 0; k < 3; ++k) {
-      Put<double>(&h, 131 + 8 * k, options.scale[k]);
-      Put<double>(&h, 155 + 8 * k, options.offset[k]);
-      Put<double>(&h, 179 + 16 * k, count ? max[k] : 0.0);
-      Put<double>(&h, 187 + 16 * k, count ? min[k] : 0.0);
-    }
-    if (v14) {
-      Put<uint64_t>(&h, 247, count);
-      for (int i = 0; i < 15; ++i) Put<uint64_t>(&h, 255 + 8 * i, by_return[i]);
-    }
-    return h;
+    h.global_encoding = options.version_minor == 4 ? 0x10 : 0;
+    h.system_identifier = "dimkit";
+    h.generating_software = options.software;
+    h.offset_to_point_data = point_offset;
+    h.number_of_vlrs = options.crs_wkt.empty() ? 0 : 1;
+    h.point_format = uint8_t(Format());
+    h.record_length = uint16_t(RecordLength());
+    h.point_count = count;
+    h.points_by_return = by_return;
+    h.scale = options.scale;
+    h.offset = options.offset;
+    if (count) h.min = min, h.max = max;
+    return EncodeLasHeader(h);
   }
 
   std::vector<uint8_t> WktVlr() const {

@@ -32,6 +32,9 @@ struct LasHeader {
   uint64_t point_count = 0;
   std::array<uint64_t, 15> points_by_return{};
   std::array<double, 3> scale{}, offset{}, min{}, max{};
+  std::array<uint8_t, 16> guid{};
+  uint64_t waveform_start = 0, evlr_start = 0;  // LAS 1.3 / 1.4
+  uint32_t evlr_count = 0;                      // LAS 1.4
   uint64_t file_size = 0;  // of the file the header was read from
   bool compressed = false; // LAZ: the point format byte had its high bits set
 };
@@ -43,6 +46,22 @@ int LasMinimumRecordLength(int point_format);
 // (used to check offsets and counts); `name` is used in messages.
 LasHeader ParseLasHeader(const uint8_t* data, size_t available, uint64_t file_size,
                          const std::string& name);
+
+// The header's bytes for LAS 1.2 (227 bytes) or 1.4 (375), from its fields. The legacy counts
+// are written as LAS 1.4 asks: zero for point formats 6-10 and for counts above 2^32 - 1.
+std::vector<uint8_t> EncodeLasHeader(const LasHeader& h);
+
+// A variable length record (before the points) or, in LAS 1.4, an extended one (after them).
+struct LasVlr {
+  uint16_t reserved = 0;
+  std::string user_id, description;
+  uint16_t record_id = 0;
+  std::vector<uint8_t> data;
+  bool extended = false;
+};
+// Every VLR and EVLR of a LAS/LAZ file, in file order. InputError naming the file and the record
+// when one runs past its region.
+std::vector<LasVlr> ReadLasVlrs(const std::string& path, const LasHeader& h);
 
 class LasReader : public PointStream {
  public:
@@ -103,6 +122,18 @@ class LasWriter {
   struct Impl;
   std::unique_ptr<Impl> impl_;
 };
+
+// `dimkit convert` for LAS/LAZ input: the points, decompressed, as LAS 1.4 with the same point
+// format and every record byte for byte (extra bytes included), every VLR and EVLR except the
+// ones that describe the compressed layout (laszip, COPC); bounds and return counts recomputed
+// from the points. Written to a temporary name, then renamed.
+struct LasConversion {
+  uint64_t points = 0;
+  int point_format = 0;
+  size_t vlrs_kept = 0;
+  std::vector<std::string> dropped;  // "user_id/record_id (why)"
+};
+LasConversion ConvertLasTo14(const std::string& in, const std::string& out, bool progress = false);
 
 // Convenience: the whole cloud in one call.
 void WriteLas(const std::string& path, const PointCloud& cloud,

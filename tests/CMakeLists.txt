@@ -10,6 +10,7 @@ dimkit_add_test(io_raster_io_test SRCS io/raster_io_test.cc DEPS dimkit_io GDAL:
 dimkit_add_test(io_scene_io_test SRCS io/scene_io_test.cc DEPS dimkit_io)
 dimkit_add_test(io_cloud_io_test SRCS io/cloud_io_test.cc DEPS dimkit_io)
 dimkit_add_test(apps_info_command_test SRCS apps/info_command_test.cc DEPS dimkit_apps)
+dimkit_add_test(apps_convert_command_test SRCS apps/convert_command_test.cc DEPS dimkit_apps)
 dimkit_add_test(apps_synth_command_test SRCS apps/synth_command_test.cc DEPS dimkit_apps)
 dimkit_add_test(sim_geometry_test SRCS sim/geometry_test.cc DEPS dimkit_sim)
 dimkit_add_test(sim_synthetic_scene_test SRCS sim/synthetic_scene_test.cc DEPS dimkit_sim dimkit_io)

@@ -17,7 +17,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   std::fwrite(data, 1, size, f);
   std::fclose(f);
   try {
-    dimkit::io::LasReader r(path);
+    dimkit::io::LasReader r(path, /*threads=*/1);  // deterministic: one chunk at a time
     // The header's count bounds the work: a fuzzed count of billions would only loop; LAZ
     // chunks still decode and fail at their bytes' end.
     if (r.Header().point_count > 100000) return 0;
