@@ -5,6 +5,7 @@
 #include <iomanip>
 #include <limits>
 #include <ostream>
+#include <set>
 
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
@@ -75,23 +76,81 @@ json RasterInfoJson(const std::string& path) {
   return j;
 }
 
+// A scene manifest, validated: every image and camera, Lidar file and GCP file is opened and
+// parsed (the first that fails is the InputError, naming the file), camera sizes are checked
+// against the images, and GCP observations against the images and the ground points.
+json SceneInfo(const std::string& path) {
+  const Scene s = io::ReadScene(path);
+  json j;
+  j["kind"] = "scene";
+  j["name"] = s.name;
+  j["crs"] = s.crs.empty() ? json(nullptr) : json(s.crs);
+  j["gsd"] = s.gsd ? json(*s.gsd) : json(nullptr);
+  j["images"] = json::array();
+  for (const SceneImage& im : s.images) {
+    DIMKIT_REQUIRE(std::filesystem::exists(im.image_path), path, ": image '", im.id, "': ", im.image_path,
+                   ": no such file");
+    DIMKIT_REQUIRE(std::filesystem::exists(im.camera_path), path, ": image '", im.id, "': camera ", im.camera_path,
+                   ": no such file");
+    const io::RasterInfo raster = io::ReadRasterInfo(im.image_path);
+    const auto camera = io::ReadCamera(im.camera_path, s.crs);
+    DIMKIT_REQUIRE(camera->Width() == raster.width && camera->Height() == raster.height, im.camera_path,
+                   ": camera of ", camera->Width(), " x ", camera->Height(), " pixels, but image '", im.id, "' (",
+                   im.image_path, ") is ", raster.width, " x ", raster.height);
+    j["images"].push_back({{"id", im.id},
+                           {"image", im.image_path},
+                           {"camera", im.camera_path},
+                           {"model", dynamic_cast<const PinholeCamera*>(camera.get()) ? "pinhole" : "rpc"},
+                           {"width", raster.width},
+                           {"height", raster.height},
+                           {"bands", raster.bands},
+                           {"type", raster.type}});
+  }
+  j["lidar"] = json::array();
+  uint64_t total = 0;
+  for (const std::string& f : s.lidar) {
+    DIMKIT_REQUIRE(std::filesystem::exists(f), path, ": lidar file ", f, ": no such file");
+    auto stream = io::OpenPointStream(f);  // parses the header (LAS/LAZ: VLRs and chunk table too)
+    json e = {{"path", f}};
+    if (auto* las = dynamic_cast<io::LasReader*>(stream.get())) {
+      const io::LasHeader& h = las->Header();
+      e["points"] = h.point_count;
+      e["point_format"] = h.point_format;
+      e["compressed"] = h.compressed;
+      e["header_bounds"] = {h.min[0], h.min[1], h.min[2], h.max[0], h.max[1], h.max[2]};
+      total += h.point_count;
+    } else if (stream->ExpectedCount() >= 0) {
+      e["points"] = stream->ExpectedCount();
+      total += uint64_t(stream->ExpectedCount());
+    }
+    j["lidar"].push_back(e);
+  }
+  j["lidar_points"] = total;
+  j["gcp"] = nullptr;
+  if (!s.gcp_ground.empty()) {
+    const std::vector<GroundPoint> ground = io::ReadGroundPoints(s.gcp_ground);
+    const std::vector<GcpObservation> obs = io::ReadObservations(s.gcp_observations);
+    std::set<std::string> ids;
+    for (const GroundPoint& g : ground) ids.insert(g.id);
+    for (const GcpObservation& o : obs) {
+      DIMKIT_REQUIRE(s.FindImage(o.image) >= 0, s.gcp_observations, ": observation of '", o.id, "' in image '",
+                     o.image, "', which the scene does not list");
+      DIMKIT_REQUIRE(ids.count(o.id), s.gcp_observations, ": observation of '", o.id,
+                     "', which is not in the ground points ", s.gcp_ground);
+    }
+    j["gcp"] = {{"ground", s.gcp_ground}, {"observations", s.gcp_observations}, {"points", ground.size()},
+                {"observed", obs.size()}};
+  }
+  j["valid"] = true;
+  return j;
+}
+
 json JsonFileInfo(const std::string& path) {
   const json raw = io::ReadJsonFile(path);
   DIMKIT_REQUIRE(raw.is_object() && (raw.contains("model") || raw.contains("images")), path,
                  ": neither a camera (no 'model') nor a scene manifest (no 'images')");
   json j;
-  if (raw.contains("images")) {
-    const Scene s = io::ReadScene(path);
-    j["kind"] = "scene";
-    j["name"] = s.name;
-    j["crs"] = s.crs.empty() ? json(nullptr) : json(s.crs);
-    j["gsd"] = s.gsd ? json(*s.gsd) : json(nullptr);
-    j["images"] = json::array();
-    for (const auto& im : s.images) j["images"].push_back(im.id);
-    j["lidar"] = s.lidar;
-    j["gcp"] = !s.gcp_ground.empty();
-    return j;
-  }
+  if (raw.contains("images")) return SceneInfo(path);
   if (raw["model"] == "rpc") {
     // Validates the file fully but needs no CRS: the camera itself is not built.
     const json& r = raw;
@@ -118,6 +177,15 @@ void PrintText(const json& j, std::ostream& out, const std::string& indent = "")
     if (it->is_object()) {
       out << "\n";
       PrintText(*it, out, indent + "  ");
+    } else if (it->is_array() && !it->empty() && it->front().is_object()) {
+      // A list of records (images, Lidar files): one line each.
+      out << it->size() << "\n";
+      for (const json& e : *it) {
+        out << indent << "  -";
+        for (auto f = e.begin(); f != e.end(); ++f)
+          out << " " << f.key() << "=" << (f->is_string() ? f->get<std::string>() : f->dump());
+        out << "\n";
+      }
     } else if (it->is_string()) {
       out << it->get<std::string>() << "\n";
     } else {
@@ -140,7 +208,7 @@ void SetupInfo(CLI::App* sub, std::ostream* out, std::ostream* /*err*/) {
   sub->add_flag("--json", args->json, "print one JSON object instead of text");
   sub->footer(
       "Examples:\n"
-      "  dimkit info scene.json\n"
+      "  dimkit info scene.json                # validates: every image, camera, Lidar and GCP file\n"
       "  dimkit info lidar/tile_0.las --json   # points and bounds computed from the points\n"
       "  dimkit info gt/a/depth.tif --json     # size, type, valid count, min, max");
   sub->callback([args, out] {

@@ -1,3 +1,5 @@
+#include <filesystem>
+#include <fstream>
 #include <sstream>
 
 #include <gtest/gtest.h>
@@ -46,6 +48,56 @@ TEST(InfoCommand, FloatRasterStatistics) {
   EXPECT_EQ(j["valid"], 5);
   EXPECT_EQ(j["min"], -1.5);
   EXPECT_EQ(j["max"], 5.0);
+}
+
+// A scene's info opens every file it lists: the first that is missing or does not parse is
+// exit 2 naming it; --json lists what was found.
+TEST(InfoCommand, SceneValidatesEveryListedFile) {
+  testing::ScratchDir dir;
+  const std::string scene = dir.Path("s/scene.json");
+  auto make = [&] {
+    std::filesystem::remove_all(dir.Path("s"));
+    const CliResult r = Dimkit({"synth", "--config", std::string(DIMKIT_SOURCE_DIR) + "/data-samples/tiny.json",
+                                "--out", dir.Path("s")});
+    ASSERT_EQ(r.code, 0) << r.err;
+  };
+  make();
+  const CliResult ok = Dimkit({"info", scene, "--json"});
+  ASSERT_EQ(ok.code, 0) << ok.err;
+  const auto j = nlohmann::json::parse(ok.out);
+  EXPECT_EQ(j["valid"], true);
+  ASSERT_EQ(j["images"].size(), 5u);
+  EXPECT_EQ(j["images"][0]["width"], 192);
+  EXPECT_EQ(j["images"][0]["model"], "pinhole");
+  ASSERT_EQ(j["lidar"].size(), 1u);
+  EXPECT_GT(j["lidar"][0]["points"].get<int64_t>(), 1000);
+  EXPECT_EQ(j["gcp"]["points"], 12);
+  EXPECT_EQ(Dimkit({"info", scene}).code, 0);
+
+  auto expect_refused = [&](const std::string& what, const std::string& needle) {
+    const CliResult r = Dimkit({"info", scene});
+    EXPECT_EQ(r.code, 2) << what;
+    EXPECT_NE(r.err.find(needle), std::string::npos) << what << ": " << r.err;
+    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << what;
+  };
+  std::filesystem::remove(dir.Path("s/images/v02.tif"));
+  expect_refused("missing image", "v02.tif");
+  make();
+  std::ofstream(dir.Path("s/images/v01.tif")) << "not a tiff";
+  expect_refused("unreadable image", "v01.tif");
+  make();
+  {  // a camera of another size than its image
+    nlohmann::json cam = nlohmann::json::parse(std::ifstream(dir.Path("s/cameras/v03.json")));
+    cam["width"] = 200;
+    std::ofstream(dir.Path("s/cameras/v03.json")) << cam.dump();
+  }
+  expect_refused("camera size", "v03.json");
+  make();
+  std::filesystem::resize_file(dir.Path("s/lidar/lidar.las"), 500);
+  expect_refused("truncated lidar", "lidar.las");
+  make();
+  std::ofstream(dir.Path("s/gcp/observations.csv"), std::ios::app) << "g000,v99,10,10,0.3\n";
+  expect_refused("observation in an unknown image", "v99");
 }
 
 TEST(InfoCommand, ExitCodesOfCliMd) {
