@@ -7,6 +7,7 @@ dimkit_add_library(dimkit_apps
     eval_command.cc
     export_pairs_command.cc
     convert_command.cc
+    import_command.cc
     fuse_command.cc
     gt_command.cc
     gt_report.cc

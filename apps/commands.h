@@ -47,5 +47,6 @@ void SetupStereo(CLI::App* sub, std::ostream* out, std::ostream* err);
 void SetupFuse(CLI::App* sub, std::ostream* out, std::ostream* err);
 void SetupExportPairs(CLI::App* sub, std::ostream* out, std::ostream* err);
 void SetupConvert(CLI::App* sub, std::ostream* out, std::ostream* err);
+void SetupImport(CLI::App* sub, std::ostream* out, std::ostream* err);
 
 }  // namespace dimkit::apps

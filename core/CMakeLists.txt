@@ -2,6 +2,7 @@ dimkit_add_library(dimkit_core
   SRCS
     camera.cc
     error.cc
+    lens_fit.cc
     memory.cc
     point_cloud.cc
     progress.cc

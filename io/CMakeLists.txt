@@ -2,6 +2,8 @@ dimkit_add_library(dimkit_io
   SRCS
     atomic_file.cc
     cloud_io.cc
+    colmap.cc
+    micmac.cc
     las.cc
     laz.cc
     pcl_cloud_io.cc
