@@ -1,0 +1,142 @@
+// dimkit import end to end: the tiny synthetic block's true cameras written as a COLMAP model
+// (in a transformed frame, binary, with tie points) and as a MicMac Ori- folder, imported; the
+// scenes pass `dimkit info` and give the same GT depth maps through `dimkit gt` as the original.
+#include <filesystem>
+#include <fstream>
+#include <iomanip>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include "io/raster_io.h"
+#include "io/scene_io.h"
+#include "tests/apps/cli_runner.h"
+#include "tests/io/orientation_writers.h"
+#include "tests/test_util.h"
+
+namespace dimkit::apps {
+namespace {
+using testing::CliResult;
+using testing::RunCli;
+
+testing::NamedCameras SceneCameras(const Scene& s) {
+  testing::NamedCameras cams;
+  for (const SceneImage& im : s.images) {
+    const auto cam = io::ReadCamera(im.camera_path, s.crs);
+    cams.emplace_back(im.id, *dynamic_cast<const PinholeCamera*>(cam.get()));
+  }
+  return cams;
+}
+
+double MaxDepthGap(const std::string& a, const std::string& b) {
+  const RasterF x = io::ReadFloatRaster(a), y = io::ReadFloatRaster(b);
+  EXPECT_EQ(x.Width(), y.Width());
+  double worst = 0;
+  for (size_t i = 0; i < x.Vector().size(); ++i) {
+    const float u = x.Vector()[i], v = y.Vector()[i];
+    if (IsValid(u) != IsValid(v)) return 1e9;
+    if (IsValid(u)) worst = std::max(worst, double(std::abs(u - v)));
+  }
+  return worst;
+}
+
+TEST(ImportCommand, ColmapAndMicmacScenesGiveTheOriginalsGt) {
+  testing::ScratchDir dir;
+  ASSERT_EQ(RunCli({"synth", "--config", std::string(DIMKIT_SOURCE_DIR) + "/data-samples/tiny.json", "--out",
+                    dir.Path("s")})
+                .code,
+            0);
+  const Scene original = io::ReadScene(dir.Path("s/scene.json"));
+  const testing::NamedCameras cams = SceneCameras(original);
+  // COLMAP in a local frame: X_world = s A X + b.
+  const double s = 0.01;
+  const Eigen::Matrix3d a = Eigen::AngleAxisd(0.8, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  const Eigen::Vector3d b(600050, 6800050, 100);
+  std::vector<testing::ColmapTiePoint> ties;
+  {  // two tie points seen by every camera
+    for (const Eigen::Vector3d& w : {Eigen::Vector3d(600040, 6800040, 120), Eigen::Vector3d(600060, 6800055, 125)}) {
+      testing::ColmapTiePoint t;
+      t.xyz = a.transpose() * (w - b) / s;
+      for (size_t i = 0; i < cams.size(); ++i) {
+        Eigen::Vector3d uvd;
+        ASSERT_TRUE(cams[i].second.Project(w, &uvd));
+        t.seen.emplace_back(int(i), Eigen::Vector2d(uvd.x() + 0.5, uvd.y() + 0.5));
+      }
+      ties.push_back(t);
+    }
+  }
+  testing::WriteColmapModel(dir.Path("colmap"), cams, "OPENCV", true, s, a, b, 0.5, ties);
+  std::ofstream t(dir.Path("t.txt"));
+  t << std::setprecision(17);
+  for (int r = 0; r < 3; ++r) t << s * a(r, 0) << " " << s * a(r, 1) << " " << s * a(r, 2) << " " << b[r] << "\n";
+  t << "0 0 0 1\n";
+  t.close();
+  CliResult r = RunCli({"import", "colmap", dir.Path("colmap"), "--images", dir.Path("s/images"), "--out",
+                        dir.Path("c/scene.json"), "--transform", dir.Path("t.txt"), "--crs", "EPSG:2154", "--lidar",
+                        dir.Path("s/lidar/lidar.las"), "--tie-points"});
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("5 images from a binary COLMAP model"), std::string::npos) << r.out;
+  // Tie points land where they were made, observations in dimkit pixels.
+  const std::vector<GroundPoint> g = io::ReadGroundPoints(dir.Path("c/tie_points.csv"));
+  ASSERT_EQ(g.size(), 2u);
+  EXPECT_NEAR(g[0].x, 600040, 1e-6);
+  EXPECT_NEAR(g[1].z, 125, 1e-6);
+  const std::vector<GcpObservation> obs = io::ReadObservations(dir.Path("c/tie_observations.csv"));
+  ASSERT_EQ(obs.size(), 10u);
+  Eigen::Vector3d uvd;
+  ASSERT_TRUE(cams[0].second.Project({600040, 6800040, 120}, &uvd));
+  EXPECT_NEAR(obs[0].u, uvd.x(), 1e-6);
+  // MicMac in the world frame itself.
+  testing::WriteMicmacOrientation(dir.Path("mm"), "Truth", cams);
+  for (const auto& [id, c] : cams)  // MicMac names the images by file: <id>.tif
+    std::filesystem::copy_file(dir.Path("s/images/" + id + ".tif"), dir.Path("mm/" + id + ".tif"));
+  r = RunCli({"import", "micmac", dir.Path("mm/Ori-Truth"), "--images", dir.Path("mm"), "--out",
+              dir.Path("m/scene.json"), "--crs", "EPSG:2154", "--lidar", dir.Path("s/lidar/lidar.las")});
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("every distortion held exactly"), std::string::npos) << r.out;
+
+  ASSERT_EQ(RunCli({"gt", dir.Path("s/scene.json"), "--out", dir.Path("gt0"), "--images", "v01", "-q"}).code, 0);
+  for (const std::string which : {"c", "m"}) {
+    const CliResult info = RunCli({"info", dir.Path(which + "/scene.json"), "--json"});
+    ASSERT_EQ(info.code, 0) << info.err;
+    EXPECT_EQ(nlohmann::json::parse(info.out)["images"].size(), 5u);
+    const Scene imported = io::ReadScene(dir.Path(which + "/scene.json"));
+    const testing::NamedCameras back = SceneCameras(imported);
+    for (size_t i = 0; i < cams.size(); ++i) {
+      EXPECT_EQ(back[i].first, cams[i].first);
+      EXPECT_LT(testing::MaxProjectionGap(cams[i].second, back[i].second), 1e-6) << which << " " << cams[i].first;
+    }
+    const CliResult gt = RunCli({"gt", dir.Path(which + "/scene.json"), "--out", dir.Path("gt_" + which), "--images",
+                                 "v01", "-q"});
+    ASSERT_EQ(gt.code, 0) << gt.err;
+    EXPECT_LT(MaxDepthGap(dir.Path("gt0/v01/depth.tif"), dir.Path("gt_" + which + "/v01/depth.tif")), 1e-3) << which;
+  }
+}
+
+TEST(ImportCommand, BadInputsExit2) {
+  testing::ScratchDir dir;
+  const CliResult none = RunCli({"import", "colmap", dir.Path("x"), "--images", dir.Path("i"), "--out",
+                                 dir.Path("o/scene.json")});
+  EXPECT_EQ(none.code, 2);
+  EXPECT_NE(none.err.find("not a folder"), std::string::npos) << none.err;
+  // Images that are not where --images says.
+  testing::NamedCameras cams;
+  cams.emplace_back("a", PinholeCamera(64, 48, 100, 100, 31.5, 23.5, {}, Eigen::Matrix3d::Identity(),
+                                       Eigen::Vector3d(0, 0, -10)));
+  testing::WriteColmapModel(dir.Path("m"), cams, "PINHOLE", false);
+  const CliResult missing = RunCli({"import", "colmap", dir.Path("m"), "--images", dir.Path("nowhere"), "--out",
+                                    dir.Path("o/scene.json")});
+  EXPECT_EQ(missing.code, 2);
+  EXPECT_NE(missing.err.find("a.tif"), std::string::npos) << missing.err;
+  EXPECT_FALSE(std::filesystem::exists(dir.Path("o/scene.json")));
+  const CliResult bad_t = RunCli({"import", "colmap", dir.Path("m"), "--images", dir.Path("nowhere"), "--out",
+                                  dir.Path("o/scene.json"), "--transform", "1,2,3"});
+  EXPECT_EQ(bad_t.code, 2);
+  EXPECT_NE(bad_t.err.find("16 numbers"), std::string::npos) << bad_t.err;
+  EXPECT_EQ(RunCli({"import", "--help"}).code, 0);
+  EXPECT_EQ(RunCli({"import", "micmac", "--help"}).code, 0);
+  EXPECT_EQ(RunCli({"import"}).code, 2);
+}
+
+}  // namespace
+}  // namespace dimkit::apps
