@@ -8,6 +8,7 @@ dimkit_add_library(dimkit_apps
     export_pairs_command.cc
     convert_command.cc
     import_command.cc
+    mosaic_command.cc
     fuse_command.cc
     gt_command.cc
     gt_report.cc

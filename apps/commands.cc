@@ -21,6 +21,7 @@ const std::vector<CommandSpec>& Commands() {
       {"export-pairs", "epipolar training pairs with disparity GT and occlusion masks", SetupExportPairs},
       {"convert", "point cloud to LAS 1.4 (decompresses LAZ) or PLY/PCD/XYZ", SetupConvert},
       {"import", "a scene from COLMAP or MicMac orientations", SetupImport},
+      {"mosaic", "join the tiles of dimkit match --tile into one raster", SetupMosaic},
       {"eval", "metrics of one prediction against ground truth", SetupEval},
       {"report", "compare many eval runs in one report (HTML, Markdown, CSV)", SetupReport},
       {"info", "describe a scene, point cloud, raster or camera file", SetupInfo},

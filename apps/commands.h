@@ -48,5 +48,6 @@ void SetupFuse(CLI::App* sub, std::ostream* out, std::ostream* err);
 void SetupExportPairs(CLI::App* sub, std::ostream* out, std::ostream* err);
 void SetupConvert(CLI::App* sub, std::ostream* out, std::ostream* err);
 void SetupImport(CLI::App* sub, std::ostream* out, std::ostream* err);
+void SetupMosaic(CLI::App* sub, std::ostream* out, std::ostream* err);
 
 }  // namespace dimkit::apps

@@ -203,7 +203,7 @@ void SetupInfo(CLI::App* sub, std::ostream* out, std::ostream* /*err*/) {
   };
   auto args = std::make_shared<Args>();
   sub->add_option("PATH", args->path,
-                  "scene manifest, point cloud (.las .ply .pcd .xyz), raster or camera JSON")
+                  "scene manifest, point cloud (.las .laz .ply .pcd .xyz), raster or camera JSON")
       ->required();
   sub->add_flag("--json", args->json, "print one JSON object instead of text");
   sub->footer(

@@ -1,4 +1,5 @@
 // dimkit match SCENE.json --ref ID --out DEPTH.tif [--views id,id] ...
+#include <algorithm>
 #include <chrono>
 #include <filesystem>
 #include <iomanip>
@@ -35,7 +36,38 @@ struct MatchArgs {
   std::string consistency_dir;
   matching::ConsistencyOptions consistency;
   std::string bh = "0.05,0.6";
+  std::string tile;      // X0,Y0,W,H
+  int tile_margin = 64;  // px of context around the tile
 };
+
+// The window a tile is matched in: the tile grown by the margin, clipped to the image, its origin
+// moved down to a multiple of 2^(levels - 1) x the sweep's block size, so that every pyramid
+// level's pixels, and the sweep's blocks over them, are the whole image's: the arithmetic, and
+// so the numbers, are then the untiled run's away from the region's edges.
+struct TileWindow {
+  int x0 = 0, y0 = 0, w = 0, h = 0;       // the tile (what the mosaic keeps)
+  int rx0 = 0, ry0 = 0, rw = 0, rh = 0;   // the region matched
+};
+
+TileWindow PlanTile(const std::string& spec, int margin, int width, int height, int levels, int block) {
+  std::vector<int> v;
+  std::string s = spec;
+  std::replace(s.begin(), s.end(), ',', ' ');
+  std::istringstream in(s);
+  int x;
+  while (in >> x) v.push_back(x);
+  DIMKIT_REQUIRE(in.eof() && v.size() == 4, "--tile: expected X0,Y0,W,H (integers), got '", spec, "'");
+  TileWindow t{v[0], v[1], v[2], v[3]};
+  DIMKIT_REQUIRE(t.w > 0 && t.h > 0 && t.x0 >= 0 && t.y0 >= 0 && t.x0 + t.w <= width && t.y0 + t.h <= height,
+                 "--tile ", spec, ": not inside the ", width, " x ", height, " reference image");
+  DIMKIT_REQUIRE(margin >= 0, "--tile-margin: expected >= 0, got ", margin);
+  const int align = (1 << (levels - 1)) * block;
+  t.rx0 = std::max(0, t.x0 - margin) / align * align;
+  t.ry0 = std::max(0, t.y0 - margin) / align * align;
+  t.rw = std::min(width, t.x0 + t.w + margin) - t.rx0;
+  t.rh = std::min(height, t.y0 + t.h + margin) - t.ry0;
+  return t;
+}
 
 void RunMatch(MatchArgs& a, std::ostream& out, std::ostream& err) {
   const auto t_start = std::chrono::steady_clock::now();
@@ -53,9 +85,20 @@ void RunMatch(MatchArgs& a, std::ostream& out, std::ostream& err) {
   DIMKIT_REQUIRE(ext == ".tif" || ext == ".tiff" || ext == ".pfm", "--out ", a.out,
                  ": expected a .tif or .pfm file name");
 
-  const MatchInputs in = PrepareMatch(a.scene, a.ref, a.views, a.depth_range, a.selection);
+  MatchInputs in = PrepareMatch(a.scene, a.ref, a.views, a.depth_range, a.selection);
   const Scene& scene = in.scene;
   const int ref = in.ref;
+  // Tiled: the reference becomes the window's camera; the whole one sizes the search.
+  std::shared_ptr<const Camera> whole;
+  TileWindow tile;
+  if (!a.tile.empty()) {
+    DIMKIT_REQUIRE(!(learned && a.prior == "homography"), "--tile: the homography prior is fitted on the whole "
+                                                          "reference; use --prior epipolar or none with tiles");
+    whole = std::shared_ptr<const Camera>(std::move(in.cams[size_t(ref)]));
+    tile = PlanTile(a.tile, a.tile_margin, whole->Width(), whole->Height(),
+                    matching::EffectiveLevels(whole->Width(), whole->Height(), a.options.pyramid), a.options.sweep.tile);
+    in.cams[size_t(ref)] = CropCamera(whole, tile.rx0, tile.ry0, tile.rw, tile.rh);
+  }
   const std::vector<std::unique_ptr<Camera>>& cams = in.cams;
   const Camera& ref_cam = *cams[ref];
   const char* unit = ref_cam.ValueIsHeight() ? "height" : "depth";
@@ -104,19 +147,20 @@ void RunMatch(MatchArgs& a, std::ostream& out, std::ostream& err) {
   }
   const matching::SimilarityFactory factory = learned ? matching::MakeLearnedFactory(*learned) : nullptr;
   const matching::Hypotheses finest =
-      matching::MakeHypotheses(ref_cam, qcams, range.first, range.second, a.options.hypotheses);
+      matching::MakeHypotheses(whole ? *whole : ref_cam, qcams, range.first, range.second, a.options.hypotheses);
   CheckMemory(matching::EstimateMatchBytes(ref_cam.Width(), ref_cam.Height(), int(chosen.size()),
                                            finest.count, a.options),
               a.max_memory_gb, StrCat("matching ", a.ref, " with ", chosen.size(), " queries"));
 
   // The work.
-  const RasterF ref8 = io::ReadGreyAs8Bit(scene.images[ref].image_path);
+  const RasterF ref8 = whole ? io::ReadGreyAs8Bit(scene.images[ref].image_path, tile.rx0, tile.ry0, tile.rw, tile.rh)
+                              : io::ReadGreyAs8Bit(scene.images[ref].image_path);
   std::vector<RasterF> qimgs;
   for (int i : chosen) qimgs.push_back(io::ReadGreyAs8Bit(scene.images[i].image_path));
   std::vector<matching::View> qviews;
   for (size_t k = 0; k < chosen.size(); ++k) qviews.push_back({&qimgs[k], cams[chosen[k]].get()});
   const matching::MatchResult r = matching::MatchMultiView(
-      {&ref8, &ref_cam}, qviews, range.first, range.second, a.options, factory,
+      {&ref8, &ref_cam, whole.get(), tile.rx0, tile.ry0}, qviews, range.first, range.second, a.options, factory,
       LevelPrinter(&err, "match"), Progress::DefaultEnabled());
 
   RasterF value = r.value;
@@ -135,7 +179,13 @@ void RunMatch(MatchArgs& a, std::ostream& out, std::ostream& err) {
                         {"kept", st.kept}, {"removed", st.removed}};
   }
   // Outputs, each written whole or not at all.
-  value.SetGeo(io::ReadRasterInfo(scene.images[ref].image_path).geo);
+  std::optional<GeoReference> geo = io::ReadRasterInfo(scene.images[ref].image_path).geo;
+  if (geo && whole) {  // the region's origin
+    auto& g = geo->transform;
+    g[0] += tile.rx0 * g[1] + tile.ry0 * g[2];
+    g[3] += tile.rx0 * g[4] + tile.ry0 * g[5];
+  }
+  value.SetGeo(geo);
   io::WriteFloatRaster(a.out, value);
   if (!a.confidence.empty()) io::WriteFloatRaster(a.confidence, r.confidence);
   int64_t valid = 0;
@@ -160,6 +210,12 @@ void RunMatch(MatchArgs& a, std::ostream& out, std::ostream& err) {
             {"pixels", int64_t(value.Width()) * value.Height()}, {"seconds", seconds},
             {"inputs", {{"scene", HashFile(a.scene)}}}};
   if (!a.confidence.empty()) j["confidence"] = fs::absolute(a.confidence).string();
+  if (whole) {
+    j["tile"] = {{"x0", tile.x0}, {"y0", tile.y0}, {"width", tile.w}, {"height", tile.h}};
+    j["region"] = {{"x0", tile.rx0}, {"y0", tile.ry0}, {"width", tile.rw}, {"height", tile.rh}};
+    j["image_size"] = {whole->Width(), whole->Height()};
+    j["tile_margin"] = a.tile_margin;
+  }
   j["consistency"] = consistency_json;
   const std::string sidecar = a.sidecar.empty() ? fs::path(a.out).replace_extension(".json").string() : a.sidecar;
   io::WriteJsonFile(sidecar, j);
@@ -190,6 +246,10 @@ void SetupMatch(CLI::App* sub, std::ostream* out, std::ostream* err) {
   sub->add_option("--confidence", a->confidence, "also write the SGM confidence raster here");
   sub->add_option("--sidecar", a->sidecar, "JSON sidecar (default: --out with .json)");
   sub->add_option("--max-memory", a->max_memory_gb, "GB; refuse a match estimated above (0 = 80 % of RAM)")->capture_default_str();
+  sub->add_option("--tile", a->tile,
+                  "X0,Y0,W,H: match this tile of the reference only (plus --tile-margin of context); "
+                  "the output covers the region matched, the sidecar says where (dimkit mosaic joins tiles)");
+  sub->add_option("--tile-margin", a->tile_margin, "px of context matched around a tile")->capture_default_str();
   sub->add_option("--consistency", a->consistency_dir,
                   "folder of the queries' own depth maps (<id>.tif): keep only pixels they confirm");
   sub->add_option("--consistency-px", a->consistency.max_reprojection_px, "round-trip reprojection limit, px")->capture_default_str();

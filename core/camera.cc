@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <limits>
+#include <vector>
 
 #include <Eigen/Dense>
 #include <tbb/parallel_for.h>
@@ -31,6 +32,52 @@ void Camera::UnprojectBatch(const double* uvd, size_t n, double* xyz) const {
     const Eigen::Vector3d X = Unproject(uvd[3 * i], uvd[3 * i + 1], uvd[3 * i + 2]);
     xyz[3 * i] = X.x(); xyz[3 * i + 1] = X.y(); xyz[3 * i + 2] = X.z();
   }
+}
+
+namespace {
+class WindowCamera : public Camera {
+ public:
+  WindowCamera(std::shared_ptr<const Camera> whole, int x0, int y0, int w, int h)
+      : whole_(std::move(whole)), x0_(x0), y0_(y0), w_(w), h_(h) {}
+  std::string Model() const override { return whole_->Model(); }
+  int Width() const override { return w_; }
+  int Height() const override { return h_; }
+  bool ValueIsHeight() const override { return whole_->ValueIsHeight(); }
+  bool Project(const Eigen::Vector3d& X, Eigen::Vector3d* uvd) const override {
+    if (!whole_->Project(X, uvd)) return false;
+    (*uvd)[0] -= x0_;
+    (*uvd)[1] -= y0_;
+    return true;
+  }
+  Eigen::Vector3d Unproject(double u, double v, double value) const override {
+    return whole_->Unproject(u + x0_, v + y0_, value);
+  }
+  void ProjectBatch(const double* xyz, size_t n, double* uvd) const override {
+    whole_->ProjectBatch(xyz, n, uvd);
+    for (size_t i = 0; i < n; ++i) uvd[3 * i] -= x0_, uvd[3 * i + 1] -= y0_;
+  }
+  void UnprojectBatch(const double* uvd, size_t n, double* xyz) const override {
+    std::vector<double> whole(uvd, uvd + 3 * n);
+    for (size_t i = 0; i < n; ++i) whole[3 * i] += x0_, whole[3 * i + 1] += y0_;
+    whole_->UnprojectBatch(whole.data(), n, xyz);
+  }
+
+ private:
+  std::shared_ptr<const Camera> whole_;
+  double x0_, y0_;
+  int w_, h_;
+};
+}  // namespace
+
+std::unique_ptr<Camera> CropCamera(std::shared_ptr<const Camera> whole, int x0, int y0, int width, int height) {
+  DIMKIT_REQUIRE(width > 0 && height > 0 && x0 >= 0 && y0 >= 0 && x0 + width <= whole->Width() &&
+                     y0 + height <= whole->Height(),
+                 "window ", x0, ",", y0, ",", width, ",", height, " is not inside the ", whole->Width(), " x ",
+                 whole->Height(), " image");
+  if (const auto* p = dynamic_cast<const PinholeCamera*>(whole.get()))
+    return std::make_unique<PinholeCamera>(width, height, p->fx(), p->fy(), p->cx() - x0, p->cy() - y0,
+                                           p->distortion(), p->rotation(), p->center());
+  return std::make_unique<WindowCamera>(std::move(whole), x0, y0, width, height);
 }
 
 PinholeCamera::PinholeCamera(int width, int height, double fx, double fy, double cx, double cy,

@@ -41,6 +41,11 @@ class Camera {
   virtual bool ValueIsHeight() const { return false; }
 };
 
+// The camera of a window [x0, x0 + width) x [y0, y0 + height) of another camera's image: pixel
+// (u, v) of the window is (u + x0, v + y0) of the whole. A pinhole becomes a pinhole with its
+// principal point moved (exact); other models are wrapped. Tiled matching runs on these.
+std::unique_ptr<Camera> CropCamera(std::shared_ptr<const Camera> whole, int x0, int y0, int width, int height);
+
 // OpenCV's Brown distortion model, coefficients as formats.md names them.
 struct Distortion {
   double k1 = 0, k2 = 0, p1 = 0, p2 = 0, k3 = 0;

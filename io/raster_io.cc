@@ -56,15 +56,25 @@ void CheckIo(CPLErr err, const std::string& path) {
     throw InputError(StrCat(path, ": read failed (GDAL: ", CPLGetLastErrorMsg(), ")"));
 }
 
-// Reads band b as float, resolving palettes and nodata.
-RasterF ReadBand(GDALDataset* d, int b, const std::string& path, bool apply_nodata) {
+// A window of a raster in pixels; w < 0 means the whole raster.
+struct Window {
+  int x0 = 0, y0 = 0, w = -1, h = -1;
+};
+
+// Reads band b (or a window of it) as float, resolving palettes and nodata.
+RasterF ReadBand(GDALDataset* d, int b, const std::string& path, bool apply_nodata, Window win = {}) {
   GDALRasterBand* band = d->GetRasterBand(b);
-  const int w = d->GetRasterXSize(), h = d->GetRasterYSize();
+  if (win.w < 0) win = {0, 0, d->GetRasterXSize(), d->GetRasterYSize()};
+  DIMKIT_REQUIRE(win.x0 >= 0 && win.y0 >= 0 && win.w > 0 && win.h > 0 && win.x0 + win.w <= d->GetRasterXSize() &&
+                     win.y0 + win.h <= d->GetRasterYSize(),
+                 path, ": window ", win.x0, ",", win.y0, ",", win.w, ",", win.h, " is not inside the ",
+                 d->GetRasterXSize(), " x ", d->GetRasterYSize(), " raster");
+  const int w = win.w, h = win.h;
   RasterF out(w, h);
   GDALColorTable* palette = band->GetColorTable();
   if (palette != nullptr && band->GetColorInterpretation() == GCI_PaletteIndex) {
     std::vector<int32_t> idx(static_cast<size_t>(w) * h);
-    CheckIo(band->RasterIO(GF_Read, 0, 0, w, h, idx.data(), w, h, GDT_Int32, 0, 0), path);
+    CheckIo(band->RasterIO(GF_Read, win.x0, win.y0, w, h, idx.data(), w, h, GDT_Int32, 0, 0), path);
     std::vector<float> grey(palette->GetColorEntryCount());
     for (int i = 0; i < palette->GetColorEntryCount(); ++i) {
       const GDALColorEntry* e = palette->GetColorEntry(i);
@@ -76,7 +86,7 @@ RasterF ReadBand(GDALDataset* d, int b, const std::string& path, bool apply_noda
     }
     return out;
   }
-  CheckIo(band->RasterIO(GF_Read, 0, 0, w, h, out.Data(), w, h, GDT_Float32, 0, 0), path);
+  CheckIo(band->RasterIO(GF_Read, win.x0, win.y0, w, h, out.Data(), w, h, GDT_Float32, 0, 0), path);
   int has_nodata = 0;
   const double nodata = band->GetNoDataValue(&has_nodata);
   if (apply_nodata && has_nodata && !std::isnan(nodata)) {
@@ -182,24 +192,43 @@ RasterF ReadFloatRaster(const std::string& path, int band) {
   return r;
 }
 
-RasterF ReadGreyImage(const std::string& path) {
-  if (IsPfm(path)) return ReadPfm(path);
+namespace {
+RasterF ReadGreyWindow(const std::string& path, Window win) {
+  if (IsPfm(path)) {
+    const RasterF whole = ReadPfm(path);
+    if (win.w < 0) return whole;
+    DIMKIT_REQUIRE(win.x0 >= 0 && win.y0 >= 0 && win.x0 + win.w <= whole.Width() && win.y0 + win.h <= whole.Height(),
+                   path, ": window outside the image");
+    RasterF r(win.w, win.h);
+    for (int y = 0; y < win.h; ++y)
+      for (int x = 0; x < win.w; ++x) r.At(x, y) = whole.At(win.x0 + x, win.y0 + y);
+    return r;
+  }
   DatasetPtr d = OpenRaster(path);
-  if (d->GetRasterCount() < 3) return ReadBand(d.get(), 1, path, false);
-  RasterF r = ReadBand(d.get(), 1, path, false);
-  const RasterF g = ReadBand(d.get(), 2, path, false);
-  const RasterF b = ReadBand(d.get(), 3, path, false);
+  if (d->GetRasterCount() < 3) return ReadBand(d.get(), 1, path, false, win);
+  RasterF r = ReadBand(d.get(), 1, path, false, win);
+  const RasterF g = ReadBand(d.get(), 2, path, false, win);
+  const RasterF b = ReadBand(d.get(), 3, path, false, win);
   for (size_t i = 0; i < r.Size(); ++i)
     r.Data()[i] = 0.299f * r.Data()[i] + 0.587f * g.Data()[i] + 0.114f * b.Data()[i];
   return r;
 }
 
-RasterF ReadGreyAs8Bit(const std::string& path) {
+RasterF GreyAs8Bit(const std::string& path, Window win) {
   DIMKIT_REQUIRE(std::filesystem::exists(path), path, ": no such file");
-  RasterF r = ReadGreyImage(path);
+  RasterF r = ReadGreyWindow(path, win);
   if (ReadRasterInfo(path).type == "UInt16")
     for (float& v : r.Vector()) v = static_cast<float>(v * 255.0 / 65535);
   return r;
+}
+}  // namespace
+
+RasterF ReadGreyImage(const std::string& path) { return ReadGreyWindow(path, {}); }
+
+RasterF ReadGreyAs8Bit(const std::string& path) { return GreyAs8Bit(path, {}); }
+
+RasterF ReadGreyAs8Bit(const std::string& path, int x0, int y0, int width, int height) {
+  return GreyAs8Bit(path, {x0, y0, width, height});
 }
 
 Image8 ReadGrey8(const std::string& path) {

@@ -31,6 +31,9 @@ RasterF ReadGreyImage(const std::string& path);
 // The same on the 8-bit scale the matcher's thresholds assume: 16-bit images scaled by
 // 255/65535, decided by the file's type (not by its content, so a dark 16-bit image stays dark).
 RasterF ReadGreyAs8Bit(const std::string& path);
+// The window [x0, x0 + width) x [y0, y0 + height) only, read from the file as such (tiled
+// matching: memory bounded by the window, not the image).
+RasterF ReadGreyAs8Bit(const std::string& path, int x0, int y0, int width, int height);
 // That, rounded and clamped to 8 bits.
 Image8 ReadGrey8(const std::string& path);
 

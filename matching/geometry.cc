@@ -123,8 +123,8 @@ Hypotheses MakeHypotheses(const Camera& ref, const std::vector<const Camera*>& q
 
 PairWarp PairWarp::Shift() { return PairWarp(); }
 
-PairWarp::PairWarp(const Camera* ref, const Camera* query, int grid_step)
-    : kind_(Kind::kGrid), ref_(ref), query_(query), step_(grid_step) {
+PairWarp::PairWarp(const Camera* ref, const Camera* query, int grid_step, int origin_x, int origin_y)
+    : kind_(Kind::kGrid), ref_(ref), query_(query), step_(grid_step), origin_x_(origin_x), origin_y_(origin_y) {
   const auto* pr = dynamic_cast<const PinholeCamera*>(ref);
   const auto* pq = dynamic_cast<const PinholeCamera*>(query);
   if (pr && pq && pr->distortion().IsZero() && pq->distortion().IsZero()) {
@@ -189,7 +189,7 @@ bool PairWarp::Exact(double value, double x, double y, double* uq, double* vq) c
     return true;
   }
   Eigen::Vector3d p;
-  if (!query_->Project(ref_->Unproject(x, y, value), &p)) return false;
+  if (!query_->Project(ref_->Unproject(x + origin_x_, y + origin_y_, value), &p)) return false;
   *uq = p[0];
   *vq = p[1];
   return true;
@@ -205,25 +205,27 @@ void PairWarp::Map(double value, int x0, int y0, int w, int h, float* mu, float*
       }
     return;
   }
+  x0 += origin_x_;
+  y0 += origin_y_;
   if (kind_ == Kind::kHomography) {
     const Eigen::Matrix3d H = [&] {
       Eigen::Matrix3d m = a_;
       m.col(2) += b_ / value;
       return m;
     }();
-    // Float and no loop-carried increment: the row vectorises (divisions included). Float keeps
-    // ~1e-4 px at 10^4 px coordinates.
-    const float h00 = float(H(0, 0)), h10 = float(H(1, 0)), h20 = float(H(2, 0));
+    // Each pixel from its own image column (no increment carried from the block's first
+    // column), so that a pixel maps the same whatever block or tile it is computed in; the row
+    // still vectorises, divisions included.
+    const double h00 = H(0, 0), h10 = H(1, 0), h20 = H(2, 0);
     const float qnan = std::numeric_limits<float>::quiet_NaN();
     for (int y = 0; y < h; ++y) {
       const double yy = y0 + y;
-      const float X0 = float(H(0, 0) * x0 + H(0, 1) * yy + H(0, 2));
-      const float Y0 = float(H(1, 0) * x0 + H(1, 1) * yy + H(1, 2));
-      const float Z0 = float(H(2, 0) * x0 + H(2, 1) * yy + H(2, 2));
+      const double X0 = H(0, 1) * yy + H(0, 2), Y0 = H(1, 1) * yy + H(1, 2), Z0 = H(2, 1) * yy + H(2, 2);
       float* __restrict u = mu + size_t(y) * w;
       float* __restrict v = mv + size_t(y) * w;
       for (int x = 0; x < w; ++x) {
-        const float X = X0 + x * h00, Y = Y0 + x * h10, Z = Z0 + x * h20;
+        const double c = x0 + x;
+        const float X = float(X0 + c * h00), Y = float(Y0 + c * h10), Z = float(Z0 + c * h20);
         const float inv = 1.f / Z;
         u[x] = Z > 0 ? X * inv : qnan;
         v[x] = Z > 0 ? Y * inv : qnan;

@@ -54,7 +54,9 @@ class PairWarp {
   // Any camera pair; a homography when both are pinhole without distortion and the reference
   // hypotheses are depths, else a grid of exact projections every grid_step pixels (on a lattice
   // fixed to the image, so a pixel's warp does not depend on the tile it is computed in).
-  PairWarp(const Camera* ref, const Camera* query, int grid_step);
+  // `origin`: the reference pixels given to Map and Exact are (x + origin_x, y + origin_y) of
+  // `ref`'s image (a tile of it, matched on its own, maps exactly as the whole would).
+  PairWarp(const Camera* ref, const Camera* query, int grid_step, int origin_x = 0, int origin_y = 0);
 
   Kind kind() const { return kind_; }
   // Query coordinates of the reference pixels [x0, x0 + w) x [y0, y0 + h) for the hypothesis
@@ -74,6 +76,7 @@ class PairWarp {
   const Camera* ref_ = nullptr;
   const Camera* query_ = nullptr;
   int step_ = 16;
+  int origin_x_ = 0, origin_y_ = 0;
   Eigen::Matrix3d a_;  // homography A + b e3^T / z
   Eigen::Vector3d b_;
   std::vector<int> lattice_x_, lattice_y_;  // grid nodes (columns, rows)

@@ -189,8 +189,8 @@ MatchResult MatchMultiView(const View& reference, const std::vector<View>& queri
   options.Check();
   DIMKIT_REQUIRE(!queries.empty(), "match: no query view");
   const SimilarityFactory factory = factory_in ? factory_in : NccFactory(options.ncc);
-  const int W = reference.image->Width(), H = reference.image->Height();
-  const int levels = EffectiveLevels(W, H, options.pyramid);
+  const Camera& extent = reference.whole ? *reference.whole : *reference.camera;
+  const int levels = EffectiveLevels(extent.Width(), extent.Height(), options.pyramid);
   const int nq = static_cast<int>(queries.size());
   // Image pyramids, coarsest last.
   std::vector<std::vector<RasterF>> pyr(nq + 1);
@@ -212,16 +212,24 @@ MatchResult MatchMultiView(const View& reference, const std::vector<View>& queri
       qcams.push_back(ScaleCamera(*q.camera, s));
       qptr.push_back(qcams.back().get());
     }
-    const Hypotheses hyps = MakeHypotheses(*ref_cam, qptr, vmin, vmax, options.hypotheses);
+    const Hypotheses hyps =
+        MakeHypotheses(reference.whole ? *ScaleCamera(extent, s) : *ref_cam, qptr, vmin, vmax, options.hypotheses);
     Envelope env = coarse_value.Empty() ? Envelope::Full(w, h, hyps.count)
                                         : EnvelopeFromCoarse(coarse_value, hyps, w, h, options.pyramid);
     std::vector<std::unique_ptr<PairSimilarity>> sims;
     std::vector<PairWarp> warps;
     warps.reserve(nq);
     std::vector<SweepQuery> sq;
+    // A tile warps through the whole image's camera from its origin: the same arithmetic, so the
+    // same numbers, as the untiled run.
+    const std::unique_ptr<Camera> whole_cam = reference.whole ? ScaleCamera(*reference.whole, s) : nullptr;
     for (int q = 0; q < nq; ++q) {
       sims.push_back(factory(s, ref_img, pyr[q + 1][l], q));
-      warps.emplace_back(ref_cam.get(), qcams[q].get(), options.sweep.grid_step);
+      if (whole_cam)
+        warps.emplace_back(whole_cam.get(), qcams[q].get(), options.sweep.grid_step, reference.origin_x / s,
+                           reference.origin_y / s);
+      else
+        warps.emplace_back(ref_cam.get(), qcams[q].get(), options.sweep.grid_step);
     }
     for (int q = 0; q < nq; ++q) sq.push_back({sims[q].get(), &warps[q]});
     LevelReport rep;

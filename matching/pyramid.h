@@ -46,6 +46,11 @@ using LevelCallback = std::function<void(int level, int levels, const LevelRepor
 struct View {
   const RasterF* image;  // grey, 8-bit scale (0-255)
   const Camera* camera;  // same size as the image
+  // Tiled matching: the whole image's camera when `camera` is a window of it (CropCamera, the
+  // window's origin a multiple of 2^(levels - 1)). The pyramid's depth and every level's
+  // hypotheses then come from the whole image, so that tiles search what the whole would.
+  const Camera* whole = nullptr;
+  int origin_x = 0, origin_y = 0;  // the window's top-left pixel in the whole image
 };
 
 // Half-resolution image: 2 x 2 means, size ceil(W / 2) x ceil(H / 2) (odd edges replicated).
