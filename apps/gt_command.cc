@@ -13,6 +13,7 @@
 #include "core/progress.h"
 #include "gt/pipeline.h"
 #include "io/atomic_file.h"
+#include "gt/tile_selection.h"
 #include "io/cloud_io.h"
 #include "io/raster_io.h"
 #include "io/scene_io.h"
@@ -52,6 +53,12 @@ GtRunSummary RunGt(const GtRunArgs& a, std::ostream& out, std::ostream& err) {
   DIMKIT_REQUIRE(!scene.lidar.empty(), a.scene, ": the scene lists no 'lidar' file");
   for (const auto& l : scene.lidar) DIMKIT_REQUIRE(fs::exists(l), l, ": no such file (listed in ", a.scene, ")");
   io::OpenPointStreams(scene.lidar);  // validates every header before any work
+  // Header bounds of every Lidar file (unknown for PLY/PCD/XYZ: such files are always read).
+  std::vector<gt::Box3> bounds;
+  for (const auto& l : scene.lidar) {
+    const auto b = io::HeaderBounds(l);
+    bounds.push_back(b ? *b : gt::Box3{1, 1, 1, 0, 0, 0});
+  }
   std::vector<int> which;
   if (a.images.empty()) {
     for (size_t i = 0; i < scene.images.size(); ++i) which.push_back(static_cast<int>(i));
@@ -91,8 +98,20 @@ GtRunSummary RunGt(const GtRunArgs& a, std::ostream& out, std::ostream& err) {
     const SceneImage& im = scene.images[which[k]];
     hashes[im.camera_path] = HashFile(im.camera_path);
     const auto t0 = std::chrono::steady_clock::now();
-    auto lidar = io::OpenPointStreams(scene.lidar);
+    // Only the tiles whose bounds can hold a point this image sees (all with --all-tiles).
+    std::vector<std::string> tiles;
+    json tiles_json = json::array();
+    const gt::TileChoice choice = a.all_tiles ? gt::TileChoice{} : gt::ChooseTiles(*cams[k], bounds, a.options.reproject.margin_px);
+    if (a.all_tiles) {
+      tiles = scene.lidar;
+    } else {
+      for (int t : choice.used) tiles.push_back(scene.lidar[size_t(t)]);
+    }
+    for (const std::string& t : tiles) tiles_json.push_back(t);
+    auto lidar = io::OpenPointStreams(tiles);
     gt::ImageGt g = gt::ComputeImageGt(lidar.get(), *cams[k], a.options, a.report);
+    if (tiles.empty()) g.warnings.push_back("no Lidar tile's bounds meet this image: the GT is empty");
+    g.stats["lidar_tiles"] = tiles_json;
     const fs::path dir = fs::path(a.out) / im.id;
     io::WriteFloatGeoTiff((dir / "depth.tif").string(), g.dense.value);
     io::WriteFloatGeoTiff((dir / "depth_sparse.tif").string(), g.sparse.Cropped());
@@ -109,7 +128,8 @@ GtRunSummary RunGt(const GtRunArgs& a, std::ostream& out, std::ostream& err) {
                   {"projected", g.reproject.projected}, {"kept", g.visibility.kept},
                   {"removed_as_hidden", g.visibility.removed},
                   {"dense_pixels", g.dense.lidar_pixels + g.dense.interpolated_pixels},
-                  {"seconds", g.stats["seconds"]}, {"warnings", g.warnings}};
+                  {"seconds", g.stats["seconds"]}, {"warnings", g.warnings}, {"lidar_tiles", tiles_json},
+                  {"lidar_tiles_skipped", choice.skipped.size()}};
     for (const auto& w : g.warnings) err << "dimkit gt: warning: image " << im.id << ": " << w << "\n";
     images.push_back(entry);
     bar.Advance();
@@ -137,6 +157,8 @@ void SetupGt(CLI::App* sub, std::ostream* out, std::ostream* err) {
   sub->add_option("SCENE.json", a->scene, "scene manifest")->required();
   sub->add_option("--out", a->out, "output folder: <id>/depth.tif, depth_sparse.tif, source.tif, visibility.json; gt.json")->required();
   sub->add_option("--images", a->images, "comma-separated image ids (default: all)");
+  sub->add_flag("--all-tiles", a->all_tiles,
+                "read every Lidar file for every image (default: only those whose header bounds meet the image)");
   sub->add_flag("--report", a->report, "compare with the scene's exact truth (synthetic scenes): report.md, report.json");
   sub->add_option("--truth", a->truth, "truth folder (default: 'truth' beside the manifest)");
   sub->add_option("--margin", o.reproject.margin_px, "keep points this many pixels outside the image")->capture_default_str();

@@ -17,6 +17,7 @@ namespace dimkit::apps {
 struct GtRunArgs {
   std::string scene, out, images, truth;
   bool report = false;
+  bool all_tiles = false;  // read every Lidar file for every image (no selection by bounds)
   gt::GtOptions options;
 };
 

@@ -171,6 +171,39 @@ json JsonFileInfo(const std::string& path) {
   return j;
 }
 
+// Lidar tiles (a folder of them, or several files): each file's header bounds and count, read
+// from the headers alone, and their union.
+json TilesInfo(const std::vector<std::string>& files) {
+  json j;
+  j["kind"] = "tiles";
+  j["tiles"] = json::array();
+  uint64_t total = 0;
+  double lo[3] = {1e300, 1e300, 1e300}, hi[3] = {-1e300, -1e300, -1e300};
+  bool any = false;
+  for (const std::string& f : files) {
+    DIMKIT_REQUIRE(std::filesystem::exists(f), f, ": no such file");
+    json e = {{"path", f}};
+    auto stream = io::OpenPointStream(f);
+    if (auto* las = dynamic_cast<io::LasReader*>(stream.get())) {
+      const io::LasHeader& h = las->Header();
+      e["points"] = h.point_count;
+      e["point_format"] = h.point_format;
+      e["compressed"] = h.compressed;
+      e["header_bounds"] = {h.min[0], h.min[1], h.min[2], h.max[0], h.max[1], h.max[2]};
+      total += h.point_count;
+      for (int k = 0; k < 3; ++k) lo[k] = std::min(lo[k], h.min[k]), hi[k] = std::max(hi[k], h.max[k]);
+      any = true;
+    } else {
+      e["header_bounds"] = nullptr;  // no header: dimkit gt always reads such a file
+    }
+    j["tiles"].push_back(e);
+  }
+  j["files"] = files.size();
+  j["points"] = total;
+  j["bounds"] = any ? json{lo[0], lo[1], lo[2], hi[0], hi[1], hi[2]} : json(nullptr);
+  return j;
+}
+
 void PrintText(const json& j, std::ostream& out, const std::string& indent = "") {
   for (auto it = j.begin(); it != j.end(); ++it) {
     out << indent << it.key() << ": ";
@@ -198,25 +231,31 @@ void PrintText(const json& j, std::ostream& out, const std::string& indent = "")
 
 void SetupInfo(CLI::App* sub, std::ostream* out, std::ostream* /*err*/) {
   struct Args {
-    std::string path;
+    std::vector<std::string> paths;
     bool json = false;
   };
   auto args = std::make_shared<Args>();
-  sub->add_option("PATH", args->path,
-                  "scene manifest, point cloud (.las .laz .ply .pcd .xyz), raster or camera JSON")
+  sub->add_option("PATH", args->paths,
+                  "scene manifest, point cloud (.las .laz .ply .pcd .xyz), raster or camera JSON; a folder "
+                  "of point clouds or several of them: the tiles' header bounds")
       ->required();
   sub->add_flag("--json", args->json, "print one JSON object instead of text");
   sub->footer(
       "Examples:\n"
       "  dimkit info scene.json                # validates: every image, camera, Lidar and GCP file\n"
       "  dimkit info lidar/tile_0.las --json   # points and bounds computed from the points\n"
-      "  dimkit info gt/a/depth.tif --json     # size, type, valid count, min, max");
+      "  dimkit info gt/a/depth.tif --json     # size, type, valid count, min, max\n"
+      "  dimkit info lidar/                    # every tile's header bounds and count, and their union");
   sub->callback([args, out] {
-    const std::string& path = args->path;
+    const std::string& path = args->paths.front();
     DIMKIT_REQUIRE(std::filesystem::exists(path), path, ": no such file");
     const std::string ext = Extension(path);
     json j;
-    if (ext == ".json") {
+    if (args->paths.size() > 1 || std::filesystem::is_directory(path)) {
+      const std::vector<std::string> files = args->paths.size() > 1 ? args->paths : io::CloudFilesIn(path);
+      DIMKIT_REQUIRE(!files.empty(), path, ": no point cloud files (.las .laz .ply .pcd .xyz) in this folder");
+      j = TilesInfo(files);
+    } else if (ext == ".json") {
       j = JsonFileInfo(path);
     } else if (ext == ".las" || ext == ".laz" || ext == ".ply" || ext == ".pcd" ||
                ext == ".xyz") {

@@ -8,6 +8,7 @@ dimkit_add_library(dimkit_gt
     pipeline.cc
     reproject.cc
     selection.cc
+    tile_selection.cc
     training_pairs.cc
     visibility.cc
     walls.cc

@@ -104,6 +104,26 @@ std::unique_ptr<PointStream> OpenPointStreams(const std::vector<std::string>& pa
   return std::make_unique<ConcatStream>(std::move(parts));
 }
 
+std::optional<std::array<double, 6>> HeaderBounds(const std::string& path) {
+  if (CloudFormatOf(path) != CloudFormat::kLas) return std::nullopt;
+  const LasReader r(path, 1);
+  const LasHeader& h = r.Header();
+  return std::array<double, 6>{h.min[0], h.min[1], h.min[2], h.max[0], h.max[1], h.max[2]};
+}
+
+std::vector<std::string> CloudFilesIn(const std::string& folder) {
+  DIMKIT_REQUIRE(std::filesystem::is_directory(folder), folder, ": not a folder");
+  std::vector<std::string> files;
+  for (const auto& e : std::filesystem::directory_iterator(folder)) {
+    std::string ext = e.path().extension().string();
+    std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return std::tolower(c); });
+    if (e.is_regular_file() && (ext == ".las" || ext == ".laz" || ext == ".ply" || ext == ".pcd" || ext == ".xyz"))
+      files.push_back(e.path().string());
+  }
+  std::sort(files.begin(), files.end());
+  return files;
+}
+
 CloudFormat CloudFormatOf(const std::string& path) {
   std::string ext = std::filesystem::path(path).extension().string();
   std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return std::tolower(c); });

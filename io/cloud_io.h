@@ -1,7 +1,9 @@
 // Point cloud files of every kind dimkit reads, behind one PointStream.
 #pragma once
 
+#include <array>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -22,6 +24,13 @@ std::unique_ptr<PointStream> OpenPointStream(const std::string& path);
 // Several files as one stream, in order (a scene's Lidar tiles). Every file is checked (and its
 // header read) up front, so a missing tile fails before any work is done.
 std::unique_ptr<PointStream> OpenPointStreams(const std::vector<std::string>& paths);
+
+// A file's bounds as its header states them (LAS/LAZ: min x, y, z, max x, y, z), without reading
+// a point; nullopt for formats without such a header (PLY, PCD, XYZ).
+std::optional<std::array<double, 6>> HeaderBounds(const std::string& path);
+
+// Point cloud files in a folder (.las .laz .ply .pcd .xyz, not recursive), sorted.
+std::vector<std::string> CloudFilesIn(const std::string& folder);
 
 // Reads a whole cloud into memory.
 PointCloud ReadPointCloud(const std::string& path);

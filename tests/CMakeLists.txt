@@ -26,6 +26,7 @@ dimkit_add_test(gt_block_search_test SRCS gt/block_search_test.cc DEPS dimkit_gt
 dimkit_add_test(gt_visibility_test SRCS gt/visibility_test.cc DEPS dimkit_gt)
 dimkit_add_test(gt_walls_test SRCS gt/walls_test.cc DEPS dimkit_gt)
 dimkit_add_test(gt_selection_test SRCS gt/selection_test.cc DEPS dimkit_gt)
+dimkit_add_test(gt_tile_selection_test SRCS gt/tile_selection_test.cc DEPS dimkit_gt)
 dimkit_add_test(gt_densify_test SRCS gt/densify_test.cc DEPS dimkit_gt)
 dimkit_add_test(gt_training_pairs_test SRCS gt/training_pairs_test.cc DEPS dimkit_gt dimkit_sim dimkit_io)
 dimkit_add_test(apps_gt_command_test SRCS apps/gt_command_test.cc DEPS dimkit_apps)
