@@ -1,6 +1,8 @@
 // dimkit synth --out DIR [--config FILE.json] [--seed N]
 #include <chrono>
+#include <cmath>
 #include <filesystem>
+#include <map>
 #include <iostream>
 
 #include <CLI/CLI.hpp>
@@ -21,7 +23,7 @@ namespace fs = std::filesystem;
 namespace {
 
 // Writes every file of the scene under `dir` (which must exist and be empty).
-void WriteScene(const sim::SyntheticScene& s, const fs::path& dir, double seconds) {
+void WriteScene(const sim::SyntheticScene& s, const fs::path& dir, double seconds, double tile_m) {
   Scene manifest;
   manifest.name = s.options.name;
   manifest.crs = s.options.crs;
@@ -54,9 +56,27 @@ void WriteScene(const sim::SyntheticScene& s, const fs::path& dir, double second
   io::LasWriterOptions las;
   las.version_minor = 4;
   las.crs_wkt = "";  // the manifest's crs is the reference; a WKT VLR would need PROJ here
-  const std::string lidar = (dir / "lidar" / "lidar.las").string();
-  io::WriteLas(lidar, s.lidar, las);
-  manifest.lidar.push_back(lidar);
+  if (tile_m <= 0) {
+    const std::string lidar = (dir / "lidar" / "lidar.las").string();
+    io::WriteLas(lidar, s.lidar, las);
+    manifest.lidar.push_back(lidar);
+  } else {
+    // A grid of tiles on multiples of tile_m, named by their south-west corner in metres.
+    std::map<std::pair<int64_t, int64_t>, PointCloud> tiles;
+    for (size_t i = 0; i < s.lidar.Size(); ++i) {
+      const auto key = std::make_pair(int64_t(std::floor(s.lidar.x[i] / tile_m)), int64_t(std::floor(s.lidar.y[i] / tile_m)));
+      PointCloud& t = tiles[key];
+      t.PushBack(s.lidar.x[i], s.lidar.y[i], s.lidar.z[i], s.lidar.classification[i], s.lidar.return_number[i],
+                 s.lidar.number_of_returns[i], s.lidar.intensity[i]);
+    }
+    for (const auto& [key, cloud] : tiles) {
+      const std::string lidar = (dir / "lidar" /
+                                 StrCat("tile_", int64_t(key.first * tile_m), "_", int64_t(key.second * tile_m), ".las"))
+                                    .string();
+      io::WriteLas(lidar, cloud, las);
+      manifest.lidar.push_back(lidar);
+    }
+  }
   manifest.gcp_ground = (dir / "gcp" / "ground.csv").string();
   manifest.gcp_observations = (dir / "gcp" / "observations.csv").string();
   io::WriteGroundPoints(manifest.gcp_ground, s.ground_points);
@@ -134,7 +154,7 @@ void SetupSynth(CLI::App* sub, std::ostream* out, std::ostream* /*err*/) {
     fs::remove_all(temp);
     fs::create_directories(temp);
     try {
-      WriteScene(scene, temp, seconds);
+      WriteScene(scene, temp, seconds, options.lidar.tile_m);
       const std::string scene_json = (temp / "scene.json").string();
       fs::remove_all(dir);
       fs::rename(temp, dir);

@@ -128,7 +128,7 @@ const std::map<std::string, Field<LidarSynthOptions>>& LidarFields() {
       {"range_noise_m", Num(&L::range_noise_m)},
       {"tree_transmission", Num(&L::tree_transmission)},
       {"noise_fraction", Num(&L::noise_fraction)},
-      {"extent_margin_m", Num(&L::extent_margin_m)}};
+      {"extent_margin_m", Num(&L::extent_margin_m)}, {"tile_m", Num(&L::tile_m)}};
   return f;
 }
 
@@ -234,7 +234,7 @@ bool LidarSynthOptions::Check(std::string* e) const {
          In(range_noise_m, 0, 1, "lidar.range_noise_m", e) &&
          In(tree_transmission, 0, 1, "lidar.tree_transmission", e) &&
          In(noise_fraction, 0, 0.1, "lidar.noise_fraction", e) &&
-         In(extent_margin_m, -1, 1e4, "lidar.extent_margin_m", e);
+         In(extent_margin_m, -1, 1e4, "lidar.extent_margin_m", e) && In(tile_m, 0, 1e5, "lidar.tile_m", e);
 }
 
 bool MisregistrationOptions::Check(std::string* e) const {

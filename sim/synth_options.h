@@ -75,6 +75,9 @@ struct LidarSynthOptions {
   // The Lidar tile covers the ground footprint of the image block plus this margin in metres
   // (as a survey is cut to its area of interest); negative = the whole scene.
   double extent_margin_m = 20;
+  // Written as a grid of square LAS tiles of this side (metres, as national programmes deliver
+  // them) instead of one file; 0 = one file.
+  double tile_m = 0;
   bool Check(std::string* error) const;
 };
 

@@ -126,3 +126,36 @@ TEST(GtCommand, BadInputsAndEmptyImages) {
 
 }  // namespace
 }  // namespace dimkit
+
+namespace dimkit::apps {
+namespace {
+
+// A block whose Lidar comes as 25 m tiles: each image reads only the tiles its viewing volume
+// meets (gt.json lists them), and the GT equals the one computed from every tile.
+TEST(GtCommand, TiledLidarReadsOnlyTheTilesAnImageNeeds) {
+  testing::ScratchDir dir;
+  nlohmann::json config = io::ReadJsonFile(std::string(DIMKIT_SOURCE_DIR) + "/data-samples/tiny.json");
+  config["lidar"]["tile_m"] = 25;
+  io::WriteJsonFile(dir.Path("tiled.json"), config);
+  ASSERT_EQ(testing::RunCli({"synth", "--config", dir.Path("tiled.json"), "--out", dir.Path("s")}).code, 0);
+  const Scene s = io::ReadScene(dir.Path("s/scene.json"));
+  ASSERT_GE(s.lidar.size(), 9u);
+  ASSERT_EQ(testing::RunCli({"gt", dir.Path("s/scene.json"), "--out", dir.Path("sel"), "-q"}).code, 0);
+  ASSERT_EQ(testing::RunCli({"gt", dir.Path("s/scene.json"), "--out", dir.Path("all"), "--all-tiles", "-q"}).code, 0);
+  const nlohmann::json sel = io::ReadJsonFile(dir.Path("sel/gt.json"));
+  size_t skipped = 0;
+  for (const auto& im : sel["images"]) {
+    const std::string id = im["id"];
+    skipped += im["lidar_tiles_skipped"].get<size_t>();
+    EXPECT_EQ(im["lidar_tiles"].size() + im["lidar_tiles_skipped"].get<size_t>(), s.lidar.size());
+    const RasterF a = io::ReadFloatRaster(dir.Path("sel/" + id + "/depth.tif"));
+    const RasterF b = io::ReadFloatRaster(dir.Path("all/" + id + "/depth.tif"));
+    size_t differ = 0;
+    for (size_t i = 0; i < a.Size(); ++i) differ += !(a.Data()[i] == b.Data()[i] || (!IsValid(a.Data()[i]) && !IsValid(b.Data()[i])));
+    EXPECT_EQ(differ, 0u) << id;
+  }
+  EXPECT_GT(skipped, s.lidar.size());  // several images skip several tiles
+}
+
+}  // namespace
+}  // namespace dimkit::apps
