@@ -9,6 +9,7 @@ dimkit_add_library(dimkit_apps
     convert_command.cc
     import_command.cc
     mosaic_command.cc
+    workflow_command.cc
     fuse_command.cc
     gt_command.cc
     gt_report.cc
@@ -27,6 +28,7 @@ dimkit_add_library(dimkit_apps
     dimkit_matching
     CLI11::CLI11
     nlohmann_json::nlohmann_json
+    TBB::tbb
 )
 
 add_executable(dimkit main.cc)

@@ -49,5 +49,6 @@ void SetupExportPairs(CLI::App* sub, std::ostream* out, std::ostream* err);
 void SetupConvert(CLI::App* sub, std::ostream* out, std::ostream* err);
 void SetupImport(CLI::App* sub, std::ostream* out, std::ostream* err);
 void SetupMosaic(CLI::App* sub, std::ostream* out, std::ostream* err);
+void SetupWorkflow(CLI::App* sub, std::ostream* out, std::ostream* err);
 
 }  // namespace dimkit::apps

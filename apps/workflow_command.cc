@@ -1,0 +1,299 @@
+// dimkit workflow SCENE.json --out DIR [--stages gt,match,eval,report] [--tile W,H] ...
+//
+// A Snakemake workflow for a block: DIR/Snakefile (one rule per stage, each calling a dimkit
+// command; one job per image, per reference, per tile) and DIR/config.yaml (the inputs, and
+// per-job threads, memory and runtime from dimkit's own estimates). Snakemake then runs it on a
+// laptop (--cores N) or a cluster (--slurm), resumes an interrupted run and redoes only what an
+// input change invalidates.
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <iomanip>
+#include <ostream>
+#include <sstream>
+
+#include <CLI/CLI.hpp>
+#include <nlohmann/json.hpp>
+
+#include "apps/commands.h"
+#include "core/error.h"
+#include "gt/tile_selection.h"
+#include "io/atomic_file.h"
+#include "io/cloud_io.h"
+#include "io/raster_io.h"
+#include "io/scene_io.h"
+#include "matching/geometry.h"
+#include "matching/options.h"
+#include "matching/pyramid.h"
+
+namespace dimkit::apps {
+namespace {
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+struct WorkflowArgs {
+  std::string scene, out, stages = "gt,match,eval,report", tile, match_args, dimkit;
+  int threads = 2, num_views = 2, tile_margin = 64;
+  double gsd = 0;
+};
+
+// The Snakefile is fixed text: everything that varies is in config.yaml.
+constexpr const char* kSnakefile = R"SNAKE(# Written by `dimkit workflow`. Every rule runs a dimkit command: edit config.yaml, not this.
+#   snakemake -s Snakefile --cores 4                 # this machine
+#   snakemake -s Snakefile --slurm --jobs 100 \
+#       --default-resources slurm_partition=PART    # a Slurm cluster (Snakemake >= 7.19)
+import os
+configfile: os.path.join(workflow.basedir, "config.yaml")
+workdir: workflow.basedir
+
+DIMKIT = config["dimkit"]
+SCENE = config["scene"]
+IMAGES = list(config["images"].keys())
+STAGES = config["stages"]
+JOB = config["jobs"]
+
+def est(stage, key):
+    return lambda wildcards: config["images"][wildcards.image][stage][key]
+
+def tile_files(wildcards):
+    tiles = config["images"][wildcards.image]["tiles"]
+    return expand("match/tiles/{image}/{tile}.tif", image=wildcards.image, tile=tiles)
+
+# The scene the later stages use: the co-registered one when that stage runs.
+CAMERAS = "coregister/scene.json" if "coregister" in STAGES else SCENE
+
+def targets():
+    if "report" in STAGES:
+        return ["report/report.html"]
+    if "eval" in STAGES:
+        return expand("eval/{image}.json", image=IMAGES)
+    if "match" in STAGES:
+        return expand("match/{image}.tif", image=IMAGES)
+    if "gt" in STAGES:
+        return expand("gt/{image}/{image}/depth.tif", image=IMAGES)
+    return ["coregister/scene.json"]
+
+rule all:
+    input: targets()
+
+rule coregister:
+    input: SCENE
+    output: "coregister/scene.json"
+    log: "logs/coregister.log"
+    threads: JOB["coregister"]["threads"]
+    resources: mem_mb=JOB["coregister"]["mem_mb"], runtime=JOB["coregister"]["runtime"]
+    shell: "{DIMKIT} -q --threads {threads} coregister {input} --out {output} > {log} 2>&1"
+
+rule gt:
+    input: CAMERAS
+    output: "gt/{image}/{image}/depth.tif"
+    log: "logs/gt/{image}.log"
+    threads: JOB["threads"]
+    resources: mem_mb=est("gt", "mem_mb"), runtime=est("gt", "runtime")
+    shell: "{DIMKIT} -q --threads {threads} gt {input} --out gt/{wildcards.image} --images {wildcards.image} > {log} 2>&1"
+
+if config["tiles"]:
+    rule match_tile:
+        input: CAMERAS
+        output: "match/tiles/{image}/{tile}.tif"
+        log: "logs/match/{image}_{tile}.log"
+        threads: JOB["threads"]
+        resources: mem_mb=est("match", "mem_mb"), runtime=est("match", "runtime")
+        params:
+            window=lambda wildcards: wildcards.tile.replace("_", ","),
+            extra=config["match_args"]
+        shell: "{DIMKIT} -q --threads {threads} match {input} --ref {wildcards.image} --tile {params.window} "
+               "--tile-margin {config[tile_margin]} --out {output} {params.extra} > {log} 2>&1"
+
+    rule mosaic:
+        input: tile_files
+        output: "match/{image}.tif"
+        log: "logs/mosaic/{image}.log"
+        shell: "{DIMKIT} -q mosaic {input} --out {output} > {log} 2>&1"
+else:
+    rule match:
+        input: CAMERAS
+        output: "match/{image}.tif"
+        log: "logs/match/{image}.log"
+        threads: JOB["threads"]
+        resources: mem_mb=est("match", "mem_mb"), runtime=est("match", "runtime")
+        params:
+            extra=config["match_args"]
+        shell: "{DIMKIT} -q --threads {threads} match {input} --ref {wildcards.image} --out {output} "
+               "{params.extra} > {log} 2>&1"
+
+rule eval:
+    input: pred="match/{image}.tif", gt="gt/{image}/{image}/depth.tif"
+    output: "eval/{image}.json"
+    log: "logs/eval/{image}.log"
+    shell: "{DIMKIT} -q eval --pred {input.pred} --gt {input.gt} --gsd {config[gsd]} --label {wildcards.image} "
+           "--json {output} > {log} 2>&1"
+
+rule report:
+    input: expand("eval/{image}.json", image=IMAGES)
+    output: "report/report.html"
+    log: "logs/report.log"
+    shell: "{DIMKIT} -q report --out report {input} > {log} 2>&1"
+)SNAKE";
+
+std::string SelfPath() {
+  std::error_code ec;
+  const fs::path p = fs::read_symlink("/proc/self/exe", ec);
+  return ec ? std::string("dimkit") : p.string();
+}
+
+std::vector<std::string> TileSpecs(int width, int height, int tw, int th) {
+  std::vector<std::string> tiles;
+  for (int y = 0; y < height; y += th)
+    for (int x = 0; x < width; x += tw)
+      tiles.push_back(StrCat(x, "_", y, "_", std::min(tw, width - x), "_", std::min(th, height - y)));
+  return tiles;
+}
+
+}  // namespace
+
+void SetupWorkflow(CLI::App* sub, std::ostream* out, std::ostream* /*err*/) {
+  auto a = std::make_shared<WorkflowArgs>();
+  sub->add_option("SCENE.json", a->scene, "scene manifest")->required();
+  sub->add_option("--out", a->out, "workflow folder: Snakefile, config.yaml; every output lands under it")->required();
+  sub->add_option("--stages", a->stages, "comma separated: coregister, gt, match, eval, report")->capture_default_str();
+  sub->add_option("--tile", a->tile, "W,H: match each reference in tiles of this size (joined by mosaic)");
+  sub->add_option("--tile-margin", a->tile_margin, "px of context around each tile")->capture_default_str();
+  sub->add_option("--num-views", a->num_views, "queries per reference (match --num-views)")->capture_default_str();
+  sub->add_option("--match-args", a->match_args, "more flags for every dimkit match, as one string");
+  sub->add_option("--job-threads", a->threads, "threads per job (what a cluster grants each)")->capture_default_str();
+  sub->add_option("--gsd", a->gsd, "GSD for eval, metres (default: the scene's)");
+  sub->add_option("--dimkit", a->dimkit, "the dimkit binary the jobs run (default: this one)");
+  sub->footer(
+      "Examples:\n"
+      "  dimkit workflow block/scene.json --out runs/block\n"
+      "  snakemake -s runs/block/Snakefile --cores 2\n"
+      "  dimkit workflow block/scene.json --out runs/block --tile 2000,2000 --job-threads 8\n"
+      "  snakemake -s runs/block/Snakefile --slurm --jobs 200 --default-resources slurm_partition=batch");
+  sub->callback([a, out] {
+    DIMKIT_REQUIRE(a->threads >= 1, "--job-threads: expected >= 1, got ", a->threads);
+    const Scene scene = io::ReadScene(a->scene);
+    DIMKIT_REQUIRE(!scene.images.empty(), a->scene, ": no images");
+    std::vector<std::string> stages;
+    {
+      std::stringstream s(a->stages);
+      for (std::string x; std::getline(s, x, ',');) {
+        DIMKIT_REQUIRE(x == "coregister" || x == "gt" || x == "match" || x == "eval" || x == "report",
+                       "--stages: unknown stage '", x, "' (expected coregister, gt, match, eval, report)");
+        stages.push_back(x);
+      }
+    }
+    auto has = [&](const char* s) { return std::find(stages.begin(), stages.end(), s) != stages.end(); };
+    DIMKIT_REQUIRE(!has("eval") || (has("gt") && has("match")), "--stages: eval needs gt and match");
+    DIMKIT_REQUIRE(!has("report") || has("eval"), "--stages: report needs eval");
+    DIMKIT_REQUIRE(!has("gt") || !scene.lidar.empty(), a->scene, ": the gt stage needs 'lidar' in the scene");
+    DIMKIT_REQUIRE(!has("coregister") || !scene.gcp_ground.empty(), a->scene, ": the coregister stage needs 'gcp'");
+    const double gsd = a->gsd > 0 ? a->gsd : scene.gsd.value_or(0);
+    DIMKIT_REQUIRE(!has("eval") || gsd > 0, "--gsd: the scene states no gsd; eval needs one");
+    int tw = 0, th = 0;
+    if (!a->tile.empty()) {
+      const size_t comma = a->tile.find(',');
+      DIMKIT_REQUIRE(comma != std::string::npos, "--tile: expected W,H, got '", a->tile, "'");
+      tw = std::stoi(a->tile.substr(0, comma));
+      th = std::stoi(a->tile.substr(comma + 1));
+      DIMKIT_REQUIRE(tw >= 64 && th >= 64, "--tile: tiles of at least 64 x 64 px, got ", a->tile);
+    }
+    // Per image: what it reads (the Lidar tiles its viewing volume meets) sizes its jobs.
+    std::vector<gt::Box3> bounds;
+    std::vector<uint64_t> counts;
+    for (const std::string& l : scene.lidar) {
+      const auto b = io::HeaderBounds(l);
+      bounds.push_back(b ? *b : gt::Box3{1, 1, 1, 0, 0, 0});
+      auto stream = io::OpenPointStream(l);
+      counts.push_back(uint64_t(std::max<int64_t>(0, stream->ExpectedCount())));
+    }
+    std::vector<std::unique_ptr<Camera>> cams;
+    for (const SceneImage& im : scene.images) cams.push_back(io::ReadCamera(im.camera_path, scene.crs));
+    matching::MatchOptions mo;
+    json images = json::object();
+    double gt_minutes = 0, match_minutes = 0;
+    int64_t jobs = 0;
+    for (size_t i = 0; i < scene.images.size(); ++i) {
+      const Camera& c = *cams[i];
+      const gt::TileChoice choice = gt::ChooseTiles(c, bounds, 16);
+      uint64_t points = 0;
+      double zlo = 1e300, zhi = -1e300;
+      for (int t : choice.used) {
+        points += counts[size_t(t)];
+        if (bounds[size_t(t)][0] <= bounds[size_t(t)][3])
+          zlo = std::min(zlo, bounds[size_t(t)][2]), zhi = std::max(zhi, bounds[size_t(t)][5]);
+      }
+      const double mpx = double(c.Width()) * c.Height() / 1e6;
+      // GT: ~64 bytes per projected point and ~40 per pixel (dense rasters, Delaunay), plus the
+      // process; 7.5 s per 10 M points into 24 Mpx measured on 2 cores (docs/gt.md), x3 margin.
+      const double gt_mb = 300 + points * 64e-6 + mpx * 40;
+      const double gt_min = std::max(1.0, std::ceil(3 * (points / 1e7 * 7.5 + mpx * 0.2) / 60));
+      // Match: the matcher's own estimate for a tile (or the image) with the hypotheses its depth
+      // range needs against its nearest image; 175 M cells/s measured for NCC on 2 cores.
+      const int mw = tw ? std::min(tw + 2 * a->tile_margin + 512, c.Width()) : c.Width();
+      const int mh = th ? std::min(th + 2 * a->tile_margin + 512, c.Height()) : c.Height();
+      int hyps = 256;
+      size_t nearest = i;
+      double best = 1e300;
+      const auto* pi = dynamic_cast<const PinholeCamera*>(&c);
+      for (size_t k = 0; k < cams.size() && pi; ++k) {
+        const auto* pk = dynamic_cast<const PinholeCamera*>(cams[k].get());
+        if (k == i || !pk) continue;
+        const double d = (pk->center() - pi->center()).norm();
+        if (d < best) best = d, nearest = k;
+      }
+      if (pi && nearest != i && zlo < zhi) {
+        // Header bounds hold the noise points too: the nearest depth is kept to >= 30 % of the
+        // farthest, as an aerial block's relief is.
+        const double dmax = std::max(2.0, pi->center().z() - zlo);
+        const double dmin = std::clamp(pi->center().z() - zhi, 0.3 * dmax, dmax - 1);
+        try {
+          hyps = matching::MakeHypotheses(c, {cams[nearest].get()}, dmin, dmax, mo.hypotheses).count;
+        } catch (const InputError&) {
+          hyps = mo.hypotheses.max_hypotheses;
+        }
+      }
+      const double match_mb = 300 + double(matching::EstimateMatchBytes(mw, mh, a->num_views, hyps, mo)) / 1e6;
+      const double cells = double(mw) * mh * hyps * a->num_views * 1.5;  // the pyramid adds a half
+      const double match_min = std::max(1.0, std::ceil(3 * cells / 175e6 / 60));
+      json e = {{"gt", {{"mem_mb", int64_t(std::ceil(gt_mb))}, {"runtime", int64_t(gt_min)},
+                        {"lidar_tiles", choice.used.size()}, {"lidar_points", points}}},
+                {"match", {{"mem_mb", int64_t(std::ceil(match_mb))}, {"runtime", int64_t(match_min)},
+                           {"hypotheses", hyps}}}};
+      const std::vector<std::string> tiles = tw ? TileSpecs(c.Width(), c.Height(), tw, th) : std::vector<std::string>{};
+      e["tiles"] = tiles;
+      images[scene.images[i].id] = e;
+      gt_minutes += gt_min / 3;
+      match_minutes += match_min / 3 * std::max<size_t>(1, tiles.size());
+      jobs += (has("gt") ? 1 : 0) + (has("match") ? int64_t(std::max<size_t>(1, tiles.size())) : 0) + has("eval");
+    }
+    std::string match_args = a->match_args;
+    if (match_args.find("--num-views") == std::string::npos && match_args.find("--views") == std::string::npos)
+      match_args += StrCat(match_args.empty() ? "" : " ", "--num-views ", a->num_views);
+    json config = {{"dimkit", a->dimkit.empty() ? SelfPath() : fs::absolute(a->dimkit).string()},
+                   {"scene", fs::absolute(a->scene).string()},
+                   {"stages", stages},
+                   {"gsd", gsd},
+                   {"tiles", tw > 0},
+                   {"tile_margin", a->tile_margin},
+                   {"match_args", match_args},
+                   {"jobs", {{"threads", a->threads},
+                             {"coregister", {{"threads", a->threads}, {"mem_mb", 2000}, {"runtime", 30}}}}},
+                   {"images", images}};
+    const fs::path dir = fs::absolute(a->out);
+    fs::create_directories(dir);
+    // YAML is a superset of JSON: the config is JSON under a comment, readable by both.
+    io::WriteTextFile((dir / "config.yaml").string(),
+                      "# Written by `dimkit workflow " + a->scene + "`: the block's inputs and each job's "
+                      "threads, memory (MB) and runtime (minutes, 3x the measured rates).\n" + config.dump(2) + "\n");
+    io::WriteTextFile((dir / "Snakefile").string(), kSnakefile);
+    *out << "workflow: " << scene.images.size() << " images, " << jobs << " jobs (" << a->stages << ")"
+         << (tw ? StrCat(", tiles of ", tw, " x ", th) : std::string()) << "; expected work "
+         << std::setprecision(3) << (gt_minutes + match_minutes) / 60 << " core-hours at " << a->threads
+         << " threads per job -> " << (dir / "Snakefile").string() << "\n"
+         << "  run: snakemake -s " << (dir / "Snakefile").string() << " --cores " << a->threads << "\n";
+  });
+}
+
+}  // namespace dimkit::apps
