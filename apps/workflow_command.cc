@@ -41,11 +41,21 @@ struct WorkflowArgs {
 // The Snakefile is fixed text: everything that varies is in config.yaml.
 constexpr const char* kSnakefile = R"SNAKE(# Written by `dimkit workflow`. Every rule runs a dimkit command: edit config.yaml, not this.
 #   snakemake -s Snakefile --cores 4                 # this machine
-#   snakemake -s Snakefile --slurm --jobs 100 \
-#       --default-resources slurm_partition=PART    # a Slurm cluster (Snakemake >= 7.19)
+#   snakemake -s Snakefile --jobs 100 --cluster "sbatch --parsable --cpus-per-task={threads} \
+#       --mem={resources.mem_mb} --time={resources.runtime}" --cluster-cancel scancel   # Slurm
+#   (Snakemake >= 7.19 also has --slurm; it needs Slurm's accounting, sacct and sacctmgr.)
 import os
 configfile: os.path.join(workflow.basedir, "config.yaml")
 workdir: workflow.basedir
+
+# Image ids hold no "/" (formats.md), tiles are X0_Y0_W_H: match/{image}.tif never matches a tile.
+wildcard_constraints:
+    image="[^/]+",
+    tile="[0-9]+_[0-9]+_[0-9]+_[0-9]+"
+
+# Joining tiles, scoring and the report take seconds: they run where Snakemake runs, not as
+# cluster jobs.
+localrules: all, mosaic, eval, report
 
 DIMKIT = config["dimkit"]
 SCENE = config["scene"]
@@ -110,6 +120,7 @@ if config["tiles"]:
         input: tile_files
         output: "match/{image}.tif"
         log: "logs/mosaic/{image}.log"
+        resources: mem_mb=JOB["light"]["mem_mb"], runtime=JOB["light"]["runtime"]
         shell: "{DIMKIT} -q mosaic {input} --out {output} > {log} 2>&1"
 else:
     rule match:
@@ -127,6 +138,7 @@ rule eval:
     input: pred="match/{image}.tif", gt="gt/{image}/{image}/depth.tif"
     output: "eval/{image}.json"
     log: "logs/eval/{image}.log"
+    resources: mem_mb=JOB["light"]["mem_mb"], runtime=JOB["light"]["runtime"]
     shell: "{DIMKIT} -q eval --pred {input.pred} --gt {input.gt} --gsd {config[gsd]} --label {wildcards.image} "
            "--json {output} > {log} 2>&1"
 
@@ -134,6 +146,7 @@ rule report:
     input: expand("eval/{image}.json", image=IMAGES)
     output: "report/report.html"
     log: "logs/report.log"
+    resources: mem_mb=JOB["light"]["mem_mb"], runtime=JOB["light"]["runtime"]
     shell: "{DIMKIT} -q report --out report {input} > {log} 2>&1"
 )SNAKE";
 
@@ -279,7 +292,9 @@ void SetupWorkflow(CLI::App* sub, std::ostream* out, std::ostream* /*err*/) {
                    {"tile_margin", a->tile_margin},
                    {"match_args", match_args},
                    {"jobs", {{"threads", a->threads},
-                             {"coregister", {{"threads", a->threads}, {"mem_mb", 2000}, {"runtime", 30}}}}},
+                             {"coregister", {{"threads", a->threads}, {"mem_mb", 2000}, {"runtime", 30}}},
+                             // mosaic, eval, report: one image's rasters, seconds.
+                             {"light", {{"mem_mb", 1000}, {"runtime", 5}}}}},
                    {"images", images}};
     const fs::path dir = fs::absolute(a->out);
     fs::create_directories(dir);

@@ -50,3 +50,8 @@ dimkit_add_test(matching_priors_test SRCS matching/priors_test.cc DEPS dimkit_ma
 # tools/train (Python, Debian's /usr/bin/python3) against real export-pairs output.
 add_test(NAME tools_train_test COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/tests/tools/train_test.py)
 set_tests_properties(tools_train_test PROPERTIES ENVIRONMENT "DIMKIT=$<TARGET_FILE:dimkit>")
+
+# The workflow on a one-node Slurm cluster started by the test (skips without slurm-wlm or root).
+add_test(NAME apps_workflow_slurm_test COMMAND ${PROJECT_SOURCE_DIR}/tests/apps/workflow_slurm_test.sh)
+set_tests_properties(apps_workflow_slurm_test PROPERTIES ENVIRONMENT "DIMKIT=$<TARGET_FILE:dimkit>"
+  SKIP_RETURN_CODE 77 TIMEOUT 900)
