@@ -52,8 +52,8 @@ GtRunSummary RunGt(const GtRunArgs& a, std::ostream& out, std::ostream& err) {
   const Scene scene = io::ReadScene(a.scene);
   DIMKIT_REQUIRE(!scene.lidar.empty(), a.scene, ": the scene lists no 'lidar' file");
   for (const auto& l : scene.lidar) DIMKIT_REQUIRE(fs::exists(l), l, ": no such file (listed in ", a.scene, ")");
-  io::OpenPointStreams(scene.lidar);  // validates every header before any work
-  // Header bounds of every Lidar file (unknown for PLY/PCD/XYZ: such files are always read).
+  // Header bounds of every Lidar file, which checks every LAS/LAZ header before any work
+  // (unknown for PLY/PCD/XYZ: such files are always read).
   std::vector<gt::Box3> bounds;
   for (const auto& l : scene.lidar) {
     const auto b = io::HeaderBounds(l);
@@ -90,7 +90,6 @@ GtRunSummary RunGt(const GtRunArgs& a, std::ostream& out, std::ostream& err) {
   summary["options"] = a.options.ToJson();
   json hashes;
   hashes["scene"] = HashFile(a.scene);
-  for (const auto& l : scene.lidar) hashes[l] = HashFile(l);
   json images = json::array();
   GtRunSummary result;
   Progress bar("gt", static_cast<int64_t>(which.size()), Progress::DefaultEnabled());
@@ -107,7 +106,11 @@ GtRunSummary RunGt(const GtRunArgs& a, std::ostream& out, std::ostream& err) {
     } else {
       for (int t : choice.used) tiles.push_back(scene.lidar[size_t(t)]);
     }
-    for (const std::string& t : tiles) tiles_json.push_back(t);
+    for (const std::string& t : tiles) {
+      tiles_json.push_back(t);
+      // Only what was read is recorded: hashing a whole block per image would read it all.
+      if (!hashes.contains(t)) hashes[t] = HashFile(t);
+    }
     auto lidar = io::OpenPointStreams(tiles);
     gt::ImageGt g = gt::ComputeImageGt(lidar.get(), *cams[k], a.options, a.report);
     if (tiles.empty()) g.warnings.push_back("no Lidar tile's bounds meet this image: the GT is empty");

@@ -70,12 +70,26 @@ class OwnedCloudStream : public PointStream {
   std::string name_;
 };
 
+// Several files as one stream. Every file is opened (and its header checked) up front, but LAS
+// and LAZ files are then closed and reopened one at a time as the stream reaches them, so that a
+// block of thousands of tiles holds one reader, not thousands (PLY/PCD, loaded whole by PCL,
+// stay as loaded).
 class ConcatStream : public PointStream {
  public:
-  explicit ConcatStream(std::vector<std::unique_ptr<PointStream>> parts) : parts_(std::move(parts)) {}
+  explicit ConcatStream(const std::vector<std::string>& paths) {
+    for (const std::string& p : paths) {
+      Part part{p, OpenPointStream(p), -1};
+      part.count = part.open->ExpectedCount();
+      if (CloudFormatOf(p) == CloudFormat::kLas) part.open.reset();
+      parts_.push_back(std::move(part));
+    }
+  }
   bool Next(size_t max_points, PointChunk* chunk) override {
     while (current_ < parts_.size()) {
-      if (parts_[current_]->Next(max_points, chunk)) return true;
+      Part& part = parts_[current_];
+      if (!part.open) part.open = OpenPointStream(part.path);
+      if (part.open->Next(max_points, chunk)) return true;
+      part.open.reset();
       ++current_;
     }
     chunk->Clear();
@@ -83,25 +97,28 @@ class ConcatStream : public PointStream {
   }
   int64_t ExpectedCount() const override {
     int64_t total = 0;
-    for (const auto& p : parts_) {
-      if (p->ExpectedCount() < 0) return -1;
-      total += p->ExpectedCount();
+    for (const Part& p : parts_) {
+      if (p.count < 0) return -1;
+      total += p.count;
     }
     return total;
   }
-  std::string Name() const override { return parts_.empty() ? "none" : parts_.front()->Name(); }
+  std::string Name() const override { return parts_.empty() ? "none" : parts_.front().path; }
 
  private:
-  std::vector<std::unique_ptr<PointStream>> parts_;
+  struct Part {
+    std::string path;
+    std::unique_ptr<PointStream> open;
+    int64_t count;
+  };
+  std::vector<Part> parts_;
   size_t current_ = 0;
 };
 
 }  // namespace
 
 std::unique_ptr<PointStream> OpenPointStreams(const std::vector<std::string>& paths) {
-  std::vector<std::unique_ptr<PointStream>> parts;
-  for (const auto& p : paths) parts.push_back(OpenPointStream(p));
-  return std::make_unique<ConcatStream>(std::move(parts));
+  return std::make_unique<ConcatStream>(paths);
 }
 
 std::optional<std::array<double, 6>> HeaderBounds(const std::string& path) {
