@@ -5,6 +5,7 @@
 #include <iomanip>
 #include <limits>
 #include <ostream>
+#include <optional>
 #include <set>
 
 #include <CLI/CLI.hpp>
@@ -76,6 +77,26 @@ json RasterInfoJson(const std::string& path) {
   return j;
 }
 
+// A point cloud file as its header describes it (points, format, bounds), without reading a
+// point: opening parses the header (LAS/LAZ: the VLRs and the chunk table too). Files without a
+// header (PLY/PCD/XYZ) get null bounds.
+json HeaderEntry(const std::string& f, std::optional<io::LasHeader>* header) {
+  json e = {{"path", f}};
+  auto stream = io::OpenPointStream(f);
+  if (auto* las = dynamic_cast<io::LasReader*>(stream.get())) {
+    const io::LasHeader& h = las->Header();
+    e["points"] = h.point_count;
+    e["point_format"] = h.point_format;
+    e["compressed"] = h.compressed;
+    e["header_bounds"] = {h.min[0], h.min[1], h.min[2], h.max[0], h.max[1], h.max[2]};
+    if (header) *header = h;
+  } else {
+    if (stream->ExpectedCount() >= 0) e["points"] = stream->ExpectedCount();
+    e["header_bounds"] = nullptr;  // dimkit gt always reads such a file
+  }
+  return e;
+}
+
 // A scene manifest, validated: every image and camera, Lidar file and GCP file is opened and
 // parsed (the first that fails is the InputError, naming the file), camera sizes are checked
 // against the images, and GCP observations against the images and the ground points.
@@ -110,19 +131,8 @@ json SceneInfo(const std::string& path) {
   uint64_t total = 0;
   for (const std::string& f : s.lidar) {
     DIMKIT_REQUIRE(std::filesystem::exists(f), path, ": lidar file ", f, ": no such file");
-    auto stream = io::OpenPointStream(f);  // parses the header (LAS/LAZ: VLRs and chunk table too)
-    json e = {{"path", f}};
-    if (auto* las = dynamic_cast<io::LasReader*>(stream.get())) {
-      const io::LasHeader& h = las->Header();
-      e["points"] = h.point_count;
-      e["point_format"] = h.point_format;
-      e["compressed"] = h.compressed;
-      e["header_bounds"] = {h.min[0], h.min[1], h.min[2], h.max[0], h.max[1], h.max[2]};
-      total += h.point_count;
-    } else if (stream->ExpectedCount() >= 0) {
-      e["points"] = stream->ExpectedCount();
-      total += uint64_t(stream->ExpectedCount());
-    }
+    const json e = HeaderEntry(f, nullptr);
+    total += e.value("points", uint64_t(0));
     j["lidar"].push_back(e);
   }
   j["lidar_points"] = total;
@@ -182,19 +192,12 @@ json TilesInfo(const std::vector<std::string>& files) {
   bool any = false;
   for (const std::string& f : files) {
     DIMKIT_REQUIRE(std::filesystem::exists(f), f, ": no such file");
-    json e = {{"path", f}};
-    auto stream = io::OpenPointStream(f);
-    if (auto* las = dynamic_cast<io::LasReader*>(stream.get())) {
-      const io::LasHeader& h = las->Header();
-      e["points"] = h.point_count;
-      e["point_format"] = h.point_format;
-      e["compressed"] = h.compressed;
-      e["header_bounds"] = {h.min[0], h.min[1], h.min[2], h.max[0], h.max[1], h.max[2]};
-      total += h.point_count;
-      for (int k = 0; k < 3; ++k) lo[k] = std::min(lo[k], h.min[k]), hi[k] = std::max(hi[k], h.max[k]);
+    std::optional<io::LasHeader> h;
+    const json e = HeaderEntry(f, &h);
+    total += e.value("points", uint64_t(0));
+    if (h) {
+      for (int k = 0; k < 3; ++k) lo[k] = std::min(lo[k], h->min[k]), hi[k] = std::max(hi[k], h->max[k]);
       any = true;
-    } else {
-      e["header_bounds"] = nullptr;  // no header: dimkit gt always reads such a file
     }
     j["tiles"].push_back(e);
   }
