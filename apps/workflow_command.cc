@@ -307,7 +307,7 @@ void SetupWorkflow(CLI::App* sub, std::ostream* out, std::ostream* /*err*/) {
          << (tw ? StrCat(", tiles of ", tw, " x ", th) : std::string()) << "; expected work "
          << std::setprecision(3) << (gt_minutes + match_minutes) / 60 << " core-hours at " << a->threads
          << " threads per job -> " << (dir / "Snakefile").string() << "\n"
-         << "  run: snakemake -s " << (dir / "Snakefile").string() << " --cores " << a->threads << "\n";
+         << "  run: cd " << dir.string() << " && snakemake --cores " << a->threads << "\n";
   });
 }
 

@@ -51,7 +51,7 @@ TEST(WorkflowCommand, SnakemakeRunEqualsTheStagesRunDirectly) {
                                        "--num-views", "2", "--match-args", "--depth-range 80,140"});
   ASSERT_EQ(w.code, 0) << w.err;
   EXPECT_NE(w.out.find("5 images"), std::string::npos) << w.out;
-  Shell("snakemake -s " + dir.Path("wf/Snakefile") + " --cores 2 -q");
+  Shell("cd " + dir.Path("wf") + " && snakemake -s Snakefile" + " --cores 2 -q");
   ASSERT_TRUE(fs::exists(dir.Path("wf/report/report.html")));
   // The same stages, directly.
   const Scene s = io::ReadScene(scene);
@@ -81,10 +81,10 @@ TEST(WorkflowCommand, SnakemakeRunEqualsTheStagesRunDirectly) {
         << id;
   }
   // Resumable and incremental: nothing to redo; a lost output is remade, and only it.
-  EXPECT_NE(Shell("snakemake -s " + dir.Path("wf/Snakefile") + " --cores 2 -n").find("Nothing to be done"),
+  EXPECT_NE(Shell("cd " + dir.Path("wf") + " && snakemake -s Snakefile" + " --cores 2 -n").find("Nothing to be done"),
             std::string::npos);
   fs::remove(dir.Path("wf/match/v02.tif"));
-  const std::string dry = Shell("snakemake -s " + dir.Path("wf/Snakefile") + " --cores 2 -n --forcerun mosaic --until mosaic");
+  const std::string dry = Shell("cd " + dir.Path("wf") + " && snakemake -s Snakefile" + " --cores 2 -n --forcerun mosaic --until mosaic");
   EXPECT_NE(dry.find("mosaic"), std::string::npos) << dry;
 }
 
@@ -102,7 +102,7 @@ TEST(WorkflowCommand, CoregisterStageFeedsGt) {
                     "--dimkit", dimkit})
                 .code,
             0);
-  Shell("snakemake -s " + dir.Path("wf/Snakefile") + " --cores 2 -q");
+  Shell("cd " + dir.Path("wf") + " && snakemake -s Snakefile" + " --cores 2 -q");
   ASSERT_TRUE(fs::exists(dir.Path("wf/coregister/scene.json")));
   const nlohmann::json gt = io::ReadJsonFile(dir.Path("wf/gt/v00/gt.json"));
   EXPECT_EQ(gt["scene"], fs::absolute(dir.Path("wf/coregister/scene.json")).string());
