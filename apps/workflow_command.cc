@@ -40,8 +40,8 @@ struct WorkflowArgs {
 
 // The Snakefile is fixed text: everything that varies is in config.yaml.
 constexpr const char* kSnakefile = R"SNAKE(# Written by `dimkit workflow`. Every rule runs a dimkit command: edit config.yaml, not this.
-#   snakemake -s Snakefile --cores 4                 # this machine
-#   snakemake -s Snakefile --jobs 100 --cluster "sbatch --parsable --cpus-per-task={threads} \
+#   cd THIS_FOLDER && snakemake --cores 4         # this machine
+#   cd THIS_FOLDER && snakemake --jobs 100 --cluster "sbatch --parsable --cpus-per-task={threads} \
 #       --mem={resources.mem_mb} --time={resources.runtime}" --cluster-cancel scancel   # Slurm
 #   (Snakemake >= 7.19 also has --slurm; it needs Slurm's accounting, sacct and sacctmgr.)
 import os
@@ -181,9 +181,10 @@ void SetupWorkflow(CLI::App* sub, std::ostream* out, std::ostream* /*err*/) {
   sub->footer(
       "Examples:\n"
       "  dimkit workflow block/scene.json --out runs/block\n"
-      "  snakemake -s runs/block/Snakefile --cores 2\n"
+      "  cd runs/block && snakemake --cores 2\n"
       "  dimkit workflow block/scene.json --out runs/block --tile 2000,2000 --job-threads 8\n"
-      "  snakemake -s runs/block/Snakefile --slurm --jobs 200 --default-resources slurm_partition=batch");
+      "  cd runs/block && snakemake --jobs 200 --cluster \"sbatch --parsable --cpus-per-task={threads} \\\n"
+      "      --mem={resources.mem_mb} --time={resources.runtime}\" --cluster-cancel scancel");
   sub->callback([a, out] {
     DIMKIT_REQUIRE(a->threads >= 1, "--job-threads: expected >= 1, got ", a->threads);
     const Scene scene = io::ReadScene(a->scene);
