@@ -131,6 +131,15 @@ class SymbolModel {
   uint32_t total_ = 0, update_cycle_ = 0, symbols_until_update_ = 0;
 };
 
+// Models made on first use (contexts that most files never reach), initialised then.
+SymbolModel* LazyModel(std::unique_ptr<SymbolModel>* slot, uint32_t symbols) {
+  if (!*slot) {
+    *slot = std::make_unique<SymbolModel>(symbols);
+    (*slot)->Init();
+  }
+  return slot->get();
+}
+
 class Decoder {
  public:
   Decoder(const uint8_t* data, size_t size, const std::string* name) : in_(data, size, name) {
@@ -423,14 +432,7 @@ class Point10 : public ItemDecoder {
 
  private:
   using Table = std::unique_ptr<SymbolModel>[256];
-  static SymbolModel* Model(Table* t, uint8_t key) {
-    auto& m = (*t)[key];
-    if (!m) {
-      m = std::make_unique<SymbolModel>(256);
-      m->Init();
-    }
-    return m.get();
-  }
+  static SymbolModel* Model(Table* t, uint8_t key) { return LazyModel(&(*t)[key], 256); }
   uint8_t last_[20];
   uint16_t last_intensity_[16];
   int32_t last_height_[8];
@@ -441,26 +443,79 @@ class Point10 : public ItemDecoder {
   Table bit_byte_, classification_, user_data_;
 };
 
-class GpsTime11 : public ItemDecoder {
+// GPS times as integer steps of the last difference (a multiple, or a small negative one), in up
+// to four interleaved sequences (several scanners, or returns out of order): LASzip's GPSTIME11
+// v2 coding, which the layered POINT14 v3 keeps with its codes renumbered: no "unchanged" code
+// (the point layer says whether the time changed), so every v3 code is the v2 code less one
+// (below the full-time code of the multiplier alphabet, the codes agree).
+class GpsSequences {
   static constexpr int kMulti = 500, kMultiMinus = -10;
   static constexpr int kUnchanged = kMulti - kMultiMinus + 1, kCodeFull = kMulti - kMultiMinus + 2;
-  static constexpr int kTotal = kMulti - kMultiMinus + 6;
 
  public:
-  GpsTime11() : multi_(kTotal), zero_diff_(6), ic_(32, 9) {}
-  void Init(const uint8_t* item) override {
+  explicit GpsSequences(bool layered)
+      : layered_(layered), multi_(layered ? kCodeFull + 3 : kCodeFull + 4), zero_diff_(layered ? 5 : 6), ic_(32, 9) {}
+  void Init(int64_t first) {
     last_ = next_ = 0;
     std::fill(diff_, diff_ + 4, 0);
     std::fill(extreme_, extreme_ + 4, 0);
     multi_.Init();
     zero_diff_.Init();
     ic_.Init();
-    time_[0] = GetLe<int64_t>(item);
+    time_[0] = first;
     time_[1] = time_[2] = time_[3] = 0;
   }
-  void Read(Decoder* d, uint8_t* item) override {
-    ReadTime(d);
-    PutLe<int64_t>(item, time_[last_]);
+  // The next time (the double's bits).
+  int64_t Read(Decoder* d) {
+    for (;;) {
+      if (diff_[last_] == 0) {
+        const int32_t multi = int32_t(d->DecodeSymbol(&zero_diff_)) + (layered_ ? 1 : 0);
+        if (multi == 1) {
+          diff_[last_] = ic_.Decompress(d, 0, 0);
+          time_[last_] += diff_[last_];
+          extreme_[last_] = 0;
+        } else if (multi == 2) {
+          FullTime(d);
+        } else if (multi > 2) {
+          last_ = (last_ + multi - 2) & 3;
+          continue;
+        }
+        return time_[last_];
+      }
+      int32_t multi = int32_t(d->DecodeSymbol(&multi_));
+      if (layered_ && multi >= kUnchanged) ++multi;
+      if (multi == 1) {
+        time_[last_] += ic_.Decompress(d, diff_[last_], 1);
+        extreme_[last_] = 0;
+      } else if (multi < kUnchanged) {
+        auto scaled = [&](int32_t f) { return int32_t(uint32_t(f) * uint32_t(diff_[last_])); };
+        int32_t diff;
+        if (multi == 0) {
+          diff = ic_.Decompress(d, 0, 7);
+          if (++extreme_[last_] > 3) diff_[last_] = diff, extreme_[last_] = 0;
+        } else if (multi < kMulti) {
+          diff = ic_.Decompress(d, scaled(multi), multi < 10 ? 2 : 3);
+        } else if (multi == kMulti) {
+          diff = ic_.Decompress(d, scaled(kMulti), 4);
+          if (++extreme_[last_] > 3) diff_[last_] = diff, extreme_[last_] = 0;
+        } else {
+          multi = kMulti - multi;
+          if (multi > kMultiMinus) {
+            diff = ic_.Decompress(d, scaled(multi), 5);
+          } else {
+            diff = ic_.Decompress(d, scaled(kMultiMinus), 6);
+            if (++extreme_[last_] > 3) diff_[last_] = diff, extreme_[last_] = 0;
+          }
+        }
+        time_[last_] += diff;
+      } else if (multi == kCodeFull) {
+        FullTime(d);
+      } else if (multi > kCodeFull) {
+        last_ = (last_ + multi - kCodeFull) & 3;
+        continue;
+      }
+      return time_[last_];
+    }
   }
 
  private:
@@ -472,62 +527,21 @@ class GpsTime11 : public ItemDecoder {
     diff_[last_] = 0;
     extreme_[last_] = 0;
   }
-  void ReadTime(Decoder* d) {
-    // Times are integer steps of the last difference (a multiple, or a small negative one), in
-    // up to four interleaved sequences (several scanners, or returns out of order).
-    for (;;) {
-      if (diff_[last_] == 0) {
-        const int32_t multi = int32_t(d->DecodeSymbol(&zero_diff_));
-        if (multi == 1) {
-          diff_[last_] = ic_.Decompress(d, 0, 0);
-          time_[last_] += diff_[last_];
-          extreme_[last_] = 0;
-        } else if (multi == 2) {
-          FullTime(d);
-        } else if (multi > 2) {
-          last_ = (last_ + multi - 2) & 3;
-          continue;
-        }
-        return;
-      }
-      int32_t multi = int32_t(d->DecodeSymbol(&multi_));
-      if (multi == 1) {
-        time_[last_] += ic_.Decompress(d, diff_[last_], 1);
-        extreme_[last_] = 0;
-      } else if (multi < kUnchanged) {
-        int32_t diff;
-        if (multi == 0) {
-          diff = ic_.Decompress(d, 0, 7);
-          if (++extreme_[last_] > 3) diff_[last_] = diff, extreme_[last_] = 0;
-        } else if (multi < kMulti) {
-          diff = ic_.Decompress(d, int32_t(uint32_t(multi) * uint32_t(diff_[last_])), multi < 10 ? 2 : 3);
-        } else if (multi == kMulti) {
-          diff = ic_.Decompress(d, int32_t(uint32_t(kMulti) * uint32_t(diff_[last_])), 4);
-          if (++extreme_[last_] > 3) diff_[last_] = diff, extreme_[last_] = 0;
-        } else {
-          multi = kMulti - multi;
-          if (multi > kMultiMinus) {
-            diff = ic_.Decompress(d, int32_t(uint32_t(multi) * uint32_t(diff_[last_])), 5);
-          } else {
-            diff = ic_.Decompress(d, int32_t(uint32_t(kMultiMinus) * uint32_t(diff_[last_])), 6);
-            if (++extreme_[last_] > 3) diff_[last_] = diff, extreme_[last_] = 0;
-          }
-        }
-        time_[last_] += diff;
-      } else if (multi == kCodeFull) {
-        FullTime(d);
-      } else if (multi > kCodeFull) {
-        last_ = (last_ + multi - kCodeFull) & 3;
-        continue;
-      }
-      return;
-    }
-  }
+  bool layered_;
   SymbolModel multi_, zero_diff_;
   IntegerDecoder ic_;
   int64_t time_[4];
   int32_t diff_[4], extreme_[4];
   uint32_t last_ = 0, next_ = 0;
+};
+
+class GpsTime11 : public ItemDecoder {
+ public:
+  void Init(const uint8_t* item) override { gps_.Init(GetLe<int64_t>(item)); }
+  void Read(Decoder* d, uint8_t* item) override { PutLe<int64_t>(item, gps_.Read(d)); }
+
+ private:
+  GpsSequences gps_{false};
 };
 
 struct RgbModels {
@@ -659,14 +673,7 @@ class Point10V1 : public ItemDecoder {
 
  private:
   using Table = std::unique_ptr<SymbolModel>[256];
-  static SymbolModel* Lazy(Table* t, uint8_t key) {
-    auto& m = (*t)[key];
-    if (!m) {
-      m = std::make_unique<SymbolModel>(256);
-      m->Init();
-    }
-    return m.get();
-  }
+  static SymbolModel* Lazy(Table* t, uint8_t key) { return LazyModel(&(*t)[key], 256); }
   // LASzip's comparison order, which also fixes which of two equal values is taken.
   static int32_t Median3(const int32_t* v) {
     if (v[0] < v[1]) return v[1] < v[2] ? v[1] : v[0] < v[2] ? v[2] : v[0];
@@ -871,18 +878,7 @@ struct Point14State {
   }
 };
 
-SymbolModel* LazyModel(std::unique_ptr<SymbolModel>* slot, uint32_t symbols) {
-  if (!*slot) {
-    *slot = std::make_unique<SymbolModel>(symbols);
-    (*slot)->Init();
-  }
-  return slot->get();
-}
-
 class Point14 {
-  static constexpr int kMulti = 500, kMultiMinus = -10;
-  static constexpr int kCodeFull = kMulti - kMultiMinus + 1, kTotal = kMulti - kMultiMinus + 5;
-
   struct Context {
     Point14State last;
     std::unique_ptr<SymbolModel> changed[8], nret[16], rnum[16], cls[64], flags[64], user[64];
@@ -891,11 +887,7 @@ class Point14 {
     Median5 mx[12], my[12];
     int32_t last_z[8];
     uint16_t last_intensity[8];
-    SymbolModel gps_multi{kTotal}, gps_zero{5};
-    IntegerDecoder ic_gps{32, 9};
-    int64_t gps[4];
-    int32_t gps_diff[4], extreme[4];
-    uint32_t seq = 0, next = 0;  // the current and the newest time sequence
+    GpsSequences gps{true};
 
     explicit Context(const Point14State& from) {
       for (auto& m : changed) {
@@ -904,16 +896,11 @@ class Point14 {
       }
       channel.Init();
       rnum_gps_same.Init();
-      for (IntegerDecoder* ic : {&ic_dx, &ic_dy, &ic_z, &ic_intensity, &ic_scan_angle, &ic_source, &ic_gps}) ic->Init();
+      for (IntegerDecoder* ic : {&ic_dx, &ic_dy, &ic_z, &ic_intensity, &ic_scan_angle, &ic_source}) ic->Init();
       for (int i = 0; i < 12; ++i) mx[i].Init(), my[i].Init();
       std::fill(last_z, last_z + 8, from.z);
       std::fill(last_intensity, last_intensity + 8, from.intensity);
-      gps_multi.Init();
-      gps_zero.Init();
-      gps[0] = from.gps;
-      gps[1] = gps[2] = gps[3] = 0;
-      std::fill(gps_diff, gps_diff + 4, 0);
-      std::fill(extreme, extreme + 4, 0);
+      gps.Init(from.gps);
       last = from;
       last.gps_change = false;
     }
@@ -998,8 +985,7 @@ class Point14 {
     if (Decoder* ds = layers[kSource].d.get(); ds && source_change)
       p.point_source = uint16_t(c->ic_source.Decompress(ds, p.point_source));
     if (Decoder* dg = layers[kGps].d.get(); dg && gps_change) {
-      ReadGps(dg, c);
-      p.gps = c->gps[c->seq];
+      p.gps = c->gps.Read(dg);
     }
     p.Pack(item);
     p.gps_change = gps_change;
@@ -1007,68 +993,6 @@ class Point14 {
   }
 
  private:
-  // Times as steps of the last difference in up to four interleaved sequences, as version 2
-  // codes them, with the symbols renumbered (no "unchanged" code: the point layer says that).
-  static void ReadGps(Decoder* d, Context* c) {
-    for (;;) {
-      uint32_t& last = c->seq;
-      if (c->gps_diff[last] == 0) {
-        const int32_t multi = int32_t(d->DecodeSymbol(&c->gps_zero));
-        if (multi == 0) {
-          c->gps_diff[last] = c->ic_gps.Decompress(d, 0, 0);
-          c->gps[last] += c->gps_diff[last];
-          c->extreme[last] = 0;
-        } else if (multi == 1) {
-          FullTime(d, c);
-        } else {
-          last = (last + uint32_t(multi) - 1) & 3;
-          continue;
-        }
-        return;
-      }
-      int32_t multi = int32_t(d->DecodeSymbol(&c->gps_multi));
-      if (multi == 1) {
-        c->gps[last] += c->ic_gps.Decompress(d, c->gps_diff[last], 1);
-        c->extreme[last] = 0;
-      } else if (multi < kCodeFull) {
-        int32_t diff;
-        auto scaled = [&](int32_t f) { return int32_t(uint32_t(f) * uint32_t(c->gps_diff[last])); };
-        if (multi == 0) {
-          diff = c->ic_gps.Decompress(d, 0, 7);
-          if (++c->extreme[last] > 3) c->gps_diff[last] = diff, c->extreme[last] = 0;
-        } else if (multi < kMulti) {
-          diff = c->ic_gps.Decompress(d, scaled(multi), multi < 10 ? 2 : 3);
-        } else if (multi == kMulti) {
-          diff = c->ic_gps.Decompress(d, scaled(kMulti), 4);
-          if (++c->extreme[last] > 3) c->gps_diff[last] = diff, c->extreme[last] = 0;
-        } else {
-          multi = kMulti - multi;
-          if (multi > kMultiMinus) {
-            diff = c->ic_gps.Decompress(d, scaled(multi), 5);
-          } else {
-            diff = c->ic_gps.Decompress(d, scaled(kMultiMinus), 6);
-            if (++c->extreme[last] > 3) c->gps_diff[last] = diff, c->extreme[last] = 0;
-          }
-        }
-        c->gps[last] += diff;
-      } else if (multi == kCodeFull) {
-        FullTime(d, c);
-      } else {
-        last = (last + uint32_t(multi - kCodeFull)) & 3;
-        continue;
-      }
-      return;
-    }
-  }
-  static void FullTime(Decoder* d, Context* c) {
-    c->next = (c->next + 1) & 3;
-    const uint64_t high = uint32_t(c->ic_gps.Decompress(d, int32_t(uint64_t(c->gps[c->seq]) >> 32), 8));
-    c->gps[c->next] = int64_t((high << 32) | d->ReadInt());
-    c->seq = c->next;
-    c->gps_diff[c->seq] = 0;
-    c->extreme[c->seq] = 0;
-  }
-
   std::unique_ptr<Context> ctx_[4];
   uint32_t current_ = 0;
 };
