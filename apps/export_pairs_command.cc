@@ -75,11 +75,7 @@ void RunExport(ExportArgs& a, std::ostream& out, std::ostream& err) {
   std::vector<std::string> gt_files;
   for (int i : which) {
     const SceneImage& im = scene.images[i];
-    cams.push_back(io::ReadCamera(im.camera_path, scene.crs));
-    const io::RasterInfo info = io::ReadRasterInfo(im.image_path);
-    DIMKIT_REQUIRE(info.width == cams.back()->Width() && info.height == cams.back()->Height(), im.camera_path,
-                   ": camera is ", cams.back()->Width(), "x", cams.back()->Height(), " but its image ", im.image_path,
-                   " is ", info.width, "x", info.height);
+    cams.push_back(io::ReadImageCamera(im, scene.crs));
     if (!a.gt_dir.empty()) gt_files.push_back(FindGtDepth(a.gt_dir, im.id));
   }
   if (a.gt_dir.empty()) {

@@ -73,11 +73,7 @@ GtRunSummary RunGt(const GtRunArgs& a, std::ostream& out, std::ostream& err) {
   std::vector<std::unique_ptr<Camera>> cams;
   for (int i : which) {
     const SceneImage& im = scene.images[i];
-    cams.push_back(io::ReadCamera(im.camera_path, scene.crs));
-    const io::RasterInfo info = io::ReadRasterInfo(im.image_path);
-    DIMKIT_REQUIRE(info.width == cams.back()->Width() && info.height == cams.back()->Height(),
-                   im.camera_path, ": camera is ", cams.back()->Width(), "x", cams.back()->Height(),
-                   " but its image ", im.image_path, " is ", info.width, "x", info.height);
+    cams.push_back(io::ReadImageCamera(im, scene.crs));
   }
   const std::string truth = a.report ? FindTruth(a.scene, a.truth) : "";
   DIMKIT_REQUIRE(!a.report || !truth.empty(), "--report: no truth found for ", a.scene,

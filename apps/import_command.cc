@@ -73,11 +73,7 @@ std::map<std::string, std::string> ImageIds(const std::vector<std::string>& name
 std::string LocateImage(const std::string& dir, const std::string& name, const PinholeCamera& cam,
                         const std::string& source) {
   const std::string path = (fs::path(dir) / name).string();
-  DIMKIT_REQUIRE(fs::exists(path), path, ": no such file (image '", name, "' of ", source, ", looked in --images ", dir,
-                 ")");
-  const io::RasterInfo info = io::ReadRasterInfo(path);
-  DIMKIT_REQUIRE(info.width == cam.Width() && info.height == cam.Height(), path, ": image of ", info.width, " x ",
-                 info.height, " pixels, its camera in ", source, " is ", cam.Width(), " x ", cam.Height());
+  io::CheckImageSize(path, cam, StrCat(source, ", looked for in --images ", dir));
   return path;
 }
 

@@ -113,11 +113,8 @@ json SceneInfo(const std::string& path) {
                    ": no such file");
     DIMKIT_REQUIRE(std::filesystem::exists(im.camera_path), path, ": image '", im.id, "': camera ", im.camera_path,
                    ": no such file");
+    const auto camera = io::ReadImageCamera(im, s.crs);
     const io::RasterInfo raster = io::ReadRasterInfo(im.image_path);
-    const auto camera = io::ReadCamera(im.camera_path, s.crs);
-    DIMKIT_REQUIRE(camera->Width() == raster.width && camera->Height() == raster.height, im.camera_path,
-                   ": camera of ", camera->Width(), " x ", camera->Height(), " pixels, but image '", im.id, "' (",
-                   im.image_path, ") is ", raster.width, " x ", raster.height);
     j["images"].push_back({{"id", im.id},
                            {"image", im.image_path},
                            {"camera", im.camera_path},

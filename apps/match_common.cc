@@ -162,14 +162,9 @@ MatchInputs PrepareMatch(const std::string& scene_path, const std::string& ref_i
   // Every camera, and every image's size against its camera, before any heavy work.
   std::vector<std::unique_ptr<Camera>>& cams = m.cams;
   for (const SceneImage& im : scene.images) {
-    cams.push_back(io::ReadCamera(im.camera_path, scene.crs));
     DIMKIT_REQUIRE(fs::exists(im.image_path), im.image_path, ": no such file (image '", im.id,
                    "' of ", scene_path, ")");
-    const io::RasterInfo info = io::ReadRasterInfo(im.image_path);
-    DIMKIT_REQUIRE(info.width == cams.back()->Width() && info.height == cams.back()->Height(),
-                   im.camera_path, ": camera is ", cams.back()->Width(), "x",
-                   cams.back()->Height(), " but its image ", im.image_path, " is ", info.width,
-                   "x", info.height);
+    cams.push_back(io::ReadImageCamera(im, scene.crs));
   }
   const Camera& ref_cam = *cams[ref];
 

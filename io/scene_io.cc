@@ -460,6 +460,20 @@ void WriteRpcCamera(const std::string& path, int width, int height, const std::s
   WriteJsonFile(path, j);
 }
 
+void CheckImageSize(const std::string& image_path, const Camera& camera, const std::string& camera_source) {
+  DIMKIT_REQUIRE(std::filesystem::exists(image_path), image_path, ": no such file (the image of ", camera_source, ")");
+  const RasterInfo info = ReadRasterInfo(image_path);
+  DIMKIT_REQUIRE(info.width == camera.Width() && info.height == camera.Height(), camera_source, ": camera is ",
+                 camera.Width(), "x", camera.Height(), " but its image ", image_path, " is ", info.width, "x",
+                 info.height);
+}
+
+std::unique_ptr<Camera> ReadImageCamera(const SceneImage& image, const std::string& world_crs) {
+  auto camera = ReadCamera(image.camera_path, world_crs);
+  CheckImageSize(image.image_path, *camera, image.camera_path);
+  return camera;
+}
+
 Scene ReadScene(const std::string& path) {
   const json j = ReadJsonFile(path);
   Fields f(j, path, "");

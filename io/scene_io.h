@@ -17,6 +17,12 @@ namespace dimkit::io {
 
 // Reads a camera JSON ("pinhole" or "rpc"). `world_crs` is the scene's CRS (needed by RPC).
 std::unique_ptr<Camera> ReadCamera(const std::string& path, const std::string& world_crs = "");
+// The camera of a scene image, checked against the image itself (its raster header): InputError
+// naming both when the image is missing or of another size.
+std::unique_ptr<Camera> ReadImageCamera(const SceneImage& image, const std::string& world_crs);
+// The same check for a camera from elsewhere: `image_path` must exist and be camera-sized;
+// `camera_source` names where the camera came from in the message.
+void CheckImageSize(const std::string& image_path, const Camera& camera, const std::string& camera_source);
 // Writes a pinhole camera JSON (atomic). RPC cameras: WriteRpcCamera.
 void WritePinholeCamera(const std::string& path, const PinholeCamera& camera);
 // Writes an RPC camera JSON whose "rpc" points to rpc_file (relative to the JSON if possible).
