@@ -56,8 +56,8 @@ GtRunSummary RunGt(const GtRunArgs& a, std::ostream& out, std::ostream& err) {
   // (unknown for PLY/PCD/XYZ: such files are always read).
   std::vector<gt::Box3> bounds;
   for (const auto& l : scene.lidar) {
-    const auto b = io::HeaderBounds(l);
-    bounds.push_back(b ? *b : gt::Box3{1, 1, 1, 0, 0, 0});
+    const io::CloudHeader h = io::ReadCloudHeader(l);
+    bounds.push_back(h.bounds.value_or(gt::kUnknownBounds));
   }
   std::vector<int> which;
   if (a.images.empty()) {

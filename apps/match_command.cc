@@ -50,13 +50,7 @@ struct TileWindow {
 };
 
 TileWindow PlanTile(const std::string& spec, int margin, int width, int height, int levels, int block) {
-  std::vector<int> v;
-  std::string s = spec;
-  std::replace(s.begin(), s.end(), ',', ' ');
-  std::istringstream in(s);
-  int x;
-  while (in >> x) v.push_back(x);
-  DIMKIT_REQUIRE(in.eof() && v.size() == 4, "--tile: expected X0,Y0,W,H (integers), got '", spec, "'");
+  const std::vector<int> v = ParseInts(spec, 4, "--tile", "X0,Y0,W,H");
   TileWindow t{v[0], v[1], v[2], v[3]};
   DIMKIT_REQUIRE(t.w > 0 && t.h > 0 && t.x0 >= 0 && t.y0 >= 0 && t.x0 + t.w <= width && t.y0 + t.h <= height,
                  "--tile ", spec, ": not inside the ", width, " x ", height, " reference image");
@@ -180,11 +174,7 @@ void RunMatch(MatchArgs& a, std::ostream& out, std::ostream& err) {
   }
   // Outputs, each written whole or not at all.
   std::optional<GeoReference> geo = io::ReadRasterInfo(scene.images[ref].image_path).geo;
-  if (geo && whole) {  // the region's origin
-    auto& g = geo->transform;
-    g[0] += tile.rx0 * g[1] + tile.ry0 * g[2];
-    g[3] += tile.rx0 * g[4] + tile.ry0 * g[5];
-  }
+  if (geo && whole) geo = geo->Shifted(tile.rx0, tile.ry0);  // the region's origin
   value.SetGeo(geo);
   io::WriteFloatRaster(a.out, value);
   if (!a.confidence.empty()) io::WriteFloatRaster(a.confidence, r.confidence);

@@ -3,6 +3,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <charconv>
 #include <filesystem>
 #include <iomanip>
 #include <ostream>
@@ -59,6 +60,23 @@ std::pair<double, double> ParseMinMax(const std::string& s, const std::string& f
   } catch (const std::exception&) {
     throw InputError(StrCat(flag, ": expected MIN,MAX, got '", s, "'"));
   }
+}
+
+std::vector<int> ParseInts(const std::string& s, size_t count, const std::string& flag, const char* form) {
+  std::vector<int> v;
+  std::string rest = s;
+  for (size_t start = 0; start <= rest.size();) {
+    const size_t comma = std::min(rest.find(',', start), rest.size());
+    const std::string item = rest.substr(start, comma - start);
+    int x = 0;
+    const auto [end, ec] = std::from_chars(item.data(), item.data() + item.size(), x);
+    DIMKIT_REQUIRE(!item.empty() && ec == std::errc() && end == item.data() + item.size(), flag, ": expected ", form,
+                   " (integers), got '", s, "'");
+    v.push_back(x);
+    start = comma + 1;
+  }
+  DIMKIT_REQUIRE(v.size() == count, flag, ": expected ", form, " (", count, " integers), got '", s, "'");
+  return v;
 }
 
 void FinishMatcherOptions(matching::MatchOptions* o, const std::string& aggregation, int window) {

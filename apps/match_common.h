@@ -36,6 +36,9 @@ void AddSimilarityFlags(CLI::App* sub, std::string* similarity, std::string* mod
 // "MIN,MAX" of a flag; InputError naming the flag otherwise.
 std::pair<double, double> ParseMinMax(const std::string& s, const std::string& flag);
 
+// "A,B,..." of exactly `count` integers; InputError naming the flag and `form` ("W,H") otherwise.
+std::vector<int> ParseInts(const std::string& s, size_t count, const std::string& flag, const char* form);
+
 // Applies --window and --aggregation to the options and checks them.
 void FinishMatcherOptions(matching::MatchOptions* o, const std::string& aggregation, int window);
 

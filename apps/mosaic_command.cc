@@ -123,12 +123,8 @@ void SetupMosaic(CLI::App* sub, std::ostream* out, std::ostream* /*err*/) {
         if (wsum.Data()[i] > 0) mosaic.Data()[i] = sum.Data()[i] / wsum.Data()[i];
       for (uint8_t h : hits.Vector()) owned += h;
     }
-    if (tiles.front().geo) {  // back to the image's origin
-      GeoReference g = *tiles.front().geo;
-      g.transform[0] -= tiles.front().region.x0 * g.transform[1] + tiles.front().region.y0 * g.transform[2];
-      g.transform[3] -= tiles.front().region.x0 * g.transform[4] + tiles.front().region.y0 * g.transform[5];
-      mosaic.SetGeo(g);
-    }
+    if (tiles.front().geo)  // back to the image's origin
+      mosaic.SetGeo(tiles.front().geo->Shifted(-tiles.front().region.x0, -tiles.front().region.y0));
     io::WriteFloatRaster(a->out, mosaic);
     const double share = 100.0 * double(owned) / (double(width) * height);
     *out << "mosaic: " << tiles.size() << " tiles (" << a->blend << ") -> " << a->out << ", " << width << " x "

@@ -17,6 +17,7 @@
 #include <nlohmann/json.hpp>
 
 #include "apps/commands.h"
+#include "apps/match_common.h"
 #include "core/error.h"
 #include "gt/tile_selection.h"
 #include "io/atomic_file.h"
@@ -207,20 +208,18 @@ void SetupWorkflow(CLI::App* sub, std::ostream* out, std::ostream* /*err*/) {
     DIMKIT_REQUIRE(!has("eval") || gsd > 0, "--gsd: the scene states no gsd; eval needs one");
     int tw = 0, th = 0;
     if (!a->tile.empty()) {
-      const size_t comma = a->tile.find(',');
-      DIMKIT_REQUIRE(comma != std::string::npos, "--tile: expected W,H, got '", a->tile, "'");
-      tw = std::stoi(a->tile.substr(0, comma));
-      th = std::stoi(a->tile.substr(comma + 1));
+      const std::vector<int> size = ParseInts(a->tile, 2, "--tile", "W,H");
+      tw = size[0];
+      th = size[1];
       DIMKIT_REQUIRE(tw >= 64 && th >= 64, "--tile: tiles of at least 64 x 64 px, got ", a->tile);
     }
     // Per image: what it reads (the Lidar tiles its viewing volume meets) sizes its jobs.
     std::vector<gt::Box3> bounds;
     std::vector<uint64_t> counts;
     for (const std::string& l : scene.lidar) {
-      const auto b = io::HeaderBounds(l);
-      bounds.push_back(b ? *b : gt::Box3{1, 1, 1, 0, 0, 0});
-      auto stream = io::OpenPointStream(l);
-      counts.push_back(uint64_t(std::max<int64_t>(0, stream->ExpectedCount())));
+      const io::CloudHeader h = io::ReadCloudHeader(l);  // header only: a block has thousands
+      bounds.push_back(h.bounds.value_or(gt::kUnknownBounds));
+      counts.push_back(uint64_t(std::max<int64_t>(0, h.points)));  // unknown (PLY...) counts as 0
     }
     std::vector<std::unique_ptr<Camera>> cams;
     for (const SceneImage& im : scene.images) cams.push_back(io::ReadCamera(im.camera_path, scene.crs));

@@ -26,6 +26,13 @@ namespace dimkit {
 struct GeoReference {
   std::array<double, 6> transform{0, 1, 0, 0, 0, 1};
   std::string crs_wkt;  // may be empty when the file has a transform but no CRS
+  // The georeferencing of a window whose top-left pixel is (dx, dy) of this raster.
+  GeoReference Shifted(double dx, double dy) const {
+    GeoReference g = *this;
+    g.transform[0] += dx * transform[1] + dy * transform[2];
+    g.transform[3] += dx * transform[4] + dy * transform[5];
+    return g;
+  }
 };
 
 template <typename T>

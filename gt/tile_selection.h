@@ -12,6 +12,8 @@ namespace dimkit::gt {
 
 // An axis-aligned box in world metres: min x, y, z, then max x, y, z (a LAS header's bounds).
 using Box3 = std::array<double, 6>;
+// A file without header bounds (PLY, PCD, XYZ): min > max, never skipped.
+constexpr Box3 kUnknownBounds{1, 1, 1, 0, 0, 0};
 
 // True when some point of `box` may project into the image grown by `margin_px`. Conservative:
 // never false for a box holding a visible point. The box's value range (pinhole: the depths of
@@ -24,7 +26,7 @@ struct TileChoice {
   std::vector<int> used;     // indices into the tiles given, in order
   std::vector<int> skipped;
 };
-// Tiles whose bounds are unknown (nullopt-like: min > max) are always used.
+// Tiles whose bounds are unknown (kUnknownBounds, or any min > max) are always used.
 TileChoice ChooseTiles(const Camera& camera, const std::vector<Box3>& tiles, double margin_px);
 
 }  // namespace dimkit::gt

@@ -121,11 +121,12 @@ std::unique_ptr<PointStream> OpenPointStreams(const std::vector<std::string>& pa
   return std::make_unique<ConcatStream>(paths);
 }
 
-std::optional<std::array<double, 6>> HeaderBounds(const std::string& path) {
-  if (CloudFormatOf(path) != CloudFormat::kLas) return std::nullopt;
+CloudHeader ReadCloudHeader(const std::string& path) {
+  if (CloudFormatOf(path) != CloudFormat::kLas) return {};
   const LasReader r(path, 1);
   const LasHeader& h = r.Header();
-  return std::array<double, 6>{h.min[0], h.min[1], h.min[2], h.max[0], h.max[1], h.max[2]};
+  return {std::array<double, 6>{h.min[0], h.min[1], h.min[2], h.max[0], h.max[1], h.max[2]},
+          int64_t(h.point_count)};
 }
 
 std::vector<std::string> CloudFilesIn(const std::string& folder) {

@@ -25,9 +25,13 @@ std::unique_ptr<PointStream> OpenPointStream(const std::string& path);
 // header read) up front, so a missing tile fails before any work is done.
 std::unique_ptr<PointStream> OpenPointStreams(const std::vector<std::string>& paths);
 
-// A file's bounds as its header states them (LAS/LAZ: min x, y, z, max x, y, z), without reading
-// a point; nullopt for formats without such a header (PLY, PCD, XYZ).
-std::optional<std::array<double, 6>> HeaderBounds(const std::string& path);
+// What a file's header states, without reading a point: for LAS/LAZ the bounds (min x, y, z,
+// max x, y, z) and the count; nothing for formats without such a header (PLY, PCD, XYZ).
+struct CloudHeader {
+  std::optional<std::array<double, 6>> bounds;
+  int64_t points = -1;  // -1 when unknown
+};
+CloudHeader ReadCloudHeader(const std::string& path);
 
 // Point cloud files in a folder (.las .laz .ply .pcd .xyz, not recursive), sorted.
 std::vector<std::string> CloudFilesIn(const std::string& folder);
