@@ -24,6 +24,7 @@
 
 #include "eval/metrics.h"
 #include "io/raster_io.h"
+#include "bench/bench_util.h"
 
 namespace {
 
@@ -80,10 +81,7 @@ Outcome InChild(F&& work) {
   return {s, ru.ru_maxrss / 1024, mae};
 }
 
-double Median(std::vector<double> v) {
-  std::sort(v.begin(), v.end());
-  return v[v.size() / 2];
-}
+using dimkit::bench::Median;
 
 }  // namespace
 

@@ -17,13 +17,11 @@
 #include <vector>
 
 #include "io/las.h"
+#include "bench/bench_util.h"
 
 namespace {
 
-double Median(std::vector<double> v) {
-  std::sort(v.begin(), v.end());
-  return v[v.size() / 2];
-}
+using dimkit::bench::Median;
 
 double Seconds(const std::chrono::steady_clock::time_point& t0) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();

@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "io/las.h"
+#include "bench/bench_util.h"
 
 namespace {
 double PointsPerSecond(const std::string& path, int repeats, int threads = 1) {
@@ -31,10 +32,7 @@ double PointsPerSecond(const std::string& path, int repeats, int threads = 1) {
   if (sink == 12345.678) std::printf(" ");
   return points / s;
 }
-double Median(std::vector<double> v) {
-  std::sort(v.begin(), v.end());
-  return v[v.size() / 2];
-}
+using dimkit::bench::Median;
 }  // namespace
 
 int main(int argc, char** argv) {

@@ -17,15 +17,13 @@
 #include "io/raster_io.h"
 #include "matching/pyramid.h"
 #include "matching/sgm.h"
+#include "bench/bench_util.h"
 
 using namespace dimkit;
 
 namespace {
 
-double Median(std::vector<double> v) {
-  std::sort(v.begin(), v.end());
-  return v[v.size() / 2];
-}
+using dimkit::bench::Median;
 
 // Bad > t px over a mask, holes (NaN) counted as bad.
 double Bad(const RasterF& pred, const RasterF& gt, const Mask& mask, double t) {
