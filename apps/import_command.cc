@@ -32,7 +32,7 @@ struct ImportArgs {
   double max_fit_residual = 0.1;
 };
 
-io::Similarity ParseTransform(const std::string& value) {
+Similarity ParseTransform(const std::string& value) {
   if (value.empty()) return {};
   std::string text = value;
   if (fs::exists(value)) text = io::ReadTextFile(value);
@@ -98,7 +98,7 @@ void WriteSceneWithCameras(const ImportArgs& a, const std::vector<std::pair<std:
 void RunColmap(const ImportArgs& a, std::ostream& out) {
   const io::ColmapModel model = io::ReadColmapModel(a.source);
   DIMKIT_REQUIRE(!model.images.empty(), a.source, ": the model has no registered images");
-  const io::Similarity to_world = ParseTransform(a.transform);
+  const Similarity to_world = ParseTransform(a.transform);
   std::vector<std::string> names;
   for (const io::ColmapImage& im : model.images) names.push_back(im.name);
   const std::map<std::string, std::string> ids = ImageIds(names);
@@ -151,7 +151,7 @@ void RunMicmac(const ImportArgs& a, std::ostream& out) {
   DIMKIT_REQUIRE(!a.tie_points, "--tie-points: only COLMAP models carry tie points here");
   DIMKIT_REQUIRE(a.max_fit_residual > 0, "--max-fit-residual: expected a positive number of pixels");
   const std::vector<io::MicmacOrientation> oris = io::ReadMicmacOrientations(a.source);
-  const io::Similarity to_world = ParseTransform(a.transform);
+  const Similarity to_world = ParseTransform(a.transform);
   std::vector<std::string> names;
   for (const io::MicmacOrientation& o : oris) names.push_back(o.image);
   const std::map<std::string, std::string> ids = ImageIds(names);

@@ -321,12 +321,11 @@ PinholeCamera ColmapToPinhole(const ColmapCamera& c, const ColmapImage& im, cons
                             " is not supported (SIMPLE_PINHOLE, PINHOLE, SIMPLE_RADIAL, RADIAL, OPENCV and "
                             "FULL_OPENCV without k4-k6 are)"));
   }
-  // x_cam = Rc Xc + tc, Xw = s A Xc + b  =>  x_cam = Rc A^T (Xw - Cw) / s with Cw = s A Cc + b:
-  // the same ray, the depth in the target frame's units.
+  // x_cam = Rc X + tc: the centre is -Rc^T tc.
   const Eigen::Matrix3d rc = im.q.normalized().toRotationMatrix();
   const Eigen::Vector3d cc = -rc.transpose() * im.t;
-  const Eigen::Matrix3d r = rc * to_world.rotation.transpose();
-  return PinholeCamera(c.width, c.height, fx, fy, cx - 0.5, cy - 0.5, d, r, to_world.Apply(cc));
+  return PinholeCamera(c.width, c.height, fx, fy, cx - 0.5, cy - 0.5, d, to_world.MoveRotation(rc),
+                       to_world.MoveCentre(cc));
 }
 
 }  // namespace dimkit::io

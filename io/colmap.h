@@ -17,6 +17,7 @@
 #include <Eigen/Geometry>
 
 #include "core/camera.h"
+#include "core/similarity.h"
 
 namespace dimkit::io {
 
@@ -56,14 +57,7 @@ struct ColmapModel {
 // the file, the line (text) or the record (binary) and what was expected.
 ColmapModel ReadColmapModel(const std::string& dir);
 
-// A similarity X' = s R X + t, as a 4 x 4 matrix [sR t; 0 0 0 1].
-struct Similarity {
-  double scale = 1;
-  Eigen::Matrix3d rotation = Eigen::Matrix3d::Identity();
-  Eigen::Vector3d translation = Eigen::Vector3d::Zero();
-  Eigen::Vector3d Apply(const Eigen::Vector3d& x) const { return scale * rotation * x + translation; }
-};
-// From 16 numbers, row-major; InputError (naming `what`) unless it is a similarity (orthogonal
+// A similarity from 16 numbers, row-major; InputError (naming `what`) unless it is a similarity (orthogonal
 // rotation with det +1 to 1e-6 after removing the scale, last row 0 0 0 1).
 Similarity SimilarityFromMatrix(const std::vector<double>& m, const std::string& what);
 

@@ -238,11 +238,9 @@ MicmacConversion MicmacToPinhole(const MicmacOrientation& o, const Similarity& t
     lens = fit.model;
     residual = fit.max_residual_px;
   }
-  // x_cam = M^T (X - C) in MicMac's frame; in the target frame X' = s A X + b the rotation is
-  // M^T A^T and the centre s A C + b.
-  const Eigen::Matrix3d r = o.cam_to_world.transpose() * to_world.rotation.transpose();
-  return {PinholeCamera(c.width, c.height, lens.fx, lens.fy, lens.cx, lens.cy, lens.distortion, r,
-                        to_world.Apply(o.centre)),
+  // x_cam = M^T (X - C) in MicMac's frame.
+  return {PinholeCamera(c.width, c.height, lens.fx, lens.fy, lens.cx, lens.cy, lens.distortion,
+                        to_world.MoveRotation(o.cam_to_world.transpose()), to_world.MoveCentre(o.centre)),
           exact, residual};
 }
 
