@@ -8,16 +8,11 @@
 
 #include "apps/commands.h"
 #include "core/error.h"
+#include "io/atomic_file.h"
 #include "io/cloud_io.h"
 #include "io/las.h"
 
 namespace dimkit::apps {
-namespace {
-std::string Lower(std::string s) {
-  for (char& c : s) c = char(std::tolower(static_cast<unsigned char>(c)));
-  return s;
-}
-}  // namespace
 
 void SetupConvert(CLI::App* sub, std::ostream* out, std::ostream* /*err*/) {
   struct Args {
@@ -38,8 +33,8 @@ void SetupConvert(CLI::App* sub, std::ostream* out, std::ostream* /*err*/) {
   sub->callback([args, out] {
     const std::string& in = args->in;
     DIMKIT_REQUIRE(std::filesystem::exists(in), in, ": no such file");
-    const std::string in_ext = Lower(std::filesystem::path(in).extension().string());
-    const std::string out_ext = Lower(std::filesystem::path(args->out).extension().string());
+    const std::string in_ext = io::LowerExtension(in);
+    const std::string out_ext = io::LowerExtension(args->out);
     DIMKIT_REQUIRE(out_ext != ".laz", args->out,
                    ": dimkit decodes LAZ but does not encode it; write .las (or compress with 'laszip')");
     io::CloudFormatOf(in);          // refuses unknown input extensions with the list

@@ -13,6 +13,7 @@
 
 #include "apps/commands.h"
 #include "core/error.h"
+#include "io/atomic_file.h"
 #include "io/cloud_io.h"
 #include "io/las.h"
 #include "io/raster_io.h"
@@ -21,12 +22,6 @@
 namespace dimkit::apps {
 namespace {
 using nlohmann::json;
-
-std::string Extension(const std::string& path) {
-  std::string ext = std::filesystem::path(path).extension().string();
-  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return std::tolower(c); });
-  return ext;
-}
 
 json CloudInfo(const std::string& path) {
   json j;
@@ -43,7 +38,7 @@ json CloudInfo(const std::string& path) {
     j["software"] = h.generating_software;
   }
   const CloudSummary s = Summarise(stream.get());
-  j["format"] = Extension(path).substr(1);
+  j["format"] = io::LowerExtension(path).substr(1);
   j["points"] = s.points;
   j["bounds"] = {s.min[0], s.min[1], s.min[2], s.max[0], s.max[1], s.max[2]};
   return j;
@@ -249,7 +244,7 @@ void SetupInfo(CLI::App* sub, std::ostream* out, std::ostream* /*err*/) {
   sub->callback([args, out] {
     const std::string& path = args->paths.front();
     DIMKIT_REQUIRE(std::filesystem::exists(path), path, ": no such file");
-    const std::string ext = Extension(path);
+    const std::string ext = io::LowerExtension(path);
     json j;
     if (args->paths.size() > 1 || std::filesystem::is_directory(path)) {
       const std::vector<std::string> files = args->paths.size() > 1 ? args->paths : io::CloudFilesIn(path);

@@ -29,6 +29,9 @@ class AtomicOutput {
   int slot_ = -1;  // entry in the interrupt-cleanup table
 };
 
+// A file name's extension, lower case, with its dot (".laz" for "TILE.LAZ"; "" without one).
+std::string LowerExtension(const std::string& path);
+
 // Writes text (JSON, CSV, HTML...) atomically.
 void WriteTextFile(const std::string& path, const std::string& content);
 // Reads a whole file; InputError naming the path when it cannot be read.

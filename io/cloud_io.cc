@@ -133,8 +133,7 @@ std::vector<std::string> CloudFilesIn(const std::string& folder) {
   DIMKIT_REQUIRE(std::filesystem::is_directory(folder), folder, ": not a folder");
   std::vector<std::string> files;
   for (const auto& e : std::filesystem::directory_iterator(folder)) {
-    std::string ext = e.path().extension().string();
-    std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return std::tolower(c); });
+    const std::string ext = LowerExtension(e.path().string());
     if (e.is_regular_file() && (ext == ".las" || ext == ".laz" || ext == ".ply" || ext == ".pcd" || ext == ".xyz"))
       files.push_back(e.path().string());
   }
@@ -143,8 +142,7 @@ std::vector<std::string> CloudFilesIn(const std::string& folder) {
 }
 
 CloudFormat CloudFormatOf(const std::string& path) {
-  std::string ext = std::filesystem::path(path).extension().string();
-  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return std::tolower(c); });
+  const std::string ext = LowerExtension(path);
   if (ext == ".las" || ext == ".laz") return CloudFormat::kLas;  // LasReader decodes LAZ
   if (ext == ".ply") return CloudFormat::kPly;
   if (ext == ".pcd") return CloudFormat::kPcd;

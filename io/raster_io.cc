@@ -23,13 +23,8 @@
 namespace dimkit::io {
 namespace {
 
-std::string Lower(std::string s) {
-  std::transform(s.begin(), s.end(), s.begin(), [](unsigned char c) { return std::tolower(c); });
-  return s;
-}
-
 bool IsPfm(const std::string& path) {
-  return Lower(std::filesystem::path(path).extension().string()) == ".pfm";
+  return LowerExtension(path) == ".pfm";
 }
 
 struct DatasetCloser {
@@ -276,7 +271,7 @@ void WriteFloatGeoTiff(const std::string& path, const RasterF& raster) {
 }
 
 void WriteImage8(const std::string& path, const Image8& image) {
-  const std::string ext = Lower(std::filesystem::path(path).extension().string());
+  const std::string ext = LowerExtension(path);
   const char* driver = (ext == ".tif" || ext == ".tiff") ? "GTiff" : "PNG";
   DIMKIT_REQUIRE(ext == ".png" || ext == ".tif" || ext == ".tiff", path,
                  ": 8-bit images are written as .png or .tif, not '", ext, "'");
@@ -284,7 +279,7 @@ void WriteImage8(const std::string& path, const Image8& image) {
 }
 
 void WriteImage16(const std::string& path, const Image16& image) {
-  const std::string ext = Lower(std::filesystem::path(path).extension().string());
+  const std::string ext = LowerExtension(path);
   DIMKIT_REQUIRE(ext == ".png" || ext == ".tif" || ext == ".tiff", path,
                  ": 16-bit images are written as .png or .tif, not '", ext, "'");
   WriteThroughMem(path, ext == ".png" ? "PNG" : "GTiff", image.Width(), image.Height(), 1, image.Data(), false,
