@@ -6,6 +6,13 @@ set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
 set(CMAKE_CXX_EXTENSIONS OFF)
 set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+# The static libraries go into libdimkit_commands.so too (apps/CMakeLists.txt).
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+# A binary depends only on the shared libraries it calls: PCL's and GDAL's lists name dozens
+# that dimkit never touches, and each costs start-up time (docs/development.md, "Start-up").
+string(APPEND CMAKE_EXE_LINKER_FLAGS " -Wl,--as-needed")
+string(APPEND CMAKE_SHARED_LINKER_FLAGS " -Wl,--as-needed")
+string(APPEND CMAKE_MODULE_LINKER_FLAGS " -Wl,--as-needed")
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
 endif()

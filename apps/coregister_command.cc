@@ -1,9 +1,7 @@
 // dimkit coregister SCENE.json --out CORRECTED.json [--report DIR]
 #include <filesystem>
 
-#include <CLI/CLI.hpp>
-
-#include "apps/commands.h"
+#include "apps/args.h"
 #include "core/error.h"
 #include "gt/coregister.h"
 #include "io/atomic_file.h"
@@ -13,9 +11,11 @@
 namespace dimkit::apps {
 namespace fs = std::filesystem;
 
-gt::CoregisterReport RunCoregister(const std::string& scene_path, const std::string& out,
-                                   const std::string& report_dir, const gt::CoregisterOptions& o,
-                                   std::ostream& log) {
+void RunCoregister(const CoregisterArgs& a, std::ostream& log, std::ostream& /*err*/) {
+  const std::string& scene_path = a.scene;
+  const std::string& out = a.out;
+  const std::string& report_dir = a.report;
+  const gt::CoregisterOptions& o = a.options;
   o.Check();
   const Scene scene = io::ReadScene(scene_path);
   DIMKIT_REQUIRE(!scene.gcp_ground.empty(), scene_path, ": the scene has no 'gcp' (ground and observations CSVs)");
@@ -66,34 +66,6 @@ gt::CoregisterReport RunCoregister(const std::string& scene_path, const std::str
       << flagged << " flagged observation(s) -> " << out_path.string() << "\n";
   for (const auto& im : report.images)
     if (!im.note.empty()) log << "coregister: image " << im.id << ": " << im.note << "\n";
-  return report;
-}
-
-void SetupCoregister(CLI::App* sub, std::ostream* out, std::ostream* /*err*/) {
-  struct Args {
-    std::string scene, out, report;
-    std::vector<std::string> freeze;
-    gt::CoregisterOptions o;
-  };
-  auto a = std::make_shared<Args>();
-  sub->add_option("SCENE.json", a->scene, "scene manifest with 'gcp'")->required();
-  sub->add_option("--out", a->out, "corrected manifest; its cameras go to <stem>_cameras/ beside it")->required();
-  sub->add_option("--report", a->report, "folder for coregister.json and coregister.md");
-  sub->add_flag("--refine-intrinsics", a->o.refine_intrinsics, "also adjust f, cx, cy, k1, k2 per camera group");
-  sub->add_option("--freeze", a->freeze, "intrinsics kept fixed when refining (default k3,p1,p2)")->delimiter(',');
-  sub->add_flag("!--soft-ground", a->o.fixed_ground, "let ground points move within sx, sy, sz");
-  sub->add_option("--prior-rotation", a->o.prior_rotation_deg, "pose prior, degrees")->capture_default_str();
-  sub->add_option("--prior-position", a->o.prior_position_m, "pose prior, metres")->capture_default_str();
-  sub->add_option("--flag-sigma", a->o.flag_sigma, "flag |d| > this x sqrt(2) su (the RMS of a 2-D residual)")->capture_default_str();
-  sub->add_flag("!--keep-flagged", a->o.reject_flagged, "no second pass without the flagged observations");
-  sub->add_flag("--rpc-affine", a->o.rpc_affine, "RPC images: 6-parameter affine bias instead of a shift");
-  sub->add_flag("--tie-points", a->o.tie_points, "also adjust SIFT tie points between the images (Huber loss)");
-  sub->add_option("--tie-features", a->o.tie_features, "SIFT features per image")->capture_default_str();
-  sub->footer("Example:\n  dimkit coregister scene/scene.json --out corrected/scene.json --report corrected");
-  sub->callback([a, out] {
-    if (!a->freeze.empty()) a->o.frozen_intrinsics = std::set<std::string>(a->freeze.begin(), a->freeze.end());
-    RunCoregister(a->scene, a->out, a->report, a->o, *out);
-  });
 }
 
 }  // namespace dimkit::apps

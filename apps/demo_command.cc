@@ -13,10 +13,10 @@
 
 #include <unistd.h>
 
-#include <CLI/CLI.hpp>
-
+#include "apps/args.h"
 #include "apps/commands.h"
 #include "core/error.h"
+#include "eval/orderings.h"
 #include "eval/report.h"
 #include "io/atomic_file.h"
 #include "io/raster_io.h"
@@ -118,33 +118,18 @@ double Metric(const std::string& eval_json, const std::string& key) {
 
 }  // namespace
 
-void SetupDemo(CLI::App* sub, std::ostream* out, std::ostream* err) {
-  struct Args {
-    std::string out = "dimkit-demo";
-    std::string scene, model;
-    bool quick = false;
-  };
-  auto a = std::make_shared<Args>();
-  sub->add_option("--out", a->out, "output folder")->capture_default_str();
-  sub->add_option("--scene", a->scene,
-                  "scene manifest to run on (default: the embedded sample data-samples/default, "
-                  "or a freshly generated default scene when that is absent)");
-  sub->add_option("--model", a->model, "learned model (default: the shipped data-samples/models/dimkit-small)");
-  sub->add_flag("--quick", a->quick, "a first look: 2 and 3 views, NCC, learned cosine and late fusion");
-  sub->footer("Example:\n  dimkit demo --out out/demo           # about 10 minutes on 2 cores\n"
-              "  dimkit demo --quick --out out/quick   # under 2 minutes");
-  sub->callback([a, out, err] {
+void RunDemo(const DemoArgs& a, std::ostream& out, std::ostream& err) {
     const auto t_start = std::chrono::steady_clock::now();
-    const fs::path o = fs::absolute(a->out);
+    const fs::path o = fs::absolute(a.out);
     fs::create_directories(o);
-    Stages st(o, *out);
+    Stages st(o, out);
     (void)err;
-    std::string scene = a->scene;
+    std::string scene = a.scene;
     if (scene.empty()) {
       const fs::path embedded = fs::path(DIMKIT_SOURCE_DIR) / "data-samples" / "default" / "scene.json";
       if (fs::exists(embedded)) {
         scene = embedded.string();
-        *out << "demo: the embedded sample " << scene << "\n";
+        out << "demo: the embedded sample " << scene << "\n";
       } else {
         st.Run("synth", "synth", {"synth", "--out", (o / "scene").string()});
         st.Done("synth", "synthetic scene");
@@ -155,7 +140,7 @@ void SetupDemo(CLI::App* sub, std::ostream* out, std::ostream* err) {
     const fs::path truth = fs::path(scene).parent_path() / "truth";
     DIMKIT_REQUIRE(fs::exists(truth / "depth"), scene, ": the demo needs a synthetic scene with its truth/ folder");
     const std::string gsd = StrCat(s.gsd.value_or(0.08));
-    std::string model = a->model;
+    std::string model = a.model;
     if (model.empty()) model = (fs::path(DIMKIT_SOURCE_DIR) / "data-samples" / "models" / "dimkit-small" / "model.json").string();
     const bool have_model = fs::exists(model);
 
@@ -186,7 +171,7 @@ void SetupDemo(CLI::App* sub, std::ostream* out, std::ostream* err) {
     const std::string ref = s.FindImage("v02") >= 0 ? "v02" : s.images[s.images.size() / 2].id;
     const int max_views = std::min<int>(5, int(s.images.size()));
     std::vector<int> view_counts;
-    for (int n = 2; n <= (a->quick ? std::min(3, max_views) : max_views); ++n) view_counts.push_back(n);
+    for (int n = 2; n <= (a.quick ? std::min(3, max_views) : max_views); ++n) view_counts.push_back(n);
     const std::string ref_gt = (o / "gt-corrected" / ref / "depth.tif").string();
     std::vector<MatchRun> runs;
     if (!have_model) st.Skip("learned similarities", StrCat("no model at ", model, " (give --model)"));
@@ -194,7 +179,7 @@ void SetupDemo(CLI::App* sub, std::ostream* out, std::ostream* err) {
       std::vector<MatchRun> todo = {{"ncc", "NCC", "ncc", "none", "early", n, ""}};
       if (have_model) {
         todo.push_back({"cosine_epipolar", "learned cosine, epipolar", "cosine", "epipolar", "early", n, ""});
-        if (!a->quick) {
+        if (!a.quick) {
           todo.push_back({"cosine_homography90", "learned cosine, homography + 90", "cosine", "homography", "early", n, ""});
           todo.push_back({"mlp_epipolar", "learned MLP, epipolar", "mlp", "epipolar", "early", n, ""});
         }
@@ -220,7 +205,7 @@ void SetupDemo(CLI::App* sub, std::ostream* out, std::ostream* err) {
         runs.push_back(r);
       }
       const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - tn).count();
-      *out << "demo: " << std::left << std::setw(46) << StrCat("match + eval ", ref, ", ", n, " views (", todo.size(), " runs)")
+      out << "demo: " << std::left << std::setw(46) << StrCat("match + eval ", ref, ", ", n, " views (", todo.size(), " runs)")
            << std::right << std::setw(8) << Fixed(secs, 1) << " s\n" << std::flush;
     }
     // The GT of the reference against the exact truth, in the same table.
@@ -232,57 +217,9 @@ void SetupDemo(CLI::App* sub, std::ostream* out, std::ostream* err) {
             (o / "eval" / "gt_reference_error.png").string(), "--error-range", "1.0", "--json", gt_ref_eval});
 
     // ---- The paper's orderings, stated with their numbers ---------------------------------
-    auto find = [&](const std::string& name, int n) -> const MatchRun* {
-      for (const MatchRun& r : runs)
-        if (r.name == name && r.views == n) return &r;
-      return nullptr;
-    };
-    auto d3 = [&](const MatchRun* r) { return Metric(r->eval_json, "d_3"); };
-    std::vector<eval::ReportSection> sections;
-    {
-      eval::ReportSection sec{"The paper's orderings, as they fall here", {}, {}, {}};
-      // More views, better D_3xGSD.
-      for (const std::string& name : {std::string("ncc"), std::string("cosine_epipolar")}) {
-        std::string line;
-        bool rising = true;
-        double prev = -1;
-        int count = 0;
-        for (int n : view_counts)
-          if (const MatchRun* r = find(name, n)) {
-            const double v = d3(r);
-            line += StrCat(count++ ? ", " : "", n, " views ", Fixed(v, 1), " %");
-            rising &= v > prev;
-            prev = v;
-          }
-        if (count > 1)
-          sec.paragraphs.push_back(StrCat("More views, better D_3xGSD (", find(name, view_counts[0])->method, "): ",
-                                          rising ? "yes" : "no", " - ", line, "."));
-      }
-      auto compare = [&](const std::string& claim, const std::string& a_name, const std::string& b_name) {
-        std::string line;
-        int holds = 0, total = 0;
-        for (int n : view_counts) {
-          const MatchRun* x = find(a_name, n);
-          const MatchRun* y = find(b_name, n);
-          if (!x || !y) continue;
-          const double vx = d3(x), vy = d3(y);
-          line += StrCat(total ? "; " : "", n, " views ", Fixed(vx, 1), " vs ", Fixed(vy, 1));
-          holds += vx >= vy;
-          ++total;
-        }
-        if (total)
-          sec.paragraphs.push_back(StrCat(claim, ": ", holds == total ? "yes" : holds ? "partly" : "no", " (", holds,
-                                          " of ", total, " view counts) - D_3xGSD % ", line, "."));
-      };
-      compare("Learned >= NCC (learned cosine with the epipolar prior vs NCC)", "cosine_epipolar", "ncc");
-      compare("Learned MLP >= NCC", "mlp_epipolar", "ncc");
-      compare("Early >= late fusion (NCC, multi-view sweep vs fused pairwise stereo)", "ncc", "late_ncc");
-      compare("Epipolar >= homography + 90 degrees (learned cosine)", "cosine_epipolar", "cosine_homography90");
-      sec.paragraphs.push_back(
-          "Every matching run is evaluated against dimkit's own GT (corrected cameras), as the paper evaluates "
-          "against Lidar GT; the row 'GT (corrected cameras) vs exact truth' gives the GT's own error.");
-      sections.push_back(sec);
-    }
+    std::vector<eval::MethodRun> scored;
+    for (const MatchRun& r : runs) scored.push_back({r.name, r.method, r.views, Metric(r.eval_json, "d_3")});
+    std::vector<eval::ReportSection> sections = {eval::PaperOrderings(scored, view_counts)};
     for (const std::string& s_ : st.Skipped()) sections.front().paragraphs.push_back("Skipped: " + s_);
 
     // ---- Report ---------------------------------------------------------------------------
@@ -312,10 +249,9 @@ void SetupDemo(CLI::App* sub, std::ostream* out, std::ostream* err) {
     gt_rep.insert(gt_rep.end(), gt_runs.begin(), gt_runs.end());
     st.Run("report", "report_gt", gt_rep);
     const double total = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
-    *out << "demo: done in " << Fixed(total, 0) << " s. Report: " << (rep / "report.html").string() << "\n"
+    out << "demo: done in " << Fixed(total, 0) << " s. Report: " << (rep / "report.html").string() << "\n"
          << "      GT report: " << (o / "report-gt" / "report.html").string()
          << "; every command: " << (o / "commands.sh").string() << "\n";
-  });
 }
 
 }  // namespace dimkit::apps

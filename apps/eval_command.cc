@@ -2,10 +2,9 @@
 #include <filesystem>
 #include <sstream>
 
-#include <CLI/CLI.hpp>
-
-#include "apps/commands.h"
+#include "apps/args.h"
 #include "core/error.h"
+#include "core/version.h"
 #include "eval/masks.h"
 #include "eval/metrics.h"
 #include "eval/resample.h"
@@ -19,34 +18,6 @@ namespace fs = std::filesystem;
 using nlohmann::json;
 
 namespace {
-
-struct EvalArgs {
-  std::string pred, gt, json_out, error_map, histogram_csv, hillshade, image, label;
-  std::vector<std::string> masks, tags;
-  std::string multipliers = "1,1.5,2,3,5";
-  eval::EvalOptions options;
-  bool auto_masks = false;
-  double disc_threshold = 0;  // 0 = 5 x gsd
-  int disc_radius = 3;
-  double textureless_std = 4;
-  double error_range = 0;     // 0 = the inlier threshold
-  bool depth_is_distance = true;
-};
-
-std::vector<double> ParseList(const std::string& s, const std::string& flag) {
-  std::vector<double> out;
-  std::stringstream in(s);
-  for (std::string item; std::getline(in, item, ',');) {
-    try {
-      size_t used = 0;
-      out.push_back(std::stod(item, &used));
-      DIMKIT_REQUIRE(used == item.size(), "");
-    } catch (const std::exception&) {
-      throw InputError(StrCat(flag, ": expected comma-separated numbers, got '", s, "'"));
-    }
-  }
-  return out;
-}
 
 // Reads a whole raster with the options' scale and zero-invalid applied (for pictures and
 // derived masks, which need the full grid).
@@ -64,9 +35,10 @@ RasterF MaskToFloat(const Mask& m) {
   return r;
 }
 
-void RunEval(const EvalArgs& a, std::ostream& out) {
-  eval::EvalOptions o = a.options;
-  o.multipliers = ParseList(a.multipliers, "--multipliers");
+}  // namespace
+
+void RunEval(const EvalArgs& a, std::ostream& out, std::ostream& /*err*/) {
+  const eval::EvalOptions& o = a.options;
   o.Check();
   json tags = json::object();
   for (const std::string& t : a.tags) {
@@ -113,16 +85,16 @@ void RunEval(const EvalArgs& a, std::ostream& out) {
   if (a.auto_masks) {
     if (masks.empty()) masks.push_back({"all", nullptr});
     const RasterF g = ReadClean(a.gt, o.gt_scale, o.zero_invalid);
-    const double jump = a.disc_threshold > 0 ? a.disc_threshold : 5 * o.gsd;
+    const double jump = a.auto_mask.disc_threshold > 0 ? a.auto_mask.disc_threshold : 5 * o.gsd;
     mask_sources.push_back(std::make_unique<OwnedRasterSource>(
-        MaskToFloat(eval::DiscontinuityMask(g, jump, a.disc_radius)), "auto:discontinuities"));
+        MaskToFloat(eval::DiscontinuityMask(g, jump, a.auto_mask.disc_radius)), "auto:discontinuities"));
     masks.push_back({"discontinuities", mask_sources.back().get()});
     if (!a.image.empty()) {
       const RasterF im = io::ReadGreyImage(a.image);
       DIMKIT_REQUIRE(SameSize(im, g), a.image, " is ", im.Width(), "x", im.Height(), " but ", a.gt,
                      " is ", g.Width(), "x", g.Height());
       mask_sources.push_back(std::make_unique<OwnedRasterSource>(
-          MaskToFloat(eval::TexturelessMask(im, 4, a.textureless_std)), "auto:textureless"));
+          MaskToFloat(eval::TexturelessMask(im, 4, a.auto_mask.textureless_std)), "auto:textureless"));
       masks.push_back({"textureless", mask_sources.back().get()});
     }
   }
@@ -132,7 +104,7 @@ void RunEval(const EvalArgs& a, std::ostream& out) {
   // Everything is computed: now write the outputs.
   json j = result.ToJson(o, !masks.empty());
   j["dimkit"] = "eval";
-  j["version"] = "0.1.0";
+  j["version"] = Version();
   j["label"] = a.label.empty() ? fs::path(a.pred).stem().string() : a.label;
   j["tags"] = tags;
   j["inputs"] = {{"pred", fs::absolute(a.pred).string()}, {"gt", fs::absolute(a.gt).string()},
@@ -155,12 +127,12 @@ void RunEval(const EvalArgs& a, std::ostream& out) {
       std::optional<Mask> first_mask;
       if (!a.masks.empty()) first_mask = io::ReadMask(mask_paths.begin().value().get<std::string>(), o.mask_min);
       const auto rgb = eval::ErrorColorMap(p, g, first_mask ? &*first_mask : nullptr,
-                                           a.error_range > 0 ? a.error_range : o.threshold);
+                                           a.error_range && *a.error_range > 0 ? *a.error_range : o.threshold);
       io::WriteRgbPng(a.error_map, g.Width(), g.Height(), rgb.data());
       outputs["error_map"] = fs::absolute(a.error_map).string();
     }
     if (!a.hillshade.empty()) {
-      io::WriteImage8(a.hillshade, eval::Hillshade(p, o.gsd, a.depth_is_distance));
+      io::WriteImage8(a.hillshade, eval::Hillshade(p, o.gsd, /*depth_is_distance=*/true));
       outputs["hillshade"] = fs::absolute(a.hillshade).string();
     }
   }
@@ -178,44 +150,6 @@ void RunEval(const EvalArgs& a, std::ostream& out) {
 
   out << "eval " << j["label"].get<std::string>() << " (" << a.pred << " vs " << a.gt << ")\n"
       << result.Brief(o);
-}
-
-}  // namespace
-
-void SetupEval(CLI::App* sub, std::ostream* out, std::ostream* /*err*/) {
-  auto a = std::make_shared<EvalArgs>();
-  eval::EvalOptions& o = a->options;
-  sub->add_option("--pred", a->pred, "predicted depth / height / disparity raster")->required();
-  sub->add_option("--gt", a->gt, "ground-truth raster, same units")->required();
-  sub->add_option("--gsd", o.gsd, "ground sampling distance (units of the rasters: m, or px)")->required();
-  sub->add_option("--mask", a->masks,
-                  "evaluation mask, [NAME=]PATH; repeatable: 'metrics' is for the first, "
-                  "'by_mask' holds all");
-  sub->add_option("--json", a->json_out, "write the metrics of docs/metrics.md as JSON");
-  sub->add_option("--threshold", o.threshold, "inlier threshold t")->capture_default_str();
-  sub->add_option("--multipliers", a->multipliers, "x of D_x*GSD, comma separated")->capture_default_str();
-  sub->add_option("--gt-scale", o.gt_scale, "divide stored GT values by S (Middlebury PNG: 4, 8, 16)")->capture_default_str();
-  sub->add_option("--pred-scale", o.pred_scale, "divide stored predicted values by S")->capture_default_str();
-  sub->add_flag("--zero-invalid", o.zero_invalid, "0 means no data (PNG / integer inputs)");
-  sub->add_option("--mask-min", o.mask_min, "a mask pixel is used where its value >= V (Middlebury: 255)")->capture_default_str();
-  sub->add_option("--label", a->label, "name of this run in reports (default: the prediction's file name)");
-  sub->add_option("--tag", a->tags, "KEY=VALUE attached to the run (method, views, prior...); repeatable");
-  sub->add_flag("--auto-masks", a->auto_masks,
-                "also report a depth-discontinuity band from the GT, and textureless areas of --image");
-  sub->add_option("--image", a->image, "reference image (for the textureless mask)");
-  sub->add_option("--disc-threshold", a->disc_threshold, "GT jump that makes a discontinuity (default 5 x gsd)");
-  sub->add_option("--disc-radius", a->disc_radius, "dilation of the discontinuity band, pixels")->capture_default_str();
-  sub->add_option("--textureless-std", a->textureless_std, "grey-level std below which a 9x9 window is textureless")->capture_default_str();
-  sub->add_option("--error-map", a->error_map, "PNG of the signed error (diverging colours, NaN grey)");
-  sub->add_option("--error-range", a->error_range, "error that saturates the colours (default: --threshold)");
-  sub->add_option("--hillshade", a->hillshade, "PNG hillshade of the prediction");
-  sub->add_option("--histogram", a->histogram_csv, "CSV of the |e| histogram (bins of gsd/4) and cumulative curve");
-  sub->footer(
-      "Examples:\n"
-      "  dimkit eval --pred depth.tif --gt truth/depth/v00.tif --gsd 0.08 --json run.json\n"
-      "  dimkit eval --pred alg.png --gt groundtruth.png --gsd 1 --threshold 1000 --gt-scale 16 \\\n"
-      "      --pred-scale 16 --zero-invalid --mask-min 255 --mask nonocc=nonocc.png --mask all=all.png");
-  sub->callback([a, out] { RunEval(*a, *out); });
 }
 
 }  // namespace dimkit::apps

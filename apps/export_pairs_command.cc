@@ -9,13 +9,10 @@
 #include <iomanip>
 #include <sstream>
 
-#include <CLI/CLI.hpp>
-
-#include "apps/commands.h"
-#include "apps/gt_report.h"
-#include "apps/match_common.h"
+#include "apps/args.h"
 #include "core/error.h"
 #include "core/progress.h"
+#include "core/version.h"
 #include "gt/pipeline.h"
 #include "gt/training_pairs.h"
 #include "io/atomic_file.h"
@@ -28,13 +25,6 @@ namespace fs = std::filesystem;
 using nlohmann::json;
 
 namespace {
-
-struct ExportArgs {
-  std::string scene, out, gt_dir, images, layout = "default", resample = "depth-aware";
-  std::string bh = "0.05,0.6";
-  double min_valid = 0.05;
-  gt::PairExportOptions options;
-};
 
 // GT_DIR/<id>/depth.tif (what `dimkit gt` writes) or GT_DIR/<id>.tif (a truth folder).
 std::string FindGtDepth(const std::string& dir, const std::string& id) {
@@ -51,19 +41,17 @@ std::string Fixed(double v, int digits) {
   return s.str();
 }
 
-void RunExport(ExportArgs& a, std::ostream& out, std::ostream& err) {
+}  // namespace
+
+void RunExportPairs(const ExportPairsArgs& a, std::ostream& out, std::ostream& err) {
   const auto t0 = std::chrono::steady_clock::now();
-  std::tie(a.options.min_base_to_height, a.options.max_base_to_height) = ParseMinMax(a.bh, "--bh");
-  a.options.resample = gt::ParseDepthResample(a.resample);
   a.options.Check();
-  DIMKIT_REQUIRE(a.layout == "default" || a.layout == "kitti", "--layout: expected default or kitti, got '", a.layout, "'");
-  DIMKIT_REQUIRE(a.min_valid >= 0 && a.min_valid <= 1, "--min-valid: expected in [0, 1], got ", a.min_valid);
   const Scene scene = io::ReadScene(a.scene);
   std::vector<int> which;
   if (a.images.empty()) {
     for (size_t i = 0; i < scene.images.size(); ++i) which.push_back(int(i));
   } else {
-    for (const std::string& id : SplitIds(a.images)) {
+    for (const std::string& id : a.images) {
       const int i = scene.FindImage(id);
       DIMKIT_REQUIRE(i >= 0, "--images: '", id, "' is not an image of ", a.scene);
       which.push_back(i);
@@ -132,7 +120,7 @@ void RunExport(ExportArgs& a, std::ostream& out, std::ostream& err) {
     int written = 0;
     for (size_t k = 0; k < boxes.size(); ++k) {
       const gt::TileStats st = gt::ComputeTileStats(p, boxes[k]);
-      if (st.valid_share < a.min_valid) {
+      if (st.valid_share < a.options.min_valid) {
         ++tiles_skipped;
         continue;
       }
@@ -144,7 +132,7 @@ void RunExport(ExportArgs& a, std::ostream& out, std::ostream& err) {
       io::WriteImage8((dir / "right.tif").string(), t.right);
       io::WriteFloatGeoTiff((dir / "disparity.tif").string(), t.disparity);
       io::WriteImage8((dir / "occlusion.tif").string(), t.occlusion);
-      if (a.layout == "kitti") {
+      if (a.options.layout == "kitti") {
         // uint16, d * 256, 0 = unknown (KITTI's convention; disparities below 1/256 px read as unknown).
         Image16 k16(t.disparity.Width(), t.disparity.Height());
         for (size_t i = 0; i < k16.Size(); ++i) {
@@ -179,53 +167,24 @@ void RunExport(ExportArgs& a, std::ostream& out, std::ostream& err) {
   }
   bar.Done();
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  json summary = {{"dimkit", "export-pairs"}, {"version", "0.1.0"}, {"scene", fs::absolute(a.scene).string()},
+  json summary = {{"dimkit", "export-pairs"}, {"version", Version()}, {"scene", fs::absolute(a.scene).string()},
                   {"gt", a.gt_dir.empty() ? json("computed from the scene's Lidar (dimkit gt defaults)")
                                           : json(fs::absolute(a.gt_dir).string())},
-                  {"layout", a.layout},
+                  {"layout", a.options.layout},
                   {"options", {{"min_overlap", a.options.min_overlap},
                                {"bh", {a.options.min_base_to_height, a.options.max_base_to_height}},
                                {"max_pairs", a.options.max_pairs}, {"alpha", a.options.alpha},
-                               {"resample", a.resample}, {"discontinuity", a.options.discontinuity},
+                               {"resample", gt::ToString(a.options.resample)}, {"discontinuity", a.options.discontinuity},
                                {"occlusion_px", a.options.occlusion_px}, {"tile", a.options.tile},
-                               {"tile_overlap", a.options.tile_overlap}, {"min_valid", a.min_valid}}},
+                               {"tile_overlap", a.options.tile_overlap}, {"min_valid", a.options.min_valid}}},
                   {"candidates", cand_json}, {"pairs", pairs_json}, {"tiles", tiles_written},
                   {"tiles_skipped_low_valid", tiles_skipped}, {"seconds", seconds},
-                  {"inputs", {{"scene", HashFile(a.scene)}}}};
+                  {"inputs", {{"scene", io::HashFile(a.scene)}}}};
   io::WriteJsonFile((fs::path(a.out) / "export.json").string(), summary);
   io::WriteTextFile((fs::path(a.out) / "index.csv").string(), index.str());
   out << "export-pairs: " << chosen << " pairs, " << tiles_written << " tiles (" << tiles_skipped
-      << " skipped below " << a.min_valid << " known), " << Fixed(seconds, 1) << " s -> " << a.out << "/index.csv\n";
+      << " skipped below " << a.options.min_valid << " known), " << Fixed(seconds, 1) << " s -> " << a.out << "/index.csv\n";
   (void)err;
-}
-
-}  // namespace
-
-void SetupExportPairs(CLI::App* sub, std::ostream* out, std::ostream* err) {
-  auto a = std::make_shared<ExportArgs>();
-  sub->add_option("scene", a->scene, "scene manifest (JSON)")->required();
-  sub->add_option("--out", a->out, "output folder (index.csv, export.json, <left>-<right>/tNNN/)")->required();
-  sub->add_option("--gt", a->gt_dir, "GT folder: <id>/depth.tif (dimkit gt) or <id>.tif; default: made from the Lidar");
-  sub->add_option("--images", a->images, "image ids to pair, comma separated (default: all)");
-  sub->add_option("--min-overlap", a->options.min_overlap, "share of the first image's GT seen by the second")->capture_default_str();
-  sub->add_option("--bh", a->bh, "B/H window, MIN,MAX")->capture_default_str();
-  sub->add_option("--max-pairs", a->options.max_pairs, "keep the best pairs by overlap (0 = all)")->capture_default_str();
-  sub->add_option("--alpha", a->options.alpha, "rectification alpha: 1 keeps every pixel (as match), 0 crops to valid")->capture_default_str();
-  sub->add_option("--resample", a->resample, "depth resampling: depth-aware | nearest")->capture_default_str();
-  sub->add_option("--discontinuity", a->options.discontinuity, "depth-aware: relative depth step not interpolated")->capture_default_str();
-  sub->add_option("--occlusion-px", a->options.occlusion_px, "disparity margin of a hiding surface, px")->capture_default_str();
-  sub->add_option("--tile", a->options.tile, "tile side, px")->capture_default_str();
-  sub->add_option("--tile-overlap", a->options.tile_overlap, "pixels shared by neighbouring tiles")->capture_default_str();
-  sub->add_option("--min-valid", a->min_valid, "skip tiles with a smaller share of known disparity")->capture_default_str();
-  sub->add_option("--layout", a->layout, "default, or kitti: also uint16 PNG disparities x256 and PNG images")->capture_default_str();
-  sub->footer(
-      "Each tile folder holds left.tif, right.tif (8-bit, rectified: left (u, v) is right (u - d, v)),\n"
-      "disparity.tif (float32, NaN = unknown), occlusion.tif (0 visible, 1 hidden in the right image,\n"
-      "2 outside it) and pair.json (ids, homographies, focal, baseline, tile box).\n"
-      "Examples:\n"
-      "  dimkit export-pairs data-samples/default/truth/scene.json --gt data-samples/default/truth/depth --out pairs\n"
-      "  dimkit gt scene.json --out gt && dimkit export-pairs scene.json --gt gt --out pairs --tile 512 --layout kitti");
-  sub->callback([a, out, err] { RunExport(*a, *out, *err); });
 }
 
 }  // namespace dimkit::apps

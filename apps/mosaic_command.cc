@@ -9,7 +9,7 @@
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 
-#include "apps/commands.h"
+#include "apps/args.h"
 #include "core/error.h"
 #include "io/raster_io.h"
 #include "io/scene_io.h"
@@ -43,30 +43,12 @@ struct Tile {
 
 }  // namespace
 
-void SetupMosaic(CLI::App* sub, std::ostream* out, std::ostream* /*err*/) {
-  struct Args {
-    std::vector<std::string> tiles;
-    std::string out, blend = "core";
-  };
-  auto a = std::make_shared<Args>();
-  sub->add_option("TILES", a->tiles, "depth rasters of dimkit match --tile, each with its sidecar (.json)")
-      ->required();
-  sub->add_option("--out", a->out, "the whole reference's raster, .tif or .pfm")->required();
-  sub->add_option("--blend", a->blend,
-                  "core: each pixel from the tile that owns it; feather: valid values weighted by their "
-                  "distance into each tile's region, over its margin")
-      ->capture_default_str();
-  sub->footer(
-      "Example (a 2 x 2 split of a 6000 x 4000 reference):\n"
-      "  for t in 0,0,3000,2000 3000,0,3000,2000 0,2000,3000,2000 3000,2000,3000,2000; do\n"
-      "    dimkit match scene.json --ref a --tile $t --out tiles/a_${t//,/_}.tif; done\n"
-      "  dimkit mosaic tiles/a_*.tif --out a_depth.tif");
-  sub->callback([a, out] {
-    DIMKIT_REQUIRE(a->blend == "core" || a->blend == "feather", "--blend: expected core or feather, got '", a->blend,
+void RunMosaic(const MosaicArgs& a, std::ostream& out, std::ostream& /*err*/) {
+    DIMKIT_REQUIRE(a.blend == "core" || a.blend == "feather", "--blend: expected core or feather, got '", a.blend,
                    "'");
     std::vector<Tile> tiles;
     int width = -1, height = -1;
-    for (const std::string& p : a->tiles) {
+    for (const std::string& p : a.tiles) {
       const std::string side = fs::path(p).replace_extension(".json").string();
       DIMKIT_REQUIRE(fs::exists(side), side, ": no such file (the sidecar dimkit match writes beside ", p, ")");
       const json j = io::ReadJsonFile(side);
@@ -88,7 +70,7 @@ void SetupMosaic(CLI::App* sub, std::ostream* out, std::ostream* /*err*/) {
     }
     RasterF mosaic(width, height, kInvalidDepth);
     int64_t owned = 0, overlaps = 0;
-    if (a->blend == "core") {
+    if (a.blend == "core") {
       Raster<uint8_t> hits(width, height, 0);
       for (const Tile& t : tiles)
         for (int y = t.tile.y0; y < t.tile.y0 + t.tile.h; ++y)
@@ -125,13 +107,12 @@ void SetupMosaic(CLI::App* sub, std::ostream* out, std::ostream* /*err*/) {
     }
     if (tiles.front().geo)  // back to the image's origin
       mosaic.SetGeo(tiles.front().geo->Shifted(-tiles.front().region.x0, -tiles.front().region.y0));
-    io::WriteFloatRaster(a->out, mosaic);
+    io::WriteFloatRaster(a.out, mosaic);
     const double share = 100.0 * double(owned) / (double(width) * height);
-    *out << "mosaic: " << tiles.size() << " tiles (" << a->blend << ") -> " << a->out << ", " << width << " x "
+    out << "mosaic: " << tiles.size() << " tiles (" << a.blend << ") -> " << a.out << ", " << width << " x "
          << height << ", tiles cover " << share << " % of the image";
-    if (overlaps) *out << " (" << overlaps << " pixels owned by two tiles: the later one kept)";
-    *out << "\n";
-  });
+    if (overlaps) out << " (" << overlaps << " pixels owned by two tiles: the later one kept)";
+    out << "\n";
 }
 
 }  // namespace dimkit::apps

@@ -8,8 +8,9 @@
 #include <CLI/CLI.hpp>
 #include <unistd.h>
 
-#include "apps/commands.h"
+#include "apps/args.h"
 #include "core/error.h"
+#include "core/version.h"
 #include "core/progress.h"
 #include "io/cloud_io.h"
 #include "io/las.h"
@@ -89,7 +90,7 @@ void WriteScene(const sim::SyntheticScene& s, const fs::path& dir, double second
   io::WriteScene((dir / "truth" / "scene.json").string(), truth);
 
   nlohmann::json meta;
-  meta["generator"] = "dimkit synth 0.1.0";
+  meta["generator"] = StrCat("dimkit synth ", Version());
   meta["config"] = sim::SynthOptionsToJson(s.options);
   meta["rebuild"] = "dimkit synth --out DIR --config synth.json (the 'config' object)";
   meta["stats"] = {{"buildings", s.buildings}, {"trees", s.trees}, {"cars", s.cars},
@@ -113,35 +114,20 @@ void WriteScene(const sim::SyntheticScene& s, const fs::path& dir, double second
 
 }  // namespace
 
-void SetupSynth(CLI::App* sub, std::ostream* out, std::ostream* /*err*/) {
-  struct Args {
-    std::string out, config;
-    int64_t seed = -1;
-  };
-  auto a = std::make_shared<Args>();
-  sub->add_option("--out", a->out, "output folder (created; a previous synth output is replaced)")
-      ->required();
-  sub->add_option("--config", a->config,
-                  "JSON configuration (any subset of the options; see docs/synth.md)");
-  sub->add_option("--seed", a->seed, "random seed (overrides the configuration's)")
-      ->check(CLI::NonNegativeNumber);
-  sub->footer("Examples:\n"
-              "  dimkit synth --out scene                       # the default aerial block\n"
-              "  dimkit synth --out tiny --config data-samples/tiny.json --seed 7");
-  sub->callback([a, out] {
+void RunSynth(const SynthArgs& a, std::ostream& out, std::ostream& /*err*/) {
     sim::SynthOptions options;
-    if (!a->config.empty())
-      options = sim::SynthOptionsFromJson(io::ReadJsonFile(a->config), a->config);
-    if (a->seed >= 0) options.seed = static_cast<uint64_t>(a->seed);
+    if (!a.config.empty())
+      options = sim::SynthOptionsFromJson(io::ReadJsonFile(a.config), a.config);
+    if (a.seed) options.seed = *a.seed;
     try {
       options.Check();
     } catch (const InputError& e) {
-      throw InputError(StrCat(a->config.empty() ? "options" : a->config, ": ", e.what()));
+      throw InputError(StrCat(a.config.empty() ? "options" : a.config, ": ", e.what()));
     }
-    const fs::path dir = fs::absolute(a->out).lexically_normal();
+    const fs::path dir = fs::absolute(a.out).lexically_normal();
     if (fs::exists(dir)) {
-      DIMKIT_REQUIRE(fs::is_directory(dir), a->out, ": exists and is not a folder");
-      DIMKIT_REQUIRE(fs::is_empty(dir) || fs::exists(dir / "synth.json"), a->out,
+      DIMKIT_REQUIRE(fs::is_directory(dir), a.out, ": exists and is not a folder");
+      DIMKIT_REQUIRE(fs::is_empty(dir) || fs::exists(dir / "synth.json"), a.out,
                      ": folder exists and is not a previous 'dimkit synth' output; refusing to "
                      "replace it");
     }
@@ -163,10 +149,9 @@ void SetupSynth(CLI::App* sub, std::ostream* out, std::ostream* /*err*/) {
       fs::remove_all(temp, ec);
       throw;
     }
-    *out << "synth: " << scene.views.size() << " views, " << scene.lidar.Size()
+    out << "synth: " << scene.views.size() << " views, " << scene.lidar.Size()
          << " Lidar points, " << scene.ground_points.size() << " GCPs, " << scene.buildings
          << " buildings in " << seconds << " s -> " << (dir / "scene.json").string() << "\n";
-  });
 }
 
 }  // namespace dimkit::apps

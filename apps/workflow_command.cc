@@ -13,11 +13,12 @@
 #include <ostream>
 #include <sstream>
 
-#include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 
-#include "apps/commands.h"
+#include "apps/args.h"
+#include "apps/flag_util.h"
 #include "apps/match_common.h"
+#include "apps/workflow_snakefile.h"
 #include "core/error.h"
 #include "gt/tile_selection.h"
 #include "io/atomic_file.h"
@@ -33,123 +34,6 @@ namespace {
 namespace fs = std::filesystem;
 using nlohmann::json;
 
-struct WorkflowArgs {
-  std::string scene, out, stages = "gt,match,eval,report", tile, match_args, dimkit;
-  int threads = 2, num_views = 2, tile_margin = 64;
-  double gsd = 0;
-};
-
-// The Snakefile is fixed text: everything that varies is in config.yaml.
-constexpr const char* kSnakefile = R"SNAKE(# Written by `dimkit workflow`. Every rule runs a dimkit command: edit config.yaml, not this.
-#   cd THIS_FOLDER && snakemake --cores 4         # this machine
-#   cd THIS_FOLDER && snakemake --jobs 100 --cluster "sbatch --parsable --cpus-per-task={threads} \
-#       --mem={resources.mem_mb} --time={resources.runtime}" --cluster-cancel scancel   # Slurm
-#   (Snakemake >= 7.19 also has --slurm; it needs Slurm's accounting, sacct and sacctmgr.)
-import os
-configfile: os.path.join(workflow.basedir, "config.yaml")
-workdir: workflow.basedir
-
-# Image ids hold no "/" (formats.md), tiles are X0_Y0_W_H: match/{image}.tif never matches a tile.
-wildcard_constraints:
-    image="[^/]+",
-    tile="[0-9]+_[0-9]+_[0-9]+_[0-9]+"
-
-# Joining tiles, scoring and the report take seconds: they run where Snakemake runs, not as
-# cluster jobs.
-localrules: all, mosaic, eval, report
-
-DIMKIT = config["dimkit"]
-SCENE = config["scene"]
-IMAGES = list(config["images"].keys())
-STAGES = config["stages"]
-JOB = config["jobs"]
-
-def est(stage, key):
-    return lambda wildcards: config["images"][wildcards.image][stage][key]
-
-def tile_files(wildcards):
-    tiles = config["images"][wildcards.image]["tiles"]
-    return expand("match/tiles/{image}/{tile}.tif", image=wildcards.image, tile=tiles)
-
-# The scene the later stages use: the co-registered one when that stage runs.
-CAMERAS = "coregister/scene.json" if "coregister" in STAGES else SCENE
-
-def targets():
-    if "report" in STAGES:
-        return ["report/report.html"]
-    if "eval" in STAGES:
-        return expand("eval/{image}.json", image=IMAGES)
-    if "match" in STAGES:
-        return expand("match/{image}.tif", image=IMAGES)
-    if "gt" in STAGES:
-        return expand("gt/{image}/{image}/depth.tif", image=IMAGES)
-    return ["coregister/scene.json"]
-
-rule all:
-    input: targets()
-
-rule coregister:
-    input: SCENE
-    output: "coregister/scene.json"
-    log: "logs/coregister.log"
-    threads: JOB["coregister"]["threads"]
-    resources: mem_mb=JOB["coregister"]["mem_mb"], runtime=JOB["coregister"]["runtime"]
-    shell: "{DIMKIT} -q --threads {threads} coregister {input} --out {output} > {log} 2>&1"
-
-rule gt:
-    input: CAMERAS
-    output: "gt/{image}/{image}/depth.tif"
-    log: "logs/gt/{image}.log"
-    threads: JOB["threads"]
-    resources: mem_mb=est("gt", "mem_mb"), runtime=est("gt", "runtime")
-    shell: "{DIMKIT} -q --threads {threads} gt {input} --out gt/{wildcards.image} --images {wildcards.image} > {log} 2>&1"
-
-if config["tiles"]:
-    rule match_tile:
-        input: CAMERAS
-        output: "match/tiles/{image}/{tile}.tif"
-        log: "logs/match/{image}_{tile}.log"
-        threads: JOB["threads"]
-        resources: mem_mb=est("match", "mem_mb"), runtime=est("match", "runtime")
-        params:
-            window=lambda wildcards: wildcards.tile.replace("_", ","),
-            extra=config["match_args"]
-        shell: "{DIMKIT} -q --threads {threads} match {input} --ref {wildcards.image} --tile {params.window} "
-               "--tile-margin {config[tile_margin]} --out {output} {params.extra} > {log} 2>&1"
-
-    rule mosaic:
-        input: tile_files
-        output: "match/{image}.tif"
-        log: "logs/mosaic/{image}.log"
-        resources: mem_mb=JOB["light"]["mem_mb"], runtime=JOB["light"]["runtime"]
-        shell: "{DIMKIT} -q mosaic {input} --out {output} > {log} 2>&1"
-else:
-    rule match:
-        input: CAMERAS
-        output: "match/{image}.tif"
-        log: "logs/match/{image}.log"
-        threads: JOB["threads"]
-        resources: mem_mb=est("match", "mem_mb"), runtime=est("match", "runtime")
-        params:
-            extra=config["match_args"]
-        shell: "{DIMKIT} -q --threads {threads} match {input} --ref {wildcards.image} --out {output} "
-               "{params.extra} > {log} 2>&1"
-
-rule eval:
-    input: pred="match/{image}.tif", gt="gt/{image}/{image}/depth.tif"
-    output: "eval/{image}.json"
-    log: "logs/eval/{image}.log"
-    resources: mem_mb=JOB["light"]["mem_mb"], runtime=JOB["light"]["runtime"]
-    shell: "{DIMKIT} -q eval --pred {input.pred} --gt {input.gt} --gsd {config[gsd]} --label {wildcards.image} "
-           "--json {output} > {log} 2>&1"
-
-rule report:
-    input: expand("eval/{image}.json", image=IMAGES)
-    output: "report/report.html"
-    log: "logs/report.log"
-    resources: mem_mb=JOB["light"]["mem_mb"], runtime=JOB["light"]["runtime"]
-    shell: "{DIMKIT} -q report --out report {input} > {log} 2>&1"
-)SNAKE";
 
 std::string SelfPath() {
   std::error_code ec;
@@ -167,32 +51,13 @@ std::vector<std::string> TileSpecs(int width, int height, int tw, int th) {
 
 }  // namespace
 
-void SetupWorkflow(CLI::App* sub, std::ostream* out, std::ostream* /*err*/) {
-  auto a = std::make_shared<WorkflowArgs>();
-  sub->add_option("SCENE.json", a->scene, "scene manifest")->required();
-  sub->add_option("--out", a->out, "workflow folder: Snakefile, config.yaml; every output lands under it")->required();
-  sub->add_option("--stages", a->stages, "comma separated: coregister, gt, match, eval, report")->capture_default_str();
-  sub->add_option("--tile", a->tile, "W,H: match each reference in tiles of this size (joined by mosaic)");
-  sub->add_option("--tile-margin", a->tile_margin, "px of context around each tile")->capture_default_str();
-  sub->add_option("--num-views", a->num_views, "queries per reference (match --num-views)")->capture_default_str();
-  sub->add_option("--match-args", a->match_args, "more flags for every dimkit match, as one string");
-  sub->add_option("--job-threads", a->threads, "threads per job (what a cluster grants each)")->capture_default_str();
-  sub->add_option("--gsd", a->gsd, "GSD for eval, metres (default: the scene's)");
-  sub->add_option("--dimkit", a->dimkit, "the dimkit binary the jobs run (default: this one)");
-  sub->footer(
-      "Examples:\n"
-      "  dimkit workflow block/scene.json --out runs/block\n"
-      "  cd runs/block && snakemake --cores 2\n"
-      "  dimkit workflow block/scene.json --out runs/block --tile 2000,2000 --job-threads 8\n"
-      "  cd runs/block && snakemake --jobs 200 --cluster \"sbatch --parsable --cpus-per-task={threads} \\\n"
-      "      --mem={resources.mem_mb} --time={resources.runtime}\" --cluster-cancel scancel");
-  sub->callback([a, out] {
-    DIMKIT_REQUIRE(a->threads >= 1, "--job-threads: expected >= 1, got ", a->threads);
-    const Scene scene = io::ReadScene(a->scene);
-    DIMKIT_REQUIRE(!scene.images.empty(), a->scene, ": no images");
+void RunWorkflow(const WorkflowArgs& a, std::ostream& out, std::ostream& /*err*/) {
+    DIMKIT_REQUIRE(a.threads >= 1, "--job-threads: expected >= 1, got ", a.threads);
+    const Scene scene = io::ReadScene(a.scene);
+    DIMKIT_REQUIRE(!scene.images.empty(), a.scene, ": no images");
     std::vector<std::string> stages;
     {
-      std::stringstream s(a->stages);
+      std::stringstream s(a.stages);
       for (std::string x; std::getline(s, x, ',');) {
         DIMKIT_REQUIRE(x == "coregister" || x == "gt" || x == "match" || x == "eval" || x == "report",
                        "--stages: unknown stage '", x, "' (expected coregister, gt, match, eval, report)");
@@ -202,16 +67,16 @@ void SetupWorkflow(CLI::App* sub, std::ostream* out, std::ostream* /*err*/) {
     auto has = [&](const char* s) { return std::find(stages.begin(), stages.end(), s) != stages.end(); };
     DIMKIT_REQUIRE(!has("eval") || (has("gt") && has("match")), "--stages: eval needs gt and match");
     DIMKIT_REQUIRE(!has("report") || has("eval"), "--stages: report needs eval");
-    DIMKIT_REQUIRE(!has("gt") || !scene.lidar.empty(), a->scene, ": the gt stage needs 'lidar' in the scene");
-    DIMKIT_REQUIRE(!has("coregister") || !scene.gcp_ground.empty(), a->scene, ": the coregister stage needs 'gcp'");
-    const double gsd = a->gsd > 0 ? a->gsd : scene.gsd.value_or(0);
+    DIMKIT_REQUIRE(!has("gt") || !scene.lidar.empty(), a.scene, ": the gt stage needs 'lidar' in the scene");
+    DIMKIT_REQUIRE(!has("coregister") || !scene.gcp_ground.empty(), a.scene, ": the coregister stage needs 'gcp'");
+    const double gsd = a.gsd && *a.gsd > 0 ? *a.gsd : scene.gsd.value_or(0);
     DIMKIT_REQUIRE(!has("eval") || gsd > 0, "--gsd: the scene states no gsd; eval needs one");
     int tw = 0, th = 0;
-    if (!a->tile.empty()) {
-      const std::vector<int> size = ParseInts(a->tile, 2, "--tile", "W,H");
+    if (!a.tile.empty()) {
+      const std::vector<int> size = ParseInts(a.tile, 2, "--tile", "W,H");
       tw = size[0];
       th = size[1];
-      DIMKIT_REQUIRE(tw >= 64 && th >= 64, "--tile: tiles of at least 64 x 64 px, got ", a->tile);
+      DIMKIT_REQUIRE(tw >= 64 && th >= 64, "--tile: tiles of at least 64 x 64 px, got ", a.tile);
     }
     // Per image: what it reads (the Lidar tiles its viewing volume meets) sizes its jobs.
     std::vector<gt::Box3> bounds;
@@ -244,8 +109,8 @@ void SetupWorkflow(CLI::App* sub, std::ostream* out, std::ostream* /*err*/) {
       const double gt_min = std::max(1.0, std::ceil(3 * (points / 1e7 * 7.5 + mpx * 0.2) / 60));
       // Match: the matcher's own estimate for a tile (or the image) with the hypotheses its depth
       // range needs against its nearest image; 175 M cells/s measured for NCC on 2 cores.
-      const int mw = tw ? std::min(tw + 2 * a->tile_margin + 512, c.Width()) : c.Width();
-      const int mh = th ? std::min(th + 2 * a->tile_margin + 512, c.Height()) : c.Height();
+      const int mw = tw ? std::min(tw + 2 * a.tile_margin + 512, c.Width()) : c.Width();
+      const int mh = th ? std::min(th + 2 * a.tile_margin + 512, c.Height()) : c.Height();
       int hyps = 256;
       size_t nearest = i;
       double best = 1e300;
@@ -267,8 +132,8 @@ void SetupWorkflow(CLI::App* sub, std::ostream* out, std::ostream* /*err*/) {
           hyps = mo.hypotheses.max_hypotheses;
         }
       }
-      const double match_mb = 300 + double(matching::EstimateMatchBytes(mw, mh, a->num_views, hyps, mo)) / 1e6;
-      const double cells = double(mw) * mh * hyps * a->num_views * 1.5;  // the pyramid adds a half
+      const double match_mb = 300 + double(matching::EstimateMatchBytes(mw, mh, a.num_views, hyps, mo)) / 1e6;
+      const double cells = double(mw) * mh * hyps * a.num_views * 1.5;  // the pyramid adds a half
       const double match_min = std::max(1.0, std::ceil(3 * cells / 175e6 / 60));
       json e = {{"gt", {{"mem_mb", int64_t(std::ceil(gt_mb))}, {"runtime", int64_t(gt_min)},
                         {"lidar_tiles", choice.used.size()}, {"lidar_points", points}}},
@@ -281,34 +146,33 @@ void SetupWorkflow(CLI::App* sub, std::ostream* out, std::ostream* /*err*/) {
       match_minutes += match_min / 3 * std::max<size_t>(1, tiles.size());
       jobs += (has("gt") ? 1 : 0) + (has("match") ? int64_t(std::max<size_t>(1, tiles.size())) : 0) + has("eval");
     }
-    std::string match_args = a->match_args;
+    std::string match_args = a.match_args;
     if (match_args.find("--num-views") == std::string::npos && match_args.find("--views") == std::string::npos)
-      match_args += StrCat(match_args.empty() ? "" : " ", "--num-views ", a->num_views);
-    json config = {{"dimkit", a->dimkit.empty() ? SelfPath() : fs::absolute(a->dimkit).string()},
-                   {"scene", fs::absolute(a->scene).string()},
+      match_args += StrCat(match_args.empty() ? "" : " ", "--num-views ", a.num_views);
+    json config = {{"dimkit", a.dimkit.empty() ? SelfPath() : fs::absolute(a.dimkit).string()},
+                   {"scene", fs::absolute(a.scene).string()},
                    {"stages", stages},
                    {"gsd", gsd},
                    {"tiles", tw > 0},
-                   {"tile_margin", a->tile_margin},
+                   {"tile_margin", a.tile_margin},
                    {"match_args", match_args},
-                   {"jobs", {{"threads", a->threads},
-                             {"coregister", {{"threads", a->threads}, {"mem_mb", 2000}, {"runtime", 30}}},
+                   {"jobs", {{"threads", a.threads},
+                             {"coregister", {{"threads", a.threads}, {"mem_mb", 2000}, {"runtime", 30}}},
                              // mosaic, eval, report: one image's rasters, seconds.
                              {"light", {{"mem_mb", 1000}, {"runtime", 5}}}}},
                    {"images", images}};
-    const fs::path dir = fs::absolute(a->out);
+    const fs::path dir = fs::absolute(a.out);
     fs::create_directories(dir);
     // YAML is a superset of JSON: the config is JSON under a comment, readable by both.
     io::WriteTextFile((dir / "config.yaml").string(),
-                      "# Written by `dimkit workflow " + a->scene + "`: the block's inputs and each job's "
+                      "# Written by `dimkit workflow " + a.scene + "`: the block's inputs and each job's "
                       "threads, memory (MB) and runtime (minutes, 3x the measured rates).\n" + config.dump(2) + "\n");
-    io::WriteTextFile((dir / "Snakefile").string(), kSnakefile);
-    *out << "workflow: " << scene.images.size() << " images, " << jobs << " jobs (" << a->stages << ")"
+    io::WriteTextFile((dir / "Snakefile").string(), kWorkflowSnakefile);
+    out << "workflow: " << scene.images.size() << " images, " << jobs << " jobs (" << a.stages << ")"
          << (tw ? StrCat(", tiles of ", tw, " x ", th) : std::string()) << "; expected work "
-         << std::setprecision(3) << (gt_minutes + match_minutes) / 60 << " core-hours at " << a->threads
+         << std::setprecision(3) << (gt_minutes + match_minutes) / 60 << " core-hours at " << a.threads
          << " threads per job -> " << (dir / "Snakefile").string() << "\n"
-         << "  run: cd " << dir.string() << " && snakemake --cores " << a->threads << "\n";
-  });
+         << "  run: cd " << dir.string() << " && snakemake --cores " << a.threads << "\n";
 }
 
 }  // namespace dimkit::apps

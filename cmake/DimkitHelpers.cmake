@@ -10,7 +10,9 @@ if(NOT CMAKE_CXX_COMPILER_LAUNCHER)
 endif()
 
 function(dimkit_target_defaults target)
-  target_compile_options(${target} PRIVATE -Wall -Wextra)
+  # -fno-semantic-interposition: position-independent code (for the commands module) compiled
+  # as freely as an executable's; nothing in dimkit is interposed.
+  target_compile_options(${target} PRIVATE -Wall -Wextra -fno-semantic-interposition)
   target_include_directories(${target} PUBLIC "${PROJECT_SOURCE_DIR}")
   if(DIMKIT_SANITIZERS)
     string(REPLACE ";" "," _san "${DIMKIT_SANITIZERS}")

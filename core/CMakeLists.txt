@@ -1,3 +1,4 @@
+configure_file(version.cc.in "${CMAKE_CURRENT_BINARY_DIR}/version.cc" @ONLY)
 dimkit_add_library(dimkit_core
   SRCS
     camera.cc
@@ -8,6 +9,9 @@ dimkit_add_library(dimkit_core
     progress.cc
     rectification.cc
     rpc_camera.cc
+    statistics.cc
+    view_geometry.cc
+    "${CMAKE_CURRENT_BINARY_DIR}/version.cc"
   PUBLIC_DEPS
     Eigen3::Eigen
   PRIVATE_DEPS

@@ -11,9 +11,21 @@
 #include <cstdlib>
 #include <mutex>
 #include <new>
+#include <string>
 #include <vector>
 
 namespace dimkit {
+
+// Physical memory of this machine, bytes (8 GB when the system does not say).
+int64_t TotalRamBytes();
+
+// A ceiling on what one command may allocate, checked against its estimate before any work.
+struct MemoryLimit {
+  double max_gb = 0;  // GB; 0 = 80 % of the physical memory
+  // InputError with the estimate and the limit when `estimate` bytes exceed it; `what` names
+  // the work ("matching v02 with 4 queries").
+  void Check(int64_t estimate, const std::string& what) const;
+};
 
 inline void AdviseHugePages(const void* data, size_t bytes) {
   constexpr uintptr_t kHuge = 2u << 20;

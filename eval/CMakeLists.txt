@@ -2,6 +2,7 @@ dimkit_add_library(dimkit_eval
   SRCS
     masks.cc
     metrics.cc
+    orderings.cc
     report.cc
     resample.cc
     visualize.cc

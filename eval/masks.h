@@ -5,6 +5,13 @@
 
 namespace dimkit::eval {
 
+// The masks `eval --auto-masks` derives.
+struct AutoMaskOptions {
+  double disc_threshold = 0;   // GT jump that makes a discontinuity, the GT's units; 0 = 5 x gsd
+  int disc_radius = 3;         // dilation of the discontinuity band, pixels
+  double textureless_std = 4;  // grey-level std below which a 9 x 9 window is textureless
+};
+
 // 255 within `radius` pixels (Chebyshev) of a GT jump: |G(p) - G(q)| > jump for a 4-neighbour
 // q, or a valid pixel next to an invalid one. Units are the GT's (metres, disparities).
 Mask DiscontinuityMask(const RasterF& gt, double jump, int radius);

@@ -10,6 +10,8 @@
 
 #include <tbb/parallel_for.h>
 
+#include "core/statistics.h"
+
 #include "core/error.h"
 #include "core/memory.h"
 
@@ -38,16 +40,6 @@ struct Accumulator {
     histogram.assign(bins, 0);
   }
 };
-
-double MedianInPlace(std::vector<float>* v) {
-  const size_t n = v->size();
-  auto mid = v->begin() + n / 2;
-  std::nth_element(v->begin(), mid, v->end());
-  const double upper = *mid;
-  if (n % 2 == 1) return upper;
-  const double lower = *std::max_element(v->begin(), mid);
-  return 0.5 * (lower + upper);
-}
 
 Metrics Finish(Accumulator& a, double bin_width) {
   Metrics m;

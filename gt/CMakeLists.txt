@@ -6,6 +6,7 @@ dimkit_add_library(dimkit_gt
     knn_grid.cc
     outliers.cc
     pipeline.cc
+    quality.cc
     reproject.cc
     selection.cc
     tile_selection.cc

@@ -6,6 +6,14 @@
 
 namespace dimkit::gt {
 
+std::string ToString(DepthResample r) { return r == DepthResample::kNearest ? "nearest" : "depth-aware"; }
+
+DepthResample ParseDepthResample(const std::string& s) {
+  if (s == "nearest") return DepthResample::kNearest;
+  if (s == "depth-aware") return DepthResample::kDepthAware;
+  throw InputError(StrCat("--resample: expected nearest or depth-aware, got '", s, "'"));
+}
+
 void ReprojectOptions::Check() const {
   DIMKIT_REQUIRE(margin_px >= 0 && margin_px <= 100, "--margin: expected 0 to 100 pixels, got ", margin_px);
   DIMKIT_REQUIRE(outlier_neighbours >= 2 && outlier_neighbours <= 200,

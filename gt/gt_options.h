@@ -9,6 +9,14 @@
 
 namespace dimkit::gt {
 
+// How export-pairs resamples a GT depth map into the rectified geometry.
+enum class DepthResample {
+  kNearest,     // the native pixel nearest to the position
+  kDepthAware,  // bilinear where the 4 neighbours are valid and agree, else nearest
+};
+std::string ToString(DepthResample r);                   // "nearest" | "depth-aware"
+DepthResample ParseDepthResample(const std::string& s);
+
 struct ReprojectOptions {
   double margin_px = 16;            // keep points this far outside the image: border points
                                     // need whole neighbourhoods (K = 27 spans ~3 point spacings)

@@ -10,6 +10,7 @@
 #include <tbb/parallel_for.h>
 
 #include "core/error.h"
+#include "core/view_geometry.h"
 #include "core/rectification.h"
 
 namespace dimkit::gt {
@@ -67,12 +68,6 @@ DepthMap AlignedDisparity(const RectifiedPair& rect, int i, const PairView& view
 
 }  // namespace
 
-DepthResample ParseDepthResample(const std::string& s) {
-  if (s == "nearest") return DepthResample::kNearest;
-  if (s == "depth-aware") return DepthResample::kDepthAware;
-  throw InputError(StrCat("--resample: expected nearest or depth-aware, got '", s, "'"));
-}
-
 void PairExportOptions::Check() const {
   DIMKIT_REQUIRE(min_overlap >= 0 && min_overlap <= 1, "--min-overlap: expected in [0, 1], got ", min_overlap);
   DIMKIT_REQUIRE(min_base_to_height >= 0 && max_base_to_height > min_base_to_height, "--bh: expected 0 <= MIN < MAX, got ",
@@ -83,6 +78,8 @@ void PairExportOptions::Check() const {
   DIMKIT_REQUIRE(occlusion_px > 0, "--occlusion-px: expected > 0, got ", occlusion_px);
   DIMKIT_REQUIRE(tile >= 32, "--tile: expected >= 32 pixels, got ", tile);
   DIMKIT_REQUIRE(tile_overlap >= 0 && tile_overlap < tile, "--tile-overlap: expected in [0, tile), got ", tile_overlap);
+  DIMKIT_REQUIRE(min_valid >= 0 && min_valid <= 1, "--min-valid: expected in [0, 1], got ", min_valid);
+  DIMKIT_REQUIRE(layout == "default" || layout == "kitti", "--layout: expected default or kitti, got '", layout, "'");
 }
 
 float ResampleDepth(const DepthMap& depth, double x, double y, const PairExportOptions& options) {
@@ -143,20 +140,20 @@ std::vector<PairCandidate> ChoosePairs(const std::vector<PairView>& views, const
               ++seen;
           }
         c.overlap = known ? double(seen) / known : 0;
+        // B/H as match defines it, at the first image's centre and median GT depth.
         const double median = Median(depths);
-        c.base_to_height = median > 0 ? (a->center() - b->center()).norm() / median : 0;
-        if (!known) c.reason = StrCat("no GT depth in ", views[i].id);
-        else if (c.base_to_height < options.min_base_to_height || c.base_to_height > options.max_base_to_height)
-          c.reason = StrCat("B/H ", c.base_to_height, " outside [", options.min_base_to_height, ", ",
-                            options.max_base_to_height, "]");
-        else if (c.overlap < options.min_overlap)
-          c.reason = StrCat("overlap ", c.overlap, " below ", options.min_overlap);
+        c.base_to_height =
+            median > 0 ? BaseToHeight(*a, *b, (a->Width() - 1) / 2.0, (a->Height() - 1) / 2.0, median).value_or(0) : 0;
+        c.reason = known ? ViewRejection(c.overlap, c.base_to_height, options.min_overlap, options.min_base_to_height,
+                                         options.max_base_to_height)
+                         : StrCat("no GT depth in ", views[i].id);
       }
       out.push_back(c);
     }
+  // Ranked as match ranks its queries (core/view_geometry.h), qualified ones first.
   std::stable_sort(out.begin(), out.end(), [](const PairCandidate& x, const PairCandidate& y) {
     if (x.reason.empty() != y.reason.empty()) return x.reason.empty();
-    return x.overlap > y.overlap;
+    return ViewScore(x.overlap, x.base_to_height) > ViewScore(y.overlap, y.base_to_height);
   });
   int chosen = 0;
   for (PairCandidate& c : out) {
@@ -243,7 +240,7 @@ TrainingPair MakeTrainingPair(const PairView& first, const PairView& second, con
             {"rectified_rotation", mat(rect->Rotation())},
             {"occlusion", {{"0", "visible"}, {"1", "hidden by a closer surface in the right image"},
                            {"2", "outside the right image"}}},
-            {"resample", options.resample == DepthResample::kNearest ? "nearest" : "depth-aware"}};
+            {"resample", ToString(options.resample)}};
   return p;
 }
 

@@ -16,19 +16,14 @@
 
 #include "core/camera.h"
 #include "core/raster.h"
+#include "gt/gt_options.h"
 
 namespace dimkit::gt {
 
-enum class DepthResample {
-  kNearest,     // the native pixel nearest to the position
-  kDepthAware,  // bilinear where the 4 neighbours are valid and agree, else nearest
-};
-DepthResample ParseDepthResample(const std::string& s);  // "nearest" | "depth-aware"
-
 struct PairExportOptions {
   double min_overlap = 0.3;          // share of the first image's GT points seen by the second
-  double min_base_to_height = 0.05;  // baseline / median depth of the first image
-  double max_base_to_height = 0.6;
+  double min_base_to_height = 0.05;  // B/H window (core/view_geometry.h, as match): at the first
+  double max_base_to_height = 0.6;   // image's centre and median GT depth
   int max_pairs = 0;                 // best by overlap; 0 = every pair that qualifies
   double alpha = 1.0;                // stereoRectify's: 1 keeps every native pixel (the matcher's)
   DepthResample resample = DepthResample::kDepthAware;
@@ -38,6 +33,8 @@ struct PairExportOptions {
                                      // exceeds the left pixel's by more than this
   int tile = 1024;                   // tile side, pixels (smaller rectified images: one tile)
   int tile_overlap = 128;
+  double min_valid = 0.05;           // tiles with a smaller share of known disparity are skipped
+  std::string layout = "default";    // or "kitti": also uint16 PNG disparities x 256, PNG images
   void Check() const;
 };
 
@@ -56,7 +53,8 @@ struct PairCandidate {
   nlohmann::json ToJson(const std::vector<PairView>& views) const;
 };
 
-// Every unordered pair, chosen first (by overlap, best first), with a reason for the others:
+// Every unordered pair, chosen first (ranked by ViewScore, core/view_geometry.h, as match ranks
+// its queries), with a reason for the others:
 // not both pinhole (RPC epipolar grids are not built), different image sizes, B/H outside the
 // window, overlap below the limit, beyond max_pairs.
 std::vector<PairCandidate> ChoosePairs(const std::vector<PairView>& views, const PairExportOptions& options);

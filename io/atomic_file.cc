@@ -10,8 +10,10 @@
 #include <cctype>
 #include <filesystem>
 #include <fstream>
+#include <iomanip>
 #include <mutex>
 #include <sstream>
+#include <vector>
 
 #include "core/error.h"
 
@@ -103,6 +105,22 @@ std::string ReadTextFile(const std::string& path) {
   DIMKIT_REQUIRE(f.good(), path, ": cannot open (missing or unreadable)");
   std::ostringstream s;
   s << f.rdbuf();
+  return s.str();
+}
+
+std::string HashFile(const std::string& path) {
+  std::ifstream f(path, std::ios::binary);
+  uint64_t h = 1469598103934665603ull;  // FNV-1a 64
+  std::vector<char> buf(1 << 20);
+  while (f) {
+    f.read(buf.data(), static_cast<std::streamsize>(buf.size()));
+    for (std::streamsize i = 0; i < f.gcount(); ++i) {
+      h ^= static_cast<uint8_t>(buf[i]);
+      h *= 1099511628211ull;
+    }
+  }
+  std::ostringstream s;
+  s << "fnv1a64:" << std::hex << std::setw(16) << std::setfill('0') << h;
   return s.str();
 }
 

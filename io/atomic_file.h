@@ -37,6 +37,10 @@ void WriteTextFile(const std::string& path, const std::string& content);
 // Reads a whole file; InputError naming the path when it cannot be read.
 std::string ReadTextFile(const std::string& path);
 
+// A digest of the file's bytes, "fnv1a64:<16 hex digits>": enough to tell inputs apart in
+// sidecars (not a security hash).
+std::string HashFile(const std::string& path);
+
 // Installs SIGINT/SIGTERM handlers that delete registered temporary files, then re-raise.
 void InstallInterruptCleanup();
 

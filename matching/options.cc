@@ -12,6 +12,44 @@ Aggregation ParseAggregation(const std::string& s) {
   throw InputError(StrCat("--aggregation: expected 'mean' or 'best-k', got '", s, "'"));
 }
 
+std::string ToString(SimilarityKind k) {
+  return k == SimilarityKind::kNcc ? "ncc" : k == SimilarityKind::kCosine ? "cosine" : "mlp";
+}
+
+SimilarityKind ParseSimilarityKind(const std::string& s) {
+  if (s == "ncc") return SimilarityKind::kNcc;
+  if (s == "cosine") return SimilarityKind::kCosine;
+  if (s == "mlp") return SimilarityKind::kMlp;
+  throw InputError(StrCat("--similarity: expected ncc, cosine or mlp, got '", s, "'"));
+}
+
+std::string ToString(PriorKind p) {
+  return p == PriorKind::kNone ? "none" : p == PriorKind::kEpipolar ? "epipolar" : "homography";
+}
+
+PriorKind ParsePriorKind(const std::string& s) {
+  if (s == "none") return PriorKind::kNone;
+  if (s == "epipolar") return PriorKind::kEpipolar;
+  if (s == "homography") return PriorKind::kHomography;
+  throw InputError(StrCat("--prior: expected epipolar, homography or none, got '", s, "'"));
+}
+
+std::string ToString(Rotate r) { return r == Rotate::kAuto ? "auto" : r == Rotate::kNone ? "0" : "90"; }
+
+Rotate ParseRotate(const std::string& s) {
+  if (s == "auto") return Rotate::kAuto;
+  if (s == "0") return Rotate::kNone;
+  if (s == "90") return Rotate::kQuarter;
+  throw InputError(StrCat("--rotate: expected auto, 0 or 90, got '", s, "'"));
+}
+
+void SimilarityOptions::Check() const {
+  DIMKIT_REQUIRE(!Learned() || !model.empty(), "--similarity ", ToString(kind),
+                 " needs --model model.json (see docs/matching.md: converting the published MS-AFF)");
+  DIMKIT_REQUIRE(learned_from_scale >= 1 && (learned_from_scale & (learned_from_scale - 1)) == 0,
+                 "--learned-from-scale: expected a power of two (1, 2, 4, ...), got ", learned_from_scale);
+}
+
 void NccOptions::Check() const {
   DIMKIT_REQUIRE(radius >= 1 && radius <= 15, "--window: expected an odd size from 3 to 31, got ",
                  2 * radius + 1);

@@ -16,6 +16,32 @@ enum class Aggregation {
 std::string ToString(Aggregation a);
 Aggregation ParseAggregation(const std::string& s);  // "mean" | "best-k"
 
+// The similarity the sweep averages over the queries: NCC, or a learned network's (cosine of its
+// feature vectors, or its decision MLP).
+enum class SimilarityKind { kNcc, kCosine, kMlp };
+std::string ToString(SimilarityKind k);              // "ncc" | "cosine" | "mlp"
+SimilarityKind ParseSimilarityKind(const std::string& s);
+
+// The geometry a learned network sees each pair in (NCC always runs in the native geometry).
+enum class PriorKind { kNone, kEpipolar, kHomography };
+std::string ToString(PriorKind p);                   // "none" | "epipolar" | "homography"
+PriorKind ParsePriorKind(const std::string& s);
+
+// Turning a pair in its prior so that parallax runs along rows: by the parallax's direction, or
+// not at all, or by a quarter turn always.
+enum class Rotate { kAuto, kNone, kQuarter };
+std::string ToString(Rotate r);                      // "auto" | "0" | "90"
+Rotate ParseRotate(const std::string& s);
+
+struct SimilarityOptions {
+  SimilarityKind kind = SimilarityKind::kNcc;
+  std::string model;           // model.json of a learned similarity (kCosine, kMlp)
+  int learned_from_scale = 4;  // learned at the levels of scale 1/N and finer (a power of two);
+                               // coarser levels use NCC, which is as good there and much faster
+  bool Learned() const { return kind != SimilarityKind::kNcc; }
+  void Check() const;
+};
+
 struct NccOptions {
   int radius = 2;            // window (2 r + 1)^2: 5x5 by default (--window 5)
   double min_std = 0.5;      // grey-level std (DN, 8-bit scale) below which a window is flat

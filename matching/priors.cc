@@ -83,13 +83,6 @@ class EpipolarPrior : public PairPrior {
 
 }  // namespace
 
-Rotate ParseRotate(const std::string& s) {
-  if (s == "auto") return Rotate::kAuto;
-  if (s == "0") return Rotate::kNone;
-  if (s == "90") return Rotate::kQuarter;
-  throw InputError(StrCat("--rotate: expected auto, 0 or 90, got '", s, "'"));
-}
-
 bool ParallaxAlongColumns(const Camera& ref, const Camera& query, double value) {
   const double u = (ref.Width() - 1) / 2.0, v = (ref.Height() - 1) / 2.0;
   Eigen::Vector3d q, a, b;

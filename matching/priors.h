@@ -18,6 +18,7 @@
 #include "core/camera.h"
 #include "core/rectification.h"
 #include "core/raster.h"
+#include "matching/options.h"
 #include "matching/similarity.h"
 
 namespace dimkit::matching {
@@ -32,9 +33,6 @@ class PairPrior {
   virtual AlignMaps Maps(int s, bool reference, int w, int h) const = 0;
   virtual nlohmann::json ToJson() const = 0;
 };
-
-enum class Rotate { kAuto, kNone, kQuarter };
-Rotate ParseRotate(const std::string& s);  // "auto" | "0" | "90"
 
 // True when the parallax between the two views runs mostly along the reference's columns (the
 // line of sight of the query through the reference's centre, projected into the reference).

@@ -8,25 +8,10 @@
 #include <opencv2/features2d.hpp>
 
 #include "core/error.h"
+#include "core/view_geometry.h"
 #include "matching/sift.h"
 
 namespace dimkit::matching {
-namespace {
-
-// Direction of the line of sight through (u, v) of `cam` at `value`.
-bool LineOfSight(const Camera& cam, double u, double v, double value, Eigen::Vector3d* origin,
-                 Eigen::Vector3d* dir) {
-  const double step = std::max(1.0, std::fabs(value) * 0.01);
-  *origin = cam.Unproject(u, v, value);
-  const Eigen::Vector3d b = cam.Unproject(u, v, value + step);
-  *dir = b - *origin;
-  if (!origin->allFinite() || !dir->allFinite() || dir->norm() == 0) return false;
-  dir->normalize();
-  return true;
-}
-
-}  // namespace
-
 void ViewSelectionOptions::Check() const {
   DIMKIT_REQUIRE(count >= 1, "--num-views: expected >= 1, got ", count);
   DIMKIT_REQUIRE(min_base_to_height >= 0 && min_base_to_height < max_base_to_height,
@@ -55,13 +40,7 @@ ViewCandidate Describe(const Camera& ref, const Camera& query, double value) {
         ++inside;
     }
   c.overlap = inside / 256.0;
-  Eigen::Vector3d o, dr, p, dq, oq;
-  const double u = (ref.Width() - 1) / 2.0, v = (ref.Height() - 1) / 2.0;
-  if (LineOfSight(ref, u, v, value, &o, &dr) && query.Project(o, &p) &&
-      LineOfSight(query, p[0], p[1], p[2], &oq, &dq)) {
-    const double angle = std::acos(std::clamp(std::fabs(dr.dot(dq)), 0.0, 1.0));
-    c.base_to_height = 2 * std::tan(angle / 2);
-  }
+  c.base_to_height = BaseToHeight(ref, query, (ref.Width() - 1) / 2.0, (ref.Height() - 1) / 2.0, value).value_or(0);
   return c;
 }
 
@@ -72,16 +51,11 @@ std::vector<ViewCandidate> ChooseViews(const Camera& ref, const std::vector<cons
   for (size_t i = 0; i < others.size(); ++i) {
     ViewCandidate c = Describe(ref, *others[i], value);
     c.index = static_cast<int>(i);
-    if (c.overlap < options.min_overlap)
-      c.reason = StrCat("overlap ", c.overlap, " < ", options.min_overlap);
-    else if (c.base_to_height < options.min_base_to_height || c.base_to_height > options.max_base_to_height)
-      c.reason = StrCat("B/H ", c.base_to_height, " outside [", options.min_base_to_height, ", ",
-                        options.max_base_to_height, "]");
+    c.reason = ViewRejection(c.overlap, c.base_to_height, options.min_overlap, options.min_base_to_height,
+                             options.max_base_to_height);
     all.push_back(c);
   }
-  auto score = [](const ViewCandidate& c) {
-    return c.reason.empty() ? c.overlap / (1 + std::fabs(c.base_to_height - 0.3)) : -1.0;
-  };
+  auto score = [](const ViewCandidate& c) { return c.reason.empty() ? ViewScore(c.overlap, c.base_to_height) : -1.0; };
   std::stable_sort(all.begin(), all.end(),
                    [&](const ViewCandidate& a, const ViewCandidate& b) { return score(a) > score(b); });
   int chosen = 0;

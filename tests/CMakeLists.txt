@@ -11,6 +11,7 @@ dimkit_add_test(io_scene_io_test SRCS io/scene_io_test.cc DEPS dimkit_io)
 dimkit_add_test(io_cloud_io_test SRCS io/cloud_io_test.cc DEPS dimkit_io)
 dimkit_add_test(io_colmap_test SRCS io/colmap_test.cc DEPS dimkit_io)
 dimkit_add_test(io_micmac_test SRCS io/micmac_test.cc DEPS dimkit_io)
+dimkit_add_test(apps_cli_docs_test SRCS apps/cli_docs_test.cc DEPS dimkit_apps)
 dimkit_add_test(apps_info_command_test SRCS apps/info_command_test.cc DEPS dimkit_apps)
 dimkit_add_test(apps_convert_command_test SRCS apps/convert_command_test.cc DEPS dimkit_apps)
 dimkit_add_test(apps_import_command_test SRCS apps/import_command_test.cc DEPS dimkit_apps)
@@ -20,6 +21,7 @@ dimkit_add_test(apps_synth_command_test SRCS apps/synth_command_test.cc DEPS dim
 dimkit_add_test(sim_geometry_test SRCS sim/geometry_test.cc DEPS dimkit_sim)
 dimkit_add_test(sim_synthetic_scene_test SRCS sim/synthetic_scene_test.cc DEPS dimkit_sim dimkit_io)
 dimkit_add_test(eval_metrics_test SRCS eval/metrics_test.cc DEPS dimkit_eval)
+dimkit_add_test(eval_orderings_test SRCS eval/orderings_test.cc DEPS dimkit_eval)
 dimkit_add_test(eval_masks_test SRCS eval/masks_test.cc DEPS dimkit_eval)
 dimkit_add_test(apps_eval_command_test SRCS apps/eval_command_test.cc DEPS dimkit_apps)
 dimkit_add_test(gt_knn_grid_test SRCS gt/knn_grid_test.cc DEPS dimkit_gt)
@@ -45,6 +47,7 @@ dimkit_add_test(apps_demo_command_test SRCS apps/demo_command_test.cc DEPS dimki
 dimkit_add_test(matching_consistency_test SRCS matching/consistency_test.cc DEPS dimkit_matching dimkit_sim)
 dimkit_add_test(matching_fusion_test SRCS matching/fusion_test.cc DEPS dimkit_matching dimkit_sim)
 dimkit_add_test(matching_learned_test SRCS matching/learned_test.cc DEPS dimkit_matching dimkit_io)
+dimkit_add_test(matching_plan_test SRCS matching/plan_test.cc DEPS dimkit_matching dimkit_sim)
 dimkit_add_test(matching_priors_test SRCS matching/priors_test.cc DEPS dimkit_matching dimkit_sim)
 
 # tools/train (Python, Debian's /usr/bin/python3) against real export-pairs output.

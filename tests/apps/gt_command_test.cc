@@ -3,7 +3,7 @@
 
 #include <gtest/gtest.h>
 
-#include "apps/gt_report.h"
+#include "apps/gt_command.h"
 #include "io/raster_io.h"
 #include "io/scene_io.h"
 #include "tests/apps/cli_runner.h"
@@ -30,14 +30,14 @@ struct QualityBounds {
 
 // `dimkit gt --report` (true cameras) into `out_dir`, every view checked against `b`.
 void ExpectQuality(const std::string& truth_scene, const std::string& out_dir, const QualityBounds& b) {
-  apps::GtRunArgs a;
+  apps::GtArgs a;
   a.scene = truth_scene;
   a.out = out_dir;
   a.report = true;
   std::ostringstream out;
-  const apps::GtRunSummary s = apps::RunGt(a, out, out);
-  ASSERT_EQ(s.quality.size(), 5u);
-  for (const auto& [id, q] : s.quality) {
+  const apps::GtQualityList quality = apps::MakeGt(a, out, out);
+  ASSERT_EQ(quality.size(), 5u);
+  for (const auto& [id, q] : quality) {
     SCOPED_TRACE(id);
     EXPECT_GE(q.HiddenRemovedPct(), b.hidden_removed);
     EXPECT_GE(q.VisibleKeptPct(), b.visible_kept);

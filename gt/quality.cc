@@ -1,23 +1,22 @@
-#include "apps/gt_report.h"
+#include "gt/quality.h"
 
 #include <algorithm>
 #include <cmath>
-#include <filesystem>
 #include <sstream>
 
 #include "core/error.h"
-#include "io/raster_io.h"
-#include "io/scene_io.h"
+#include "core/statistics.h"
+#include "gt/densify.h"
+#include "gt/selection.h"
 
-namespace dimkit::apps {
-namespace fs = std::filesystem;
+namespace dimkit::gt {
 using nlohmann::json;
 
 namespace {
 
 DenseFigures Dense(const DepthMap& gt, const DepthMap& truth, const Mask& seen) {
   DenseFigures f;
-  std::vector<double> e;
+  std::vector<float> e;
   int64_t seen_n = 0, seen_valid = 0, valid = 0, over = 0;
   for (size_t i = 0; i < gt.Size(); ++i) {
     const float g = gt.Data()[i], t = truth.Data()[i];
@@ -35,38 +34,20 @@ DenseFigures Dense(const DepthMap& gt, const DepthMap& truth, const Mask& seen) 
   f.valid = valid;
   f.over_half_m_pct = valid ? 100.0 * over / valid : 0;
   f.coverage_pct = seen_n ? 100.0 * seen_valid / seen_n : 0;
-  if (!e.empty()) {
-    auto med = [](std::vector<double> v) {
-      std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
-      return v[v.size() / 2];
-    };
-    const double m = med(e);
-    for (double& x : e) x = std::abs(x - m);
-    f.nmad_m = 1.4826 * med(e);
-  }
+  if (!e.empty()) f.nmad_m = Nmad(std::move(e));
   return f;
 }
 
 }  // namespace
 
-std::string FindTruth(const std::string& scene, const std::string& explicit_dir) {
-  if (!explicit_dir.empty()) return explicit_dir;
-  const fs::path dir = fs::absolute(scene).parent_path();
-  if (fs::exists(dir / "truth" / "depth")) return (dir / "truth").string();
-  if (dir.filename() == "truth" && fs::exists(dir / "depth")) return dir.string();
-  return "";
-}
-
-GtQuality EvaluateGtAgainstTruth(const gt::ImageGt& g, const Camera& camera, const std::string& truth,
-                                 const std::string& id, const std::string& crs, const gt::GtOptions& o) {
+GtQuality EvaluateGtAgainstTruth(const ImageGt& g, const Camera& camera, const ImageTruth& truth,
+                                 const GtOptions& o) {
   GtQuality q;
-  const fs::path t(truth);
-  const auto true_cam = io::ReadCamera((t / "cameras" / (id + ".json")).string(), crs);
-  const DepthMap depth = io::ReadFloatRaster((t / "depth" / (id + ".tif")).string());
-  const Mask seen = io::ReadMask((t / "masks" / (id + "_lidar_seen.png")).string());
-  DIMKIT_REQUIRE(SameSize(depth, seen) && depth.Width() == camera.Width() && depth.Height() == camera.Height(),
-                 truth, ": truth rasters of ", id, " do not match the camera size");
-  if (const auto* p = dynamic_cast<const PinholeCamera*>(true_cam.get())) {
+  const Camera* true_cam = truth.camera;
+  const DepthMap& depth = *truth.depth;
+  const Mask& seen = *truth.lidar_seen;
+  DIMKIT_CHECK(SameSize(depth, seen) && depth.Width() == camera.Width() && depth.Height() == camera.Height());
+  if (const auto* p = dynamic_cast<const PinholeCamera*>(true_cam)) {
     // Nadir = looking within 10 degrees of straight down.
     q.oblique = p->ViewDirection().z() > -std::cos(10 * M_PI / 180);
   }
@@ -106,15 +87,15 @@ GtQuality EvaluateGtAgainstTruth(const gt::ImageGt& g, const Camera& camera, con
   q.dense = Dense(g.dense.value, depth, seen);
   // The naive peer: nearest point per pixel, no visibility filter, no front-surface test.
   const std::vector<uint8_t> all(n, 1);
-  gt::SelectionOptions zo = o.selection;
+  SelectionOptions zo = o.selection;
   zo.window_radius_px = 0;
   // Same margin as the GT, so both are densified up to the image border.
-  const gt::SparseDepth zb = gt::SelectClosest(g.points, all, camera.Width(), camera.Height(), g.pixel_angle, zo,
+  const SparseDepth zb = SelectClosest(g.points, all, camera.Width(), camera.Height(), g.pixel_angle, zo,
                                                g.sparse.margin);
   for (int v = 0; v < zb.ImageHeight(); ++v)
     for (int u = 0; u < zb.ImageWidth(); ++u)
       if (const int32_t i = zb.IndexAt(u, v); i >= 0) { ++q.zbuffer_selected; q.zbuffer_hidden += kind[i] == 1; }
-  q.zbuffer_dense = Dense(gt::Densify(g.points, zb, g.pixel_angle, camera.ValueIsHeight(), o.densify).value, depth, seen);
+  q.zbuffer_dense = Dense(Densify(g.points, zb, g.pixel_angle, camera.ValueIsHeight(), o.densify).value, depth, seen);
   return q;
 }
 
@@ -159,4 +140,4 @@ std::string QualityReportMarkdown(const std::vector<std::pair<std::string, GtQua
   return s.str();
 }
 
-}  // namespace dimkit::apps
+}  // namespace dimkit::gt

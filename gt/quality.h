@@ -1,7 +1,10 @@
-// `dimkit gt` as a library call, and its comparison against exact truth (synthetic scenes).
+// The quality of a GT depth map against the exact truth of a synthetic scene (`dimkit gt
+// --report`): how many hidden Lidar points the visibility filter removed and visible ones it kept
+// (through the true camera), the dense GT's NMAD and coverage, and the same figures for a naive
+// z-buffer (nearest point per pixel, no visibility filter) as the peer.
 #pragma once
 
-#include <ostream>
+#include <cstdint>
 #include <string>
 #include <utility>
 #include <vector>
@@ -9,25 +12,20 @@
 #include <nlohmann/json.hpp>
 
 #include "core/camera.h"
+#include "core/raster.h"
 #include "gt/gt_options.h"
 #include "gt/pipeline.h"
 
-namespace dimkit::apps {
+namespace dimkit::gt {
 
-struct GtRunArgs {
-  std::string scene, out, images, truth;
-  bool report = false;
-  bool all_tiles = false;  // read every Lidar file for every image (no selection by bounds)
-  gt::GtOptions options;
-};
-
-// Figures of one image's GT against the truth of a synthetic scene.
+// Figures of one image's dense GT against the truth.
 struct DenseFigures {
-  double nmad_m = 0;            // NMAD of (GT - truth) over Lidar-seen pixels
+  double nmad_m = 0;            // NMAD (core/statistics.h) of (GT - truth) over Lidar-seen pixels
   double over_half_m_pct = 0;   // % of valid GT pixels with |GT - truth| > 0.5 m
   double coverage_pct = 0;      // % of Lidar-seen pixels with a valid GT
   int64_t valid = 0;
 };
+
 struct GtQuality {
   // Points that project into the image: hidden = > 0.2 m behind the true surface, visible =
   // within 0.1 m of it (through the true camera).
@@ -43,24 +41,19 @@ struct GtQuality {
   nlohmann::json ToJson() const;
 };
 
-struct GtRunSummary {
-  std::vector<std::pair<std::string, GtQuality>> quality;  // with --report
+// The exact truth of one image: its true camera, depth (or height) map and the mask of pixels
+// whose surface the Lidar sampled, all of `camera`'s size.
+struct ImageTruth {
+  const Camera* camera = nullptr;
+  const DepthMap* depth = nullptr;
+  const Mask* lidar_seen = nullptr;
 };
 
-// Results and progress lines to `out`, warnings (e.g. an image no Lidar point reaches) to `err`.
-GtRunSummary RunGt(const GtRunArgs& args, std::ostream& out, std::ostream& err);
-
-// The truth folder of a scene: `explicit_dir` if given, else <manifest dir>/truth, else the
-// manifest's own folder when it is called "truth" (truth/scene.json). "" when none.
-std::string FindTruth(const std::string& scene, const std::string& explicit_dir);
-
-GtQuality EvaluateGtAgainstTruth(const gt::ImageGt& g, const Camera& camera,
-                                 const std::string& truth_dir, const std::string& id,
-                                 const std::string& crs, const gt::GtOptions& options);
+// `g` made with `camera` (the possibly perturbed one) and `options`, against the truth.
+GtQuality EvaluateGtAgainstTruth(const ImageGt& g, const Camera& camera, const ImageTruth& truth,
+                                 const GtOptions& options);
 
 nlohmann::json QualityReportJson(const std::vector<std::pair<std::string, GtQuality>>& q);
 std::string QualityReportMarkdown(const std::vector<std::pair<std::string, GtQuality>>& q);
 
-std::string HashFile(const std::string& path);
-
-}  // namespace dimkit::apps
+}  // namespace dimkit::gt

@@ -1,0 +1,44 @@
+// dimkit eval --pred P --gt G --gsd M [--mask [NAME=]PATH]... [--json OUT.json] ...: the flags.
+#include <CLI/CLI.hpp>
+
+#include "apps/args.h"
+#include "apps/flag_util.h"
+
+namespace dimkit::apps {
+
+void AddEvalFlags(CLI::App* sub, EvalArgs* a) {
+  eval::EvalOptions& o = a->options;
+  sub->add_option("--pred", a->pred, "predicted depth / height / disparity raster")->required();
+  sub->add_option("--gt", a->gt, "ground-truth raster, same units")->required();
+  sub->add_option("--gsd", o.gsd, "ground sampling distance (units of the rasters: m, or px)")->required();
+  sub->add_option("--mask", a->masks,
+                  "evaluation mask, [NAME=]PATH; repeatable: 'metrics' is for the first, "
+                  "'by_mask' holds all");
+  sub->add_option("--json", a->json_out, "write the metrics of docs/metrics.md as JSON");
+  sub->add_option("--threshold", o.threshold, "inlier threshold t")->capture_default_str();
+  sub->add_option("--multipliers", o.multipliers, "x of D_x*GSD, comma separated")->delimiter(',')->capture_default_str();
+  sub->add_option("--gt-scale", o.gt_scale, "divide stored GT values by S (Middlebury PNG: 4, 8, 16)")->capture_default_str();
+  sub->add_option("--pred-scale", o.pred_scale, "divide stored predicted values by S")->capture_default_str();
+  sub->add_flag("--zero-invalid", o.zero_invalid, "0 means no data (PNG / integer inputs)");
+  sub->add_option("--mask-min", o.mask_min, "a mask pixel is used where its value >= V (Middlebury: 255)")->capture_default_str();
+  sub->add_option("--label", a->label, "name of this run in reports (default: the prediction's file name)");
+  sub->add_option("--tag", a->tags, "KEY=VALUE attached to the run (method, views, prior...); repeatable");
+  sub->add_flag("--auto-masks", a->auto_masks,
+                "also report a depth-discontinuity band from the GT, and textureless areas of --image");
+  sub->add_option("--image", a->image, "reference image (for the textureless mask)");
+  eval::AutoMaskOptions& m = a->auto_mask;
+  sub->add_option("--disc-threshold", m.disc_threshold, "GT jump that makes a discontinuity (0 = 5 x gsd)")->capture_default_str();
+  sub->add_option("--disc-radius", m.disc_radius, "dilation of the discontinuity band, pixels")->capture_default_str();
+  sub->add_option("--textureless-std", m.textureless_std, "grey-level std below which a 9x9 window is textureless")->capture_default_str();
+  sub->add_option("--error-map", a->error_map, "PNG of the signed error (diverging colours, NaN grey)");
+  sub->add_option("--error-range", a->error_range, "error that saturates the colours (default: --threshold)");
+  sub->add_option("--hillshade", a->hillshade, "PNG hillshade of the prediction");
+  sub->add_option("--histogram", a->histogram_csv, "CSV of the |e| histogram (bins of gsd/4) and cumulative curve");
+  sub->footer(
+      "Examples:\n"
+      "  dimkit eval --pred depth.tif --gt truth/depth/v00.tif --gsd 0.08 --json run.json\n"
+      "  dimkit eval --pred alg.png --gt groundtruth.png --gsd 1 --threshold 1000 --gt-scale 16 \\\n"
+      "      --pred-scale 16 --zero-invalid --mask-min 255 --mask nonocc=nonocc.png --mask all=all.png");
+}
+
+}  // namespace dimkit::apps

@@ -1,0 +1,49 @@
+// dimkit import colmap MODEL_DIR | micmac ORI_DIR --images DIR --out SCENE.json [...]: the flags.
+#include <CLI/CLI.hpp>
+
+#include "apps/args.h"
+
+namespace dimkit::apps {
+namespace {
+
+void AddCommon(CLI::App* s, ImportArgs* a) {
+  s->add_option("--images", a->images, "folder holding the images (names as the orientations give them)")->required();
+  s->add_option("--out", a->out, "scene manifest to write; cameras go to cameras/ beside it")->required();
+  s->add_option("--transform", a->transform,
+                "4x4 similarity [sR t; 0 0 0 1] to the Lidar's CRS: 16 numbers (row-major) or a file of them");
+  s->add_option("--crs", a->crs, "CRS of the target frame, written to the manifest (e.g. EPSG:2154)");
+  s->add_option("--lidar", a->lidar, "Lidar file(s) of the block, listed in the manifest");
+  s->add_option("--name", a->name, "scene name (default: the model folder's name)");
+}
+
+}  // namespace
+
+void AddImportFlags(CLI::App* sub, ImportArgs* a) {
+  sub->require_subcommand(1);
+  CLI::App* colmap = sub->add_subcommand("colmap", "a COLMAP sparse model (text or binary)");
+  colmap->preparse_callback([a](size_t) { a->tool = "colmap"; });
+  colmap->add_option("MODEL_DIR", a->source, "folder with cameras, images, points3D (.txt or .bin)")->required();
+  AddCommon(colmap, a);
+  colmap->add_flag("--tie-points", a->tie_points,
+                   "also write the 3-D points as tie_points.csv + tie_observations.csv (GCP CSV forms)");
+  colmap->footer(
+      "Camera models SIMPLE_PINHOLE, PINHOLE, SIMPLE_RADIAL, RADIAL, OPENCV (and FULL_OPENCV without\n"
+      "k4-k6); others are refused by name. COLMAP's pixel centres sit at +0.5 px from dimkit's.\n"
+      "Example:\n"
+      "  dimkit import colmap sparse/0 --images images --out block/scene.json \\\n"
+      "      --transform colmap_to_l93.txt --crs EPSG:2154 --lidar lidar/*.laz");
+  CLI::App* micmac = sub->add_subcommand("micmac", "a MicMac orientation folder (Ori-NAME)");
+  micmac->preparse_callback([a](size_t) { a->tool = "micmac"; });
+  micmac->add_option("ORI_DIR", a->source, "the Ori-NAME folder with Orientation-*.xml")->required();
+  AddCommon(micmac, a);
+  micmac->add_option("--max-fit-residual", a->max_fit_residual,
+                     "largest distance (px) allowed between MicMac's distortion and the fitted OpenCV model")
+      ->capture_default_str();
+  micmac->footer(
+      "Radial (ModRad) and Fraser (ModPhgrStd) distortions centred on the principal point convert\n"
+      "exactly; others are fitted over the image and refused above --max-fit-residual.\n"
+      "Example:\n"
+      "  dimkit import micmac Ori-Ground --images . --out block/scene.json --crs EPSG:2154");
+}
+
+}  // namespace dimkit::apps
