@@ -7,7 +7,7 @@ dimkit_add_library(dimkit_io
     micmac.cc
     las.cc
     laz.cc
-    pcl_cloud_io.cc
+    pcl_module.cc
     raster_io.cc
     scene_io.cc
   PUBLIC_DEPS
@@ -15,5 +15,20 @@ dimkit_add_library(dimkit_io
     nlohmann_json::nlohmann_json
   PRIVATE_DEPS
     GDAL::GDAL
-    dimkit_pcl
+    TBB::tbb
+    ${CMAKE_DL_LIBS}
 )
+# Where the build puts the modules (beside the dimkit binary), for binaries that run from the
+# build tree (tests, benchmarks).
+target_compile_definitions(dimkit_io PRIVATE DIMKIT_MODULE_DIR="${PROJECT_BINARY_DIR}/apps")
+
+# PLY / PCD through PCL, whose io library pulls VTK: a module loaded on first use
+# (io/pcl_module.h), so that no other command pays for loading it.
+add_library(dimkit_pcl_io MODULE pcl_cloud_io.cc)
+dimkit_target_defaults(dimkit_pcl_io)
+target_link_libraries(dimkit_pcl_io PRIVATE dimkit_core dimkit_pcl)
+target_link_options(dimkit_pcl_io PRIVATE "-Wl,--version-script=${CMAKE_CURRENT_SOURCE_DIR}/pcl_module_exports.map")
+set_target_properties(dimkit_pcl_io PROPERTIES PREFIX "lib" OUTPUT_NAME dimkit_pcl
+  LIBRARY_OUTPUT_DIRECTORY "${PROJECT_BINARY_DIR}/apps"
+  LINK_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/pcl_module_exports.map")
+add_dependencies(dimkit_io dimkit_pcl_io)

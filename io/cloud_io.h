@@ -43,7 +43,7 @@ PointCloud ReadPointCloud(const std::string& path);
 // or ASCII XYZ with millimetre precision.
 void WritePointCloud(const std::string& path, const PointCloud& cloud);
 
-// PCL-backed parts, in their own translation unit (PCL headers are slow to compile).
+// PLY and PCD through PCL, in the module io/pcl_module.h loads on first use.
 PointCloud ReadPclCloud(const std::string& path, CloudFormat format);
 void WritePclCloud(const std::string& path, const PointCloud& cloud, CloudFormat format);
 

@@ -7,6 +7,8 @@
 #include <limits>
 #include <thread>
 
+#include <tbb/global_control.h>
+
 #include "core/error.h"
 #include "core/progress.h"
 #include "io/atomic_file.h"
@@ -128,7 +130,11 @@ LasHeader ParseLasHeader(const uint8_t* d, size_t available, uint64_t file_size,
 }
 
 LasReader::LasReader(const std::string& path, int threads) : path_(path) {
-  threads_ = threads > 0 ? threads : int(std::max(1u, std::min(8u, std::thread::hardware_concurrency())));
+  // Decoder threads follow --threads (TBB's global limit, every core by default), at most 8:
+  // beyond that the file's read, not the decoding, sets the pace.
+  threads_ = threads > 0 ? threads
+                         : int(std::clamp<size_t>(
+                               tbb::global_control::active_value(tbb::global_control::max_allowed_parallelism), 1, 8));
   std::error_code ec;
   const auto size = std::filesystem::file_size(path, ec);
   DIMKIT_REQUIRE(!ec, path, ": cannot open (", ec.message(), ")");

@@ -65,7 +65,7 @@ std::vector<LasVlr> ReadLasVlrs(const std::string& path, const LasHeader& h);
 
 class LasReader : public PointStream {
  public:
-  // LAZ chunks are decoded `threads` at a time (0: one per core, at most 8).
+  // LAZ chunks are decoded `threads` at a time (0: as many as --threads allows, at most 8).
   explicit LasReader(const std::string& path, int threads = 0);
   ~LasReader() override;
   LasReader(const LasReader&) = delete;

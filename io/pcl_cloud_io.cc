@@ -1,5 +1,6 @@
-// PLY and PCD through PCL's generic PCLPointCloud2, which keeps each field's stored type: PCL's
-// typed clouds (PointXYZ) are float and would lose centimetres at projected coordinates.
+// libdimkit_pcl.so (io/pcl_module.h): PLY and PCD through PCL's generic PCLPointCloud2, which
+// keeps each field's stored type: PCL's typed clouds (PointXYZ) are float and would lose
+// centimetres at projected coordinates.
 #include <cstring>
 
 #include <pcl/PCLPointCloud2.h>
@@ -8,8 +9,8 @@
 #include <pcl/io/ply_io.h>
 
 #include "core/error.h"
-#include "io/atomic_file.h"
 #include "io/cloud_io.h"
+#include "io/pcl_module.h"
 
 namespace dimkit::io {
 namespace {
@@ -34,9 +35,7 @@ const pcl::PCLPointField* FindField(const pcl::PCLPointCloud2& c, const std::str
   return nullptr;
 }
 
-}  // namespace
-
-PointCloud ReadPclCloud(const std::string& path, CloudFormat format) {
+PointCloud ReadWithPcl(const std::string& path, CloudFormat format) {
   pcl::console::setVerbosityLevel(pcl::console::L_ALWAYS);
   pcl::PCLPointCloud2 blob;
   Eigen::Vector4f origin;
@@ -73,7 +72,7 @@ PointCloud ReadPclCloud(const std::string& path, CloudFormat format) {
   return cloud;
 }
 
-void WritePclCloud(const std::string& path, const PointCloud& cloud, CloudFormat format) {
+void WriteWithPcl(const std::string& path, const PointCloud& cloud, CloudFormat format) {
   pcl::PCLPointCloud2 blob;
   blob.height = 1;
   blob.width = static_cast<uint32_t>(cloud.Size());
@@ -94,17 +93,46 @@ void WritePclCloud(const std::string& path, const PointCloud& cloud, CloudFormat
     const double xyz[3] = {cloud.x[i], cloud.y[i], cloud.z[i]};
     std::memcpy(blob.data.data() + i * 24, xyz, 24);
   }
-  AtomicOutput out(path);
   int status;
   if (format == CloudFormat::kPly) {
     pcl::PLYWriter writer;
-    status = writer.writeBinary(out.TempPath(), blob);
+    status = writer.writeBinary(path, blob);
   } else {
     pcl::PCDWriter writer;
-    status = writer.writeBinary(out.TempPath(), blob);
+    status = writer.writeBinary(path, blob);
   }
   if (status < 0) throw Error(StrCat(path, ": PCL could not write the file"));
-  out.Commit();
 }
 
+// Exceptions stay on this side: an exit-style code and the message.
+template <typename F>
+int Guard(F&& f, std::string* error) {
+  try {
+    f();
+    return 0;
+  } catch (const InputError& e) {
+    *error = e.what();
+    return 2;
+  } catch (const std::exception& e) {
+    *error = e.what();
+    return 1;
+  }
+}
+
+CloudFormat FormatOf(int format) { return format == 0 ? CloudFormat::kPly : CloudFormat::kPcd; }
+
+int Read(const char* path, int format, PointCloud* cloud, std::string* error) {
+  return Guard([&] { *cloud = ReadWithPcl(path, FormatOf(format)); }, error);
+}
+
+int Write(const char* path, const PointCloud* cloud, int format, std::string* error) {
+  return Guard([&] { WriteWithPcl(path, *cloud, FormatOf(format)); }, error);
+}
+
+}  // namespace
 }  // namespace dimkit::io
+
+extern "C" __attribute__((visibility("default"))) const dimkit::io::PclModuleApi* dimkit_pcl_module() {
+  static const dimkit::io::PclModuleApi api = {&dimkit::io::Read, &dimkit::io::Write};
+  return &api;
+}
