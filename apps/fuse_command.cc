@@ -22,9 +22,8 @@ void RunFuse(const FuseArgs& a, std::ostream& out, std::ostream& err) {
   a.options.Check();
   a.fuse.Check();
   CheckRasterOutput(a.out);
-  double feature_seconds = 0;
   json model_json;
-  std::optional<matching::LearnedSetup> learned = LoadSimilarity(a.similarity, a.options.ncc, &feature_seconds, &model_json);
+  std::optional<matching::LearnedSetup> learned = LoadSimilarity(a.similarity, a.options.ncc, &model_json);
   const SceneFiles files(a.scene);
   const Scene& scene = files.scene();
   const matching::MatchPlan plan = matching::PlanMatch(scene, files.cameras(), a.ref, a.plan,
@@ -35,6 +34,9 @@ void RunFuse(const FuseArgs& a, std::ostream& out, std::ostream& err) {
   for (size_t k = 0; k < plan.queries.size(); ++k)
     DIMKIT_REQUIRE(!plan.query_cameras[k]->ValueIsHeight(), "fuse: query '", plan.query_ids[k],
                    "' is an RPC image; late fusion rectifies pinhole pairs only");
+  // One factory for every pair: its caches know images by what they are (the pair's name).
+  std::shared_ptr<const matching::LearnedStats> learned_stats;
+  const matching::SimilarityFactory factory = MakeFactory(learned, &learned_stats);
   const RasterF ref_img = io::ReadGreyAs8Bit(scene.images[size_t(plan.ref)].image_path);
   std::vector<DepthMap> maps;
   json pairs = json::array();
@@ -44,8 +46,6 @@ void RunFuse(const FuseArgs& a, std::ostream& out, std::ostream& err) {
     const RasterF q = io::ReadGreyAs8Bit(scene.images[size_t(plan.queries[k])].image_path);
     const auto tp = std::chrono::steady_clock::now();
     matching::PairDepthInfo info;
-    // A fresh factory per pair: its caches know images by address.
-    const matching::SimilarityFactory factory = learned ? matching::MakeLearnedFactory(*learned) : nullptr;
     maps.push_back(matching::PairwiseDepth({&ref_img, &ref_cam}, {&q, plan.query_cameras[k]}, plan.range.min,
                                            plan.range.max, a.options, factory, pair, &info));
     const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - tp).count();
@@ -73,7 +73,7 @@ void RunFuse(const FuseArgs& a, std::ostream& out, std::ostream& err) {
   json j = {{"dimkit", "fuse"}, {"version", Version()}, {"scene", fs::absolute(a.scene).string()},
             {"reference", a.ref}, {"value", "depth"}, {"output", fs::absolute(a.out).string()},
             {"similarity", matching::ToString(a.similarity.kind)}, {"model", model_json},
-            {"feature_seconds", feature_seconds}, {"queries", plan.query_ids},
+            {"feature_seconds", learned_stats->feature_seconds}, {"queries", plan.query_ids},
             {"view_candidates", plan.view_candidates},
             {"range", {{"min", plan.range.min}, {"max", plan.range.max}, {"source", plan.range.source}}},
             {"fusion", {{"tolerance", a.fuse.tolerance}, {"min_agree", a.fuse.min_agree}, {"fused", st.fused},

@@ -41,9 +41,8 @@ std::vector<std::string> ConsistencyFiles(const std::string& dir, const matching
 void RunMatch(const MatchArgs& a, std::ostream& out, std::ostream& err) {
   const auto t_start = std::chrono::steady_clock::now();
   a.options.Check();
-  double feature_seconds = 0;
   json model_json;
-  std::optional<matching::LearnedSetup> learned = LoadSimilarity(a.similarity, a.options.ncc, &feature_seconds, &model_json);
+  std::optional<matching::LearnedSetup> learned = LoadSimilarity(a.similarity, a.options.ncc, &model_json);
   CheckRasterOutput(a.out);
 
   const SceneFiles files(a.scene);
@@ -54,7 +53,8 @@ void RunMatch(const MatchArgs& a, std::ostream& out, std::ostream& err) {
   const std::vector<std::string> consistency_files =
       a.consistency_dir.empty() ? std::vector<std::string>{} : ConsistencyFiles(a.consistency_dir, plan);
   if (learned) learned->priors = plan.priors;
-  const matching::SimilarityFactory factory = learned ? matching::MakeLearnedFactory(*learned) : nullptr;
+  std::shared_ptr<const matching::LearnedStats> learned_stats;
+  const matching::SimilarityFactory factory = MakeFactory(learned, &learned_stats);
   a.memory.Check(plan.EstimateBytes(a.options), StrCat("matching ", a.ref, " with ", plan.queries.size(), " queries"));
 
   // The work.
@@ -82,7 +82,7 @@ void RunMatch(const MatchArgs& a, std::ostream& out, std::ostream& err) {
   j.update(r.ToJson());
   j.update({{"dimkit", "match"}, {"version", Version()}, {"scene", fs::absolute(a.scene).string()},
             {"output", fs::absolute(a.out).string()}, {"similarity", matching::ToString(a.similarity.kind)},
-            {"model", model_json}, {"feature_seconds", feature_seconds},
+            {"model", model_json}, {"feature_seconds", learned_stats->feature_seconds},
             {"aggregation", matching::ToString(a.options.sweep.aggregation)}, {"options", a.options.ToJson()},
             {"view_selection", {{"num_views", a.plan.selection.count},
                                 {"bh", {a.plan.selection.min_base_to_height, a.plan.selection.max_base_to_height}},

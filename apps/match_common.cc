@@ -32,8 +32,7 @@ std::unique_ptr<PointStream> SceneFiles::Lidar() const {
 }
 
 std::optional<matching::LearnedSetup> LoadSimilarity(const matching::SimilarityOptions& o,
-                                                     const matching::NccOptions& ncc, double* feature_seconds,
-                                                     json* model_json) {
+                                                     const matching::NccOptions& ncc, json* model_json) {
   o.Check();
   *model_json = nullptr;
   if (!o.Learned()) return std::nullopt;
@@ -59,12 +58,21 @@ std::optional<matching::LearnedSetup> LoadSimilarity(const matching::SimilarityO
   setup.learned_from_scale = o.learned_from_scale;
   setup.ncc = ncc;
   setup.progress = Progress::DefaultEnabled();
-  setup.seconds = feature_seconds;
   *model_json = {{"model", fs::absolute(model).string()}, {"name", spec.name},
                  {"features", features}, {"mlp", mlp_path}, {"feature_dim", spec.feature_dim},
                  {"tile", spec.tile}, {"overlap", spec.overlap},
                  {"learned_from_level", o.learned_from_scale}};
+  setup.Check();
   return setup;
+}
+
+matching::SimilarityFactory MakeFactory(const std::optional<matching::LearnedSetup>& learned,
+                                        std::shared_ptr<const matching::LearnedStats>* stats) {
+  *stats = std::make_shared<const matching::LearnedStats>();
+  if (!learned) return nullptr;
+  matching::LearnedFactory f = matching::MakeLearnedFactory(*learned);
+  *stats = f.stats;
+  return f.factory;
 }
 
 matching::LevelCallback LevelPrinter(std::ostream* err, const std::string& command) {

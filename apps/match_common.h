@@ -38,8 +38,12 @@ class SceneFiles : public matching::SceneData {
 // The learned similarity of `options` (nullopt for NCC), its model checked against its
 // model.json before any work; *model_json receives what the sidecar records (null for NCC).
 std::optional<matching::LearnedSetup> LoadSimilarity(const matching::SimilarityOptions& options,
-                                                     const matching::NccOptions& ncc, double* feature_seconds,
-                                                     nlohmann::json* model_json);
+                                                     const matching::NccOptions& ncc, nlohmann::json* model_json);
+
+// The similarity factory of a run: the learned one when `learned` is set (its statistics in
+// *stats), else nullptr (the matcher's NCC).
+matching::SimilarityFactory MakeFactory(const std::optional<matching::LearnedSetup>& learned,
+                                        std::shared_ptr<const matching::LearnedStats>* stats);
 
 // A line per level on `err` when progress is on (a terminal), for the user watching.
 matching::LevelCallback LevelPrinter(std::ostream* err, const std::string& command);

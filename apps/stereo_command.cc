@@ -19,10 +19,10 @@ using nlohmann::json;
 void RunStereo(const StereoArgs& a, std::ostream& out, std::ostream& err) {
   const auto t0 = std::chrono::steady_clock::now();
   a.options.Check();
-  double feature_seconds = 0;
   json model_json;
-  const auto learned = LoadSimilarity(a.similarity, a.options.ncc, &feature_seconds, &model_json);
-  const matching::SimilarityFactory factory = learned ? matching::MakeLearnedFactory(*learned) : nullptr;
+  const auto learned = LoadSimilarity(a.similarity, a.options.ncc, &model_json);
+  std::shared_ptr<const matching::LearnedStats> learned_stats;
+  const matching::SimilarityFactory factory = MakeFactory(learned, &learned_stats);
   const auto [dmin, dmax] = a.disparities;
   CheckRasterOutput(a.out);
   for (const std::string* p : {&a.left, &a.right}) DIMKIT_REQUIRE(fs::exists(*p), *p, ": no such file");
@@ -42,7 +42,7 @@ void RunStereo(const StereoArgs& a, std::ostream& out, std::ostream& err) {
   json j = {{"dimkit", "stereo"}, {"version", Version()},
             {"left", fs::absolute(a.left).string()}, {"right", fs::absolute(a.right).string()},
             {"output", fs::absolute(a.out).string()}, {"similarity", matching::ToString(a.similarity.kind)},
-            {"model", model_json}, {"feature_seconds", feature_seconds},
+            {"model", model_json}, {"feature_seconds", learned_stats->feature_seconds},
             {"disparities", {dmin, dmax}}, {"options", a.options.ToJson()},
             {"levels", LevelsJson(r)}, {"valid_pixels", valid},
             {"pixels", int64_t(left.Width()) * left.Height()}, {"seconds", seconds},

@@ -51,7 +51,7 @@ DepthMap PairwiseDepth(const View& reference, const View& query, double zmin, do
   const double fb = rect.Focal() * rect.Baseline();
   in.dmin = std::max(0, int(std::floor(fb / (zmax * 1.1))) - 2);
   in.dmax = int(std::ceil(fb / (zmin * 0.9))) + 2;
-  MatchResult r = MatchStereo(left, right, in.dmin, in.dmax, options, factory);
+  MatchResult r = MatchStereo(left, right, in.dmin, in.dmax, options, factory, nullptr, false, pair);
   RasterF disparity = in.mirrored ? Mirror(r.value) : std::move(r.value);
   // Back to native: each reference pixel's rectified position, its disparity (nearest: never a
   // blend across a depth edge), the triangulated point, its depth along the reference's axis.

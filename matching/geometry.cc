@@ -197,42 +197,48 @@ bool PairWarp::Exact(double value, double x, double y, double* uq, double* vq) c
 
 DIMKIT_SIMD_CLONES
 void PairWarp::Map(double value, int x0, int y0, int w, int h, float* mu, float* mv) const {
-  if (kind_ == Kind::kShift) {
-    for (int y = 0; y < h; ++y)
-      for (int x = 0; x < w; ++x) {
-        mu[y * w + x] = static_cast<float>(x0 + x - value);
-        mv[y * w + x] = static_cast<float>(y0 + y);
-      }
-    return;
+  switch (kind_) {
+    case Kind::kShift: MapShift(value, x0, y0, w, h, mu, mv); return;
+    case Kind::kHomography: MapHomography(value, x0 + origin_x_, y0 + origin_y_, w, h, mu, mv); return;
+    case Kind::kGrid: MapGrid(value, x0 + origin_x_, y0 + origin_y_, w, h, mu, mv); return;
   }
-  x0 += origin_x_;
-  y0 += origin_y_;
-  if (kind_ == Kind::kHomography) {
-    const Eigen::Matrix3d H = [&] {
-      Eigen::Matrix3d m = a_;
-      m.col(2) += b_ / value;
-      return m;
-    }();
-    // Each pixel from its own image column (no increment carried from the block's first
-    // column), so that a pixel maps the same whatever block or tile it is computed in; the row
-    // still vectorises, divisions included.
-    const double h00 = H(0, 0), h10 = H(1, 0), h20 = H(2, 0);
-    const float qnan = std::numeric_limits<float>::quiet_NaN();
-    for (int y = 0; y < h; ++y) {
-      const double yy = y0 + y;
-      const double X0 = H(0, 1) * yy + H(0, 2), Y0 = H(1, 1) * yy + H(1, 2), Z0 = H(2, 1) * yy + H(2, 2);
-      float* __restrict u = mu + size_t(y) * w;
-      float* __restrict v = mv + size_t(y) * w;
-      for (int x = 0; x < w; ++x) {
-        const double c = x0 + x;
-        const float X = float(X0 + c * h00), Y = float(Y0 + c * h10), Z = float(Z0 + c * h20);
-        const float inv = 1.f / Z;
-        u[x] = Z > 0 ? X * inv : qnan;
-        v[x] = Z > 0 ? Y * inv : qnan;
-      }
+}
+
+void PairWarp::MapShift(double value, int x0, int y0, int w, int h, float* mu, float* mv) const {
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x) {
+      mu[y * w + x] = static_cast<float>(x0 + x - value);
+      mv[y * w + x] = static_cast<float>(y0 + y);
     }
-    return;
+}
+
+void PairWarp::MapHomography(double value, int x0, int y0, int w, int h, float* mu, float* mv) const {
+  const Eigen::Matrix3d H = [&] {
+    Eigen::Matrix3d m = a_;
+    m.col(2) += b_ / value;
+    return m;
+  }();
+  // Each pixel from its own image column (no increment carried from the block's first
+  // column), so that a pixel maps the same whatever block or tile it is computed in; the row
+  // still vectorises, divisions included.
+  const double h00 = H(0, 0), h10 = H(1, 0), h20 = H(2, 0);
+  const float qnan = std::numeric_limits<float>::quiet_NaN();
+  for (int y = 0; y < h; ++y) {
+    const double yy = y0 + y;
+    const double X0 = H(0, 1) * yy + H(0, 2), Y0 = H(1, 1) * yy + H(1, 2), Z0 = H(2, 1) * yy + H(2, 2);
+    float* __restrict u = mu + size_t(y) * w;
+    float* __restrict v = mv + size_t(y) * w;
+    for (int x = 0; x < w; ++x) {
+      const double c = x0 + x;
+      const float X = float(X0 + c * h00), Y = float(Y0 + c * h10), Z = float(Z0 + c * h20);
+      const float inv = 1.f / Z;
+      u[x] = Z > 0 ? X * inv : qnan;
+      v[x] = Z > 0 ? Y * inv : qnan;
+    }
   }
+}
+
+void PairWarp::MapGrid(double value, int x0, int y0, int w, int h, float* mu, float* mv) const {
   // Grid: exact projections at lattice nodes (multiples of step_, plus the last pixel of the
   // reference), bilinear in between.
   const auto first_x = std::upper_bound(lattice_x_.begin(), lattice_x_.end(), x0) - 1;

@@ -72,6 +72,11 @@ class PairWarp {
 
  private:
   PairWarp() = default;
+  // Map by kind; the homography and the grid take image pixels (origin added).
+  void MapShift(double value, int x0, int y0, int w, int h, float* mu, float* mv) const;
+  void MapHomography(double value, int x0, int y0, int w, int h, float* mu, float* mv) const;
+  // Exact projections at lattice nodes, bilinear in between.
+  void MapGrid(double value, int x0, int y0, int w, int h, float* mu, float* mv) const;
   Kind kind_ = Kind::kShift;
   const Camera* ref_ = nullptr;
   const Camera* query_ = nullptr;

@@ -343,62 +343,70 @@ void MlpSimilarity::Compute(const TileRegion& t, const float* s, const uint8_t* 
   for (int j = 0; j < n; ++j) out[cells[j]] = sim[j];
 }
 
-std::function<std::unique_ptr<PairSimilarity>(int, const RasterF&, const RasterF&, int)>
-MakeLearnedFactory(const LearnedSetup& setup) {
-  DIMKIT_CHECK(setup.features && (setup.kind == LearnedKind::kCosine || setup.mlp));
-  DIMKIT_REQUIRE(setup.learned_from_scale >= 1, "--learned-from-level: expected >= 1, got ", setup.learned_from_scale);
-  // Per image (by address, within one match call) of the current level: its features. Levels
-  // run coarse to fine, so a new level drops the previous one's.
+void LearnedSetup::Check() const {
+  DIMKIT_CHECK(features && (kind == LearnedKind::kCosine || mlp));
+  DIMKIT_REQUIRE(learned_from_scale >= 1 && (learned_from_scale & (learned_from_scale - 1)) == 0,
+                 "--learned-from-scale: expected a power of two (1, 2, 4, ...), got ", learned_from_scale);
+  ncc.Check();
+}
+
+LearnedFactory MakeLearnedFactory(const LearnedSetup& setup) {
+  setup.Check();
+  // Features of the current level by (image key, pair prior or -1). Levels run coarse to fine,
+  // so a new level drops the previous one's.
   struct Cache {
     int scale = 0;
-    std::map<std::pair<const RasterF*, int>, std::shared_ptr<const PlanarImage>> features;
-    const RasterF* ncc_ref = nullptr;
+    std::map<std::pair<std::string, int>, std::shared_ptr<const PlanarImage>> features;
+    std::string ncc_key;
     std::shared_ptr<const NccReference> ncc_stats;
   };
   auto cache = std::make_shared<Cache>();
-  return [setup, cache](int scale, const RasterF& ref, const RasterF& query,
-                        int q) -> std::unique_ptr<PairSimilarity> {
+  auto stats = std::make_shared<LearnedStats>();
+  SimilarityFactory factory = [setup, cache, stats](int scale, const LevelImage& ref, const LevelImage& query,
+                                                    int q) -> std::unique_ptr<PairSimilarity> {
     if (scale > setup.learned_from_scale) {
-      if (cache->ncc_ref != &ref) {
-        cache->ncc_stats = std::make_shared<NccReference>(ref, setup.ncc);
-        cache->ncc_ref = &ref;
+      if (cache->ncc_key != ref.key || !cache->ncc_stats) {
+        cache->ncc_stats = std::make_shared<NccReference>(ref.pixels, setup.ncc);
+        cache->ncc_key = ref.key;
       }
-      return std::make_unique<NccSimilarity>(ref, cache->ncc_stats, query, setup.ncc);
+      return std::make_unique<NccSimilarity>(ref.pixels, cache->ncc_stats, query.pixels, setup.ncc);
     }
     if (cache->scale != scale) {
       cache->features.clear();
       cache->scale = scale;
     }
-    // Features of an image, native (key q = -1) or through pair q's prior.
+    // Features of an image, native (prior key -1) or through pair q's prior.
     const PairPrior* prior = q < int(setup.priors.size()) ? setup.priors[q].get() : nullptr;
-    auto features = [&](const RasterF* im, bool reference) {
-      const std::pair<const RasterF*, int> key{im, prior ? q : -1};
+    auto features = [&](const LevelImage& im, bool reference) {
+      const std::pair<std::string, int> key{im.key, prior ? q : -1};
       auto it = cache->features.find(key);
       if (it != cache->features.end()) return it->second;
       const auto t0 = std::chrono::steady_clock::now();
       const ModelSpec& spec = setup.features->Spec();
       const int inner = spec.tile - 2 * spec.overlap;
-      Progress bar(StrCat("features 1/", scale), int64_t((im->Width() + inner - 1) / inner) * ((im->Height() + inner - 1) / inner),
+      const RasterF& px = im.pixels;
+      Progress bar(StrCat("features 1/", scale), int64_t((px.Width() + inner - 1) / inner) * ((px.Height() + inner - 1) / inner),
                    setup.progress);
       PlanarImage f;
       if (prior) {
-        const AlignMaps maps = prior->Maps(scale, reference, im->Width(), im->Height());
-        f = FromAligned(setup.features->Compute(ToAligned(*im, maps), false, &bar), maps);
+        const AlignMaps maps = prior->Maps(scale, reference, px.Width(), px.Height());
+        f = FromAligned(setup.features->Compute(ToAligned(px, maps), false, &bar), maps);
       } else {
-        f = setup.features->Compute(*im, false, &bar);
+        f = setup.features->Compute(px, false, &bar);
       }
       if (setup.kind == LearnedKind::kCosine) NormalizeFeatures(&f);
       bar.Done();
-      if (setup.seconds)
-        *setup.seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      stats->feature_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      ++stats->feature_maps;
       auto shared = std::make_shared<const PlanarImage>(std::move(f));
       cache->features[key] = shared;
       return shared;
     };
     if (setup.kind == LearnedKind::kCosine)
-      return std::make_unique<CosineSimilarity>(features(&ref, true), features(&query, false));
-    return std::make_unique<MlpSimilarity>(setup.mlp, features(&ref, true), features(&query, false));
+      return std::make_unique<CosineSimilarity>(features(ref, true), features(query, false));
+    return std::make_unique<MlpSimilarity>(setup.mlp, features(ref, true), features(query, false));
   };
+  return {std::move(factory), stats};
 }
 
 }  // namespace dimkit::matching

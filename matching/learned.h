@@ -14,7 +14,9 @@
 
 #include "core/progress.h"
 #include "core/raster.h"
+#include "matching/options.h"
 #include "matching/priors.h"
+#include "matching/pyramid.h"
 #include "matching/similarity.h"
 
 namespace dimkit::matching {
@@ -127,21 +129,35 @@ class MlpSimilarity : public PairSimilarity {
 // The similarity of each level for `dimkit match / stereo --similarity cosine|mlp`: NCC at the
 // levels coarser than 1 / learned_from_scale (the paper: learned features from R/4), learned
 // features at the others. Features (and MLP projections) are computed once per image and level,
-// never per hypothesis. `seconds`, when given, accumulates the time spent in the network.
+// never per hypothesis.
 enum class LearnedKind { kCosine, kMlp };
 struct LearnedSetup {
   std::shared_ptr<const FeatureNetwork> features;
   std::shared_ptr<const DecisionMlp> mlp;  // for kMlp
   LearnedKind kind = LearnedKind::kCosine;
-  int learned_from_scale = 4;              // 1 = every level learned
+  int learned_from_scale = SimilarityOptions().learned_from_scale;  // 1 = every level learned
   NccOptions ncc;                          // the coarser levels
   bool progress = false;
-  double* seconds = nullptr;
   // Per query (by index; empty = none): features of each pair computed in its aligned geometry
   // and brought back (the reference's then differ per pair).
   std::vector<std::shared_ptr<const PairPrior>> priors;
+  // InputError for a bad learned_from_scale or NCC window; a missing network is a bug (CHECK).
+  void Check() const;
 };
-std::function<std::unique_ptr<PairSimilarity>(int, const RasterF&, const RasterF&, int)>
-MakeLearnedFactory(const LearnedSetup& setup);
+
+// What the learned similarity did, filled as the matcher runs.
+struct LearnedStats {
+  double feature_seconds = 0;   // in the feature network
+  int64_t feature_maps = 0;     // images (per level and prior) whose features were computed
+};
+
+struct LearnedFactory {
+  SimilarityFactory factory;
+  std::shared_ptr<const LearnedStats> stats;  // read after the match
+};
+
+// Caches features by what the images are (LevelImage::key, and the prior of the pair they are
+// seen through), so one factory serves a whole run, late fusion's pairs included.
+LearnedFactory MakeLearnedFactory(const LearnedSetup& setup);
 
 }  // namespace dimkit::matching

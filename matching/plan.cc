@@ -205,9 +205,10 @@ MatchRunResult RunMatchPlan(const MatchPlan& plan, const RasterF& reference, con
   DIMKIT_CHECK(queries.size() == plan.queries.size());
   DIMKIT_CHECK(!query_values || query_values->size() == plan.queries.size());
   std::vector<View> qviews;
-  for (size_t k = 0; k < queries.size(); ++k) qviews.push_back({&queries[k], plan.query_cameras[k]});
+  for (size_t k = 0; k < queries.size(); ++k)
+    qviews.push_back({&queries[k], plan.query_cameras[k], nullptr, 0, 0, plan.query_ids[k]});
   View ref{&reference, plan.ref_camera.get(), plan.whole.get(), plan.tile ? plan.tile->rx0 : 0,
-           plan.tile ? plan.tile->ry0 : 0};
+           plan.tile ? plan.tile->ry0 : 0, plan.ref_id};
   MatchRunResult r;
   r.match = MatchMultiView(ref, qviews, plan.range.min, plan.range.max, options, factory, on_level, progress);
   if (query_values) {

@@ -17,21 +17,42 @@ namespace {
 using Clock = std::chrono::steady_clock;
 double Since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
 
+// One pyramid level being solved: where it sits in the pyramid, its size and hypotheses, and
+// the report it fills.
+struct LevelContext {
+  int l = 0;           // 0 = finest; the level runs at scale 2^l
+  int levels = 1;
+  int width = 0, height = 0;
+  Hypotheses hyps;
+  bool progress = false;
+  Clock::time_point start = Clock::now();
+  LevelReport report;
+
+  LevelContext(int level, int level_count, int w, int h, const Hypotheses& hypotheses, bool show)
+      : l(level), levels(level_count), width(w), height(h), hyps(hypotheses), progress(show) {
+    report.scale = 1 << l;
+    report.width = w;
+    report.height = h;
+    report.hypotheses = hyps.count;
+  }
+  int Index() const { return levels - 1 - l; }  // 0 = coarsest, as the progress lines count
+};
+
 // One level's sweep + SGM + winners; the caller turns indices into values.
 struct LevelOutput {
   Winners winners;
   CostVolume aggregated;
 };
 
-LevelOutput SolveLevel(int W, int H, const RasterF& guide, const std::vector<SweepQuery>& queries,
-                       const Hypotheses& hyps, Envelope env, const MatchOptions& options,
-                       LevelReport* report, bool progress, int level, int levels) {
-  const int T = options.sweep.tile;
-  Progress bar(StrCat("level ", level + 1, "/", levels, " sweep"),
-               int64_t((W + T - 1) / T) * ((H + T - 1) / T), progress);
+LevelOutput SolveLevel(LevelContext* level, const RasterF& guide, const std::vector<SweepQuery>& queries,
+                       Envelope env, const MatchOptions& options) {
+  const int W = level->width, H = level->height, T = options.sweep.tile;
+  LevelReport* report = &level->report;
+  Progress bar(StrCat("level ", level->Index() + 1, "/", level->levels, " sweep"),
+               int64_t((W + T - 1) / T) * ((H + T - 1) / T), level->progress);
   SweepStats stats;
   report->mean_envelope = double(env.Cells()) / (double(W) * H);
-  CostVolume cost = PlaneSweep(W, H, queries, hyps, std::move(env), options.sweep, &stats, &bar);
+  CostVolume cost = PlaneSweep(W, H, queries, level->hyps, std::move(env), options.sweep, &stats, &bar);
   bar.Done();
   report->cost_cells = stats.cost_cells;
   report->volume_cells = stats.volume_cells;
@@ -59,23 +80,26 @@ RasterF ValuesOf(const RasterF& index, const Hypotheses& hyps) {
   return value;
 }
 
-// Records level l's report; the finest level's values are the result, a coarser level's feed the
-// next envelope.
-void FinishLevel(RasterF value, RasterF confidence, const Hypotheses& hyps, int l, int levels,
-                 Clock::time_point t0, LevelReport* rep, const LevelCallback& on_level,
+// Records the level's report; the finest level's values are the result, a coarser level's feed
+// the next envelope.
+void FinishLevel(LevelContext* level, RasterF value, RasterF confidence, const LevelCallback& on_level,
                  MatchResult* result, RasterF* coarse_value) {
-  rep->valid = CountValid(value);
-  rep->seconds = Since(t0);
-  result->levels.push_back(*rep);
-  if (on_level) on_level(levels - 1 - l, levels, *rep);
-  if (l == 0) {
+  LevelReport& rep = level->report;
+  rep.valid = CountValid(value);
+  rep.seconds = Since(level->start);
+  result->levels.push_back(rep);
+  if (on_level) on_level(level->Index(), level->levels, rep);
+  if (level->l == 0) {
     result->value = std::move(value);
     result->confidence = std::move(confidence);
-    result->hypotheses = hyps;
+    result->hypotheses = level->hyps;
   } else {
     *coarse_value = std::move(value);
   }
 }
+
+// "v02@1/4": what a factory caches an image by.
+std::string LevelKey(const std::string& view, int scale) { return StrCat(view, "@1/", scale); }
 
 }  // namespace
 
@@ -87,22 +111,19 @@ nlohmann::json LevelReport::ToJson() const {
 }
 
 SimilarityFactory NccFactory(const NccOptions& options) {
-  // The reference's window sums are made once per reference image (per level) and shared by
-  // its queries. The cache knows images by address: a factory serves one match call.
+  // The reference's window sums are made once per reference image and level, and shared by its
+  // queries.
   struct Cache {
-    const RasterF* ref = nullptr;
-    int w = 0, h = 0;
+    std::string key;
     std::shared_ptr<const NccReference> stats;
   };
   auto cache = std::make_shared<Cache>();
-  return [options, cache](int, const RasterF& ref, const RasterF& query, int) {
-    if (cache->ref != &ref || cache->w != ref.Width() || cache->h != ref.Height() || !cache->stats) {
-      cache->stats = std::make_shared<NccReference>(ref, options);
-      cache->ref = &ref;
-      cache->w = ref.Width();
-      cache->h = ref.Height();
+  return [options, cache](int, const LevelImage& ref, const LevelImage& query, int) {
+    if (cache->key != ref.key || !cache->stats) {
+      cache->stats = std::make_shared<NccReference>(ref.pixels, options);
+      cache->key = ref.key;
     }
-    return std::make_unique<NccSimilarity>(ref, cache->stats, query, options);
+    return std::make_unique<NccSimilarity>(ref.pixels, cache->stats, query.pixels, options);
   };
 }
 
@@ -192,6 +213,11 @@ MatchResult MatchMultiView(const View& reference, const std::vector<View>& queri
   const Camera& extent = reference.whole ? *reference.whole : *reference.camera;
   const int levels = EffectiveLevels(extent.Width(), extent.Height(), options.pyramid);
   const int nq = static_cast<int>(queries.size());
+  // What each image is, for the similarities' caches: given, else its place in this call.
+  std::vector<std::string> keys{reference.key.empty() ? "reference" : reference.key};
+  for (int q = 0; q < nq; ++q) keys.push_back(queries[q].key.empty() ? StrCat("query ", q) : queries[q].key);
+  for (size_t a = 0; a < keys.size(); ++a)
+    for (size_t b = a + 1; b < keys.size(); ++b) DIMKIT_CHECK_MSG(keys[a] != keys[b], "two views keyed '", keys[a], "'");
   // Image pyramids, coarsest last.
   std::vector<std::vector<RasterF>> pyr(nq + 1);
   pyr[0].push_back(*reference.image);
@@ -212,8 +238,12 @@ MatchResult MatchMultiView(const View& reference, const std::vector<View>& queri
       qcams.push_back(ScaleCamera(*q.camera, s));
       qptr.push_back(qcams.back().get());
     }
-    const Hypotheses hyps =
-        MakeHypotheses(reference.whole ? *ScaleCamera(extent, s) : *ref_cam, qptr, vmin, vmax, options.hypotheses);
+    LevelContext level(l, levels, w, h,
+                       MakeHypotheses(reference.whole ? *ScaleCamera(extent, s) : *ref_cam, qptr, vmin, vmax,
+                                      options.hypotheses),
+                       progress);
+    level.start = t0;
+    const Hypotheses& hyps = level.hyps;
     Envelope env = coarse_value.Empty() ? Envelope::Full(w, h, hyps.count)
                                         : EnvelopeFromCoarse(coarse_value, hyps, w, h, options.pyramid);
     std::vector<std::unique_ptr<PairSimilarity>> sims;
@@ -224,7 +254,7 @@ MatchResult MatchMultiView(const View& reference, const std::vector<View>& queri
     // same numbers, as the untiled run.
     const std::unique_ptr<Camera> whole_cam = reference.whole ? ScaleCamera(*reference.whole, s) : nullptr;
     for (int q = 0; q < nq; ++q) {
-      sims.push_back(factory(s, ref_img, pyr[q + 1][l], q));
+      sims.push_back(factory(s, {ref_img, LevelKey(keys[0], s)}, {pyr[q + 1][l], LevelKey(keys[size_t(q) + 1], s)}, q));
       if (whole_cam)
         warps.emplace_back(whole_cam.get(), qcams[q].get(), options.sweep.grid_step, reference.origin_x / s,
                            reference.origin_y / s);
@@ -232,23 +262,16 @@ MatchResult MatchMultiView(const View& reference, const std::vector<View>& queri
         warps.emplace_back(ref_cam.get(), qcams[q].get(), options.sweep.grid_step);
     }
     for (int q = 0; q < nq; ++q) sq.push_back({sims[q].get(), &warps[q]});
-    LevelReport rep;
-    rep.scale = s;
-    rep.width = w;
-    rep.height = h;
-    rep.hypotheses = hyps.count;
-    LevelOutput out = SolveLevel(w, h, ref_img, sq, hyps, std::move(env), options, &rep, progress,
-                                 levels - 1 - l, levels);
+    LevelOutput out = SolveLevel(&level, ref_img, sq, std::move(env), options);
     RasterF value = ValuesOf(out.winners.index, hyps);
-    FinishLevel(std::move(value), std::move(out.winners.confidence), hyps, l, levels, t0, &rep,
-                on_level, &result, &coarse_value);
+    FinishLevel(&level, std::move(value), std::move(out.winners.confidence), on_level, &result, &coarse_value);
   }
   return result;
 }
 
 MatchResult MatchStereo(const RasterF& left, const RasterF& right, int dmin, int dmax,
                         const MatchOptions& options, const SimilarityFactory& factory_in,
-                        const LevelCallback& on_level, bool progress) {
+                        const LevelCallback& on_level, bool progress, const std::string& key) {
   options.Check();
   DIMKIT_REQUIRE(dmin <= dmax, "--disparities: expected MIN <= MAX, got ", dmin, ",", dmax);
   DIMKIT_REQUIRE(SameSize(left, right), "left and right images differ in size: ", left.Width(),
@@ -281,22 +304,18 @@ MatchResult MatchStereo(const RasterF& left, const RasterF& right, int dmin, int
       for (float& v : scaled.Vector()) v *= 2;
       env = EnvelopeFromCoarse(scaled, hyps, w, h, options.pyramid);
     }
-    std::unique_ptr<PairSimilarity> sim = factory(s, L, pr[l], 0);
-    LevelReport rep;
-    rep.scale = s;
-    rep.width = w;
-    rep.height = h;
-    rep.hypotheses = hyps.count;
-    LevelOutput out = SolveLevel(w, h, L, {{sim.get(), &shift}}, hyps, std::move(env), options,
-                                 &rep, progress, levels - 1 - l, levels);
+    std::unique_ptr<PairSimilarity> sim =
+        factory(s, {L, LevelKey(key + "/left", s)}, {pr[l], LevelKey(key + "/right", s)}, 0);
+    LevelContext level(l, levels, w, h, hyps, progress);
+    level.start = t0;
+    LevelOutput out = SolveLevel(&level, L, {{sim.get(), &shift}}, std::move(env), options);
     const int first = static_cast<int>(hyps.first);
     if (options.lr_tolerance >= 0)
-      rep.lr_rejected = LeftRightCheck(&out.winners, RightWinners(out.aggregated, first), first,
-                                       options.lr_tolerance);
+      level.report.lr_rejected =
+          LeftRightCheck(&out.winners, RightWinners(out.aggregated, first), first, options.lr_tolerance);
     RasterF value = ValuesOf(out.winners.index, hyps);
     if (l == 0 && options.fill_holes) FillHolesFromBackground(&value);
-    FinishLevel(std::move(value), std::move(out.winners.confidence), hyps, l, levels, t0, &rep,
-                on_level, &result, &coarse_value);
+    FinishLevel(&level, std::move(value), std::move(out.winners.confidence), on_level, &result, &coarse_value);
   }
   return result;
 }

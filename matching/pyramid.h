@@ -5,6 +5,7 @@
 
 #include <functional>
 #include <memory>
+#include <string>
 #include <vector>
 
 #include <nlohmann/json.hpp>
@@ -33,11 +34,18 @@ struct MatchResult {
   std::vector<LevelReport> levels;
 };
 
+// An image a similarity is made for: its pixels at one pyramid level and a key naming what they
+// show ("v02@1/4", "v02-v01/left@1/2"), which is what a factory caches by: the same key, the same
+// pixels, for as long as the factory lives.
+struct LevelImage {
+  const RasterF& pixels;
+  std::string key;
+};
+
 // Makes the similarity of one (reference, query) pair at one level (scale = 2^k); the images
-// are that level's. The default is NCC; NccFactory's result serves one match call (it caches the
-// reference's window sums by image address).
+// are that level's. The default is NCC, which keeps the reference's window sums per key.
 using SimilarityFactory = std::function<std::unique_ptr<PairSimilarity>(
-    int scale, const RasterF& reference, const RasterF& query, int query_index)>;
+    int scale, const LevelImage& reference, const LevelImage& query, int query_index)>;
 SimilarityFactory NccFactory(const NccOptions& options);
 
 // Called after each level (for progress lines).
@@ -51,6 +59,7 @@ struct View {
   // hypotheses then come from the whole image, so that tiles search what the whole would.
   const Camera* whole = nullptr;
   int origin_x = 0, origin_y = 0;  // the window's top-left pixel in the whole image
+  std::string key;                 // what the image is (an image id): the similarities' cache key
 };
 
 // Half-resolution image: 2 x 2 means, size ceil(W / 2) x ceil(H / 2) (odd edges replicated).
@@ -72,10 +81,12 @@ MatchResult MatchMultiView(const View& reference, const std::vector<View>& queri
                            const SimilarityFactory& factory = nullptr,
                            const LevelCallback& on_level = nullptr, bool progress = false);
 
-// Rectified pair: left (x, y) matches right (x - d, y), d in [dmin, dmax] pixels.
+// Rectified pair: left (x, y) matches right (x - d, y), d in [dmin, dmax] pixels. `key` names
+// the pair for the factory's caches (key/left, key/right).
 MatchResult MatchStereo(const RasterF& left, const RasterF& right, int dmin, int dmax,
                         const MatchOptions& options, const SimilarityFactory& factory = nullptr,
-                        const LevelCallback& on_level = nullptr, bool progress = false);
+                        const LevelCallback& on_level = nullptr, bool progress = false,
+                        const std::string& key = "stereo");
 
 // Fills rejected pixels of a disparity map row by row with the smaller (farther) of the nearest
 // valid disparities to the left and right: occlusions belong to the background.
