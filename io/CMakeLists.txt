@@ -6,7 +6,16 @@ dimkit_add_library(dimkit_io
     describe.cc
     micmac.cc
     las.cc
-    laz.cc
+    laz/bytes.cc
+    laz/chunk_table.cc
+    laz/gps_time11.cc
+    laz/layered_bytes.cc
+    laz/layered_reader.cc
+    laz/point10.cc
+    laz/pointwise_reader.cc
+    laz/registry.cc
+    laz/rgb12.cc
+    laz/vlr.cc
     pcl_module.cc
     raster_io.cc
     scene_io.cc

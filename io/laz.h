@@ -1,4 +1,9 @@
 // LASzip decompression, written here (no Debian package provides LASzip or laz-perf).
+// The code in io/laz/, by layer as LASzip and laz-rs organise it: decoder.h (the arithmetic
+// decoder and the integer decompressor), predictors.h, one file per item family with its
+// versions (point10.cc, gps_time11.cc + gps_sequences.h, rgb12.cc + rgb.h, bytes.cc; point14.h,
+// layered_bytes.cc), the registry of (item type, version) -> decoder (registry.cc), the
+// point-wise and layered record readers, the VLR and the chunk table.
 //
 // Both LASzip compressors are decoded: the point-wise one of point formats 0-5 (items POINT10,
 // GPSTIME11, RGB12 and BYTE in their version 1 and 2 codings; compressor 1 is one stream,

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <bit>
+#include <cstddef>
 #include <cstdint>
 #include <cstring>
 
@@ -20,6 +21,14 @@ T GetLe(const uint8_t* p) {
 template <typename T>
 void PutLe(uint8_t* p, T v) {
   std::memcpy(p, &v, sizeof(T));
+}
+
+// n consecutive 16-bit values (colours): from the bytes at p into v, and back.
+inline void GetLe16(const uint8_t* p, uint16_t* v, size_t n) {
+  for (size_t i = 0; i < n; ++i) v[i] = GetLe<uint16_t>(p + 2 * i);
+}
+inline void PutLe16(uint8_t* p, const uint16_t* v, size_t n) {
+  for (size_t i = 0; i < n; ++i) PutLe<uint16_t>(p + 2 * i, v[i]);
 }
 
 }  // namespace dimkit::io
