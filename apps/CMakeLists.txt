@@ -56,6 +56,7 @@ dimkit_add_library(dimkit_apps
     match_common.cc
     mosaic_command.cc
     report_command.cc
+    stages.cc
     stereo_command.cc
     synth_command.cc
     workflow_command.cc

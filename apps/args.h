@@ -17,6 +17,7 @@
 #include "gt/coregister.h"
 #include "gt/gt_options.h"
 #include "gt/training_pairs.h"
+#include "io/micmac.h"
 #include "matching/consistency.h"
 #include "matching/fusion.h"
 #include "matching/options.h"
@@ -86,7 +87,7 @@ struct ImportArgs {
   std::string source, images, out, transform, crs, name;
   std::vector<std::string> lidar;
   bool tie_points = false;
-  double max_fit_residual = 0.1;  // px; MicMac's distortion against the fitted OpenCV lens
+  double max_fit_residual = io::kMaxFitResidualPx;  // MicMac's distortion against the fitted lens
 };
 
 struct MosaicArgs {

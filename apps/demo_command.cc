@@ -15,6 +15,7 @@
 
 #include "apps/args.h"
 #include "apps/commands.h"
+#include "apps/stages.h"
 #include "core/error.h"
 #include "eval/orderings.h"
 #include "eval/report.h"
@@ -28,83 +29,6 @@ using nlohmann::json;
 
 namespace {
 
-std::string Quote(const std::string& s) {
-  if (s.find_first_of(" '\"$\\") == std::string::npos) return s;
-  std::string q = "'";
-  for (char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
-  return q + "'";
-}
-
-std::string SelfPath() {
-  std::error_code ec;
-  const fs::path p = fs::read_symlink("/proc/self/exe", ec);
-  return ec ? std::string("dimkit") : p.string();
-}
-
-std::string Fixed(double v, int d) {
-  std::ostringstream s;
-  s << std::fixed << std::setprecision(d) << v;
-  return s.str();
-}
-
-// Runs stages through RunDimkit: one terse line per stage on `out` with its time, the stage's
-// own output in DIR/logs/, and its command line in DIR/commands.sh so any stage can be rerun.
-class Stages {
- public:
-  Stages(const fs::path& dir, std::ostream& out) : dir_(dir), out_(out) {
-    fs::create_directories(dir / "logs");
-    commands_ << "#!/usr/bin/env bash\n# Every command `dimkit demo` ran, in order: rerun any of them by hand.\n"
-              << "set -euo pipefail\nDIMKIT=${DIMKIT:-" << Quote(SelfPath()) << "}\n";
-  }
-  ~Stages() {
-    try {
-      io::WriteTextFile((dir_ / "commands.sh").string(), commands_.str());
-      fs::permissions(dir_ / "commands.sh", fs::perms::owner_exec | fs::perms::group_exec | fs::perms::others_exec,
-                      fs::perm_options::add);
-    } catch (...) {
-    }
-  }
-  // `group` names the line (stages of one kind share a group and a total time).
-  void Run(const std::string& group, const std::string& name, std::vector<std::string> args) {
-    commands_ << "\"$DIMKIT\"";
-    for (const auto& a : args) commands_ << " " << Quote(a);
-    commands_ << "\n";
-    args.insert(args.begin(), "dimkit");
-    args.insert(args.begin() + 1, "--quiet");
-    std::vector<const char*> argv;
-    for (const auto& a : args) argv.push_back(a.c_str());
-    std::ostringstream so, se;
-    const auto t0 = std::chrono::steady_clock::now();
-    const int code = RunDimkit(static_cast<int>(argv.size()), argv.data(), so, se);
-    const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    std::ofstream(dir_ / "logs" / (name + ".log")) << so.str() << se.str();
-    if (code != 0)
-      throw Error(StrCat("demo: stage '", name, "' failed (exit ", code, "): ", se.str(), "  log: ",
-                         (dir_ / "logs" / (name + ".log")).string()));
-    seconds_[group] += s;
-    if (std::find(order_.begin(), order_.end(), group) == order_.end()) order_.push_back(group);
-  }
-  // Prints the group's line once all its stages ran.
-  void Done(const std::string& group, const std::string& what) {
-    out_ << "demo: " << std::left << std::setw(46) << what << std::right << std::setw(8) << Fixed(seconds_[group], 1)
-         << " s\n"
-         << std::flush;
-  }
-  void Skip(const std::string& what, const std::string& why) {
-    out_ << "demo: " << what << ": skipped (" << why << ")\n";
-    skipped_.push_back(what + ": " + why);
-  }
-  const std::vector<std::string>& Order() const { return order_; }
-  double Seconds(const std::string& g) const { return seconds_.at(g); }
-  const std::vector<std::string>& Skipped() const { return skipped_; }
-
- private:
-  fs::path dir_;
-  std::ostream& out_;
-  std::ostringstream commands_;
-  std::map<std::string, double> seconds_;
-  std::vector<std::string> order_, skipped_;
-};
 
 struct MatchRun {
   std::string name, method, similarity, prior, fusion;

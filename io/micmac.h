@@ -60,6 +60,10 @@ struct MicmacConversion {
   bool exact = true;          // distortion held exactly (no fit)
   double max_residual_px = 0; // of the fit over the image, when not exact
 };
+// The largest distance allowed by default between MicMac's distortion and the fitted OpenCV
+// lens (`import micmac --max-fit-residual`), pixels.
+inline constexpr double kMaxFitResidualPx = 0.1;
+
 // Exact when the distortion is at most one radial (up to 3 terms) or Fraser (no affine) model
 // centred on the principal point and there is no internal orientation; fitted otherwise, and
 // refused (InputError naming the files and the residual) when the fit stays farther than
