@@ -13,9 +13,7 @@ namespace dimkit::io::laz {
 
 void DecodeLayeredChunk(const LazInfo& info, const uint8_t* data, size_t size, size_t count, uint8_t* records,
                         const std::string& name) {
-  const size_t rec = size_t(info.RecordLength());
-  DIMKIT_REQUIRE(size >= rec, name, ": LAZ chunk of ", size, " bytes is shorter than one point (", rec, ")");
-  std::memcpy(records, data, rec);
+  const size_t rec = CopyFirstRecord(info, data, size, records, name);
   if (count == 1) return;
   LayerCursor cursor(data + rec, size - rec, &name);
   const uint32_t stated = cursor.Size();

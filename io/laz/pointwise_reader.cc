@@ -11,12 +11,18 @@
 
 namespace dimkit::io::laz {
 
-void DecodePointwiseChunk(const LazInfo& info, const uint8_t* data, size_t size, size_t count, uint8_t* records,
-                          const std::string& name) {
+size_t CopyFirstRecord(const LazInfo& info, const uint8_t* data, size_t size, uint8_t* records,
+                       const std::string& name) {
   const size_t rec = size_t(info.RecordLength());
-  // The chunk's first point is stored raw; the decoder starts after it.
   DIMKIT_REQUIRE(size >= rec, name, ": LAZ chunk of ", size, " bytes is shorter than one point (", rec, ")");
   std::memcpy(records, data, rec);
+  return rec;
+}
+
+void DecodePointwiseChunk(const LazInfo& info, const uint8_t* data, size_t size, size_t count, uint8_t* records,
+                          const std::string& name) {
+  // The chunk's first point is stored raw; the decoder starts after it.
+  const size_t rec = CopyFirstRecord(info, data, size, records, name);
   std::vector<std::unique_ptr<ItemDecoder>> items;
   size_t offset = 0;
   std::vector<size_t> offsets;

@@ -10,6 +10,11 @@
 
 namespace dimkit::io::laz {
 
+// Both compressors store a chunk's first record raw: copies it into records[0] and returns the
+// record length; InputError naming `name` when the chunk is shorter than one record.
+size_t CopyFirstRecord(const LazInfo& info, const uint8_t* data, size_t size, uint8_t* records,
+                       const std::string& name);
+
 void DecodePointwiseChunk(const LazInfo& info, const uint8_t* data, size_t size, size_t count, uint8_t* records,
                           const std::string& name);
 void DecodeLayeredChunk(const LazInfo& info, const uint8_t* data, size_t size, size_t count, uint8_t* records,
