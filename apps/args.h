@@ -20,6 +20,7 @@
 #include "io/micmac.h"
 #include "matching/consistency.h"
 #include "matching/fusion.h"
+#include "matching/mosaic.h"
 #include "matching/options.h"
 #include "matching/plan.h"
 
@@ -93,7 +94,7 @@ struct ImportArgs {
 struct MosaicArgs {
   std::vector<std::string> tiles;
   std::string out;
-  std::string blend = "core";  // core | feather
+  matching::MosaicOptions options;
 };
 
 struct WorkflowArgs {

@@ -5,6 +5,7 @@ dimkit_add_library(dimkit_matching
     fusion.cc
     geometry.cc
     learned.cc
+    mosaic.cc
     options.cc
     plan.cc
     priors.cc
