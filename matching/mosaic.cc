@@ -6,14 +6,6 @@
 
 namespace dimkit::matching {
 
-std::string ToString(Blend b) { return b == Blend::kCore ? "core" : "feather"; }
-
-Blend ParseBlend(const std::string& s) {
-  if (s == "core") return Blend::kCore;
-  if (s == "feather") return Blend::kFeather;
-  throw InputError(StrCat("--blend: expected core or feather, got '", s, "'"));
-}
-
 Mosaic JoinTiles(const std::vector<MosaicTile>& tiles, int width, int height, const MosaicOptions& options) {
   Mosaic m;
   m.value = RasterF(width, height, kInvalidDepth);

@@ -8,16 +8,10 @@
 #include <vector>
 
 #include "core/raster.h"
+#include "matching/options.h"
 #include "matching/plan.h"
 
 namespace dimkit::matching {
-
-enum class Blend {
-  kCore,     // each pixel from the tile that owns it
-  kFeather,  // valid values weighted by their distance into each tile's region, over its margin
-};
-std::string ToString(Blend b);             // "core" | "feather"
-Blend ParseBlend(const std::string& s);
 
 struct MosaicOptions {
   Blend blend = Blend::kCore;

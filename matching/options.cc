@@ -43,6 +43,14 @@ Rotate ParseRotate(const std::string& s) {
   throw InputError(StrCat("--rotate: expected auto, 0 or 90, got '", s, "'"));
 }
 
+std::string ToString(Blend b) { return b == Blend::kCore ? "core" : "feather"; }
+
+Blend ParseBlend(const std::string& s) {
+  if (s == "core") return Blend::kCore;
+  if (s == "feather") return Blend::kFeather;
+  throw InputError(StrCat("--blend: expected core or feather, got '", s, "'"));
+}
+
 void SimilarityOptions::Check() const {
   DIMKIT_REQUIRE(!Learned() || !model.empty(), "--similarity ", ToString(kind),
                  " needs --model model.json (see docs/matching.md: converting the published MS-AFF)");

@@ -33,6 +33,14 @@ enum class Rotate { kAuto, kNone, kQuarter };
 std::string ToString(Rotate r);                      // "auto" | "0" | "90"
 Rotate ParseRotate(const std::string& s);
 
+// How `dimkit mosaic` joins the tiles of a tiled match (matching/mosaic.h).
+enum class Blend {
+  kCore,     // each pixel from the tile that owns it
+  kFeather,  // valid values weighted by their distance into each tile's region, over its margin
+};
+std::string ToString(Blend b);                       // "core" | "feather"
+Blend ParseBlend(const std::string& s);
+
 struct SimilarityOptions {
   SimilarityKind kind = SimilarityKind::kNcc;
   std::string model;           // model.json of a learned similarity (kCosine, kMlp)
