@@ -5,6 +5,7 @@ dimkit_add_library(dimkit_core
     error.cc
     lens_fit.cc
     memory.cc
+    module.cc
     point_cloud.cc
     progress.cc
     rectification.cc
@@ -15,6 +16,7 @@ dimkit_add_library(dimkit_core
   PUBLIC_DEPS
     Eigen3::Eigen
   PRIVATE_DEPS
+    ${CMAKE_DL_LIBS}
     GDAL::GDAL
     TBB::tbb
     opencv_core

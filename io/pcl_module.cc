@@ -1,47 +1,18 @@
 // Loads libdimkit_pcl.so (io/pcl_module.h) and calls it for PLY and PCD.
 #include "io/pcl_module.h"
 
-#include <dlfcn.h>
-
-#include <filesystem>
-#include <mutex>
-#include <vector>
 
 #include "core/error.h"
+#include "core/module.h"
 #include "io/atomic_file.h"
 #include "io/cloud_io.h"
 
 namespace dimkit::io {
-namespace fs = std::filesystem;
 
 const PclModuleApi& PclModule() {
-  static const PclModuleApi* api = nullptr;
-  static std::once_flag once;
-  std::call_once(once, [] {
-    // Beside the running binary (an installed dimkit and its modules), else where the build
-    // tree put it (tests, benchmarks).
-    std::vector<fs::path> dirs;
-    std::error_code ec;
-    const fs::path self = fs::read_symlink("/proc/self/exe", ec);
-    if (!ec) dirs.push_back(self.parent_path());
-    dirs.push_back(DIMKIT_MODULE_DIR);
-    std::string tried;
-    for (const fs::path& dir : dirs) {
-      const fs::path path = dir / kPclModuleFile;
-      if (!fs::exists(path)) {
-        tried += (tried.empty() ? "" : ", ") + path.string();
-        continue;
-      }
-      void* handle = dlopen(path.c_str(), RTLD_NOW | RTLD_LOCAL);
-      if (!handle) throw Error(StrCat("cannot load ", path.string(), " (PLY / PCD support): ", dlerror()));
-      auto entry = reinterpret_cast<PclModuleEntry>(dlsym(handle, kPclModuleEntry));
-      if (!entry) throw Error(StrCat(path.string(), ": no ", kPclModuleEntry));
-      api = entry();
-      return;
-    }
-    throw Error(StrCat("PLY / PCD support is missing: no ", kPclModuleFile, " in ", tried));
-  });
-  if (!api) throw Error("PLY / PCD support could not be loaded (see the first error)");
+  // Beside the running binary (an installed dimkit), else where the build put it (tests).
+  static const PclModuleApi* api =
+      reinterpret_cast<PclModuleEntry>(LoadModuleSymbol(kPclModuleFile, kPclModuleEntry, {DIMKIT_MODULE_DIR}))();
   return *api;
 }
 

@@ -345,8 +345,7 @@ void MlpSimilarity::Compute(const TileRegion& t, const float* s, const uint8_t* 
 
 void LearnedSetup::Check() const {
   DIMKIT_CHECK(features && (kind == LearnedKind::kCosine || mlp));
-  DIMKIT_REQUIRE(learned_from_scale >= 1 && (learned_from_scale & (learned_from_scale - 1)) == 0,
-                 "--learned-from-scale: expected a power of two (1, 2, 4, ...), got ", learned_from_scale);
+  CheckLearnedFromScale(learned_from_scale);
   ncc.Check();
 }
 

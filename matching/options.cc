@@ -51,11 +51,15 @@ Blend ParseBlend(const std::string& s) {
   throw InputError(StrCat("--blend: expected core or feather, got '", s, "'"));
 }
 
+void CheckLearnedFromScale(int scale) {
+  DIMKIT_REQUIRE(scale >= 1 && (scale & (scale - 1)) == 0,
+                 "--learned-from-scale: expected a power of two (1, 2, 4, ...), got ", scale);
+}
+
 void SimilarityOptions::Check() const {
   DIMKIT_REQUIRE(!Learned() || !model.empty(), "--similarity ", ToString(kind),
                  " needs --model model.json (see docs/matching.md: converting the published MS-AFF)");
-  DIMKIT_REQUIRE(learned_from_scale >= 1 && (learned_from_scale & (learned_from_scale - 1)) == 0,
-                 "--learned-from-scale: expected a power of two (1, 2, 4, ...), got ", learned_from_scale);
+  CheckLearnedFromScale(learned_from_scale);
 }
 
 void NccOptions::Check() const {

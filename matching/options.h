@@ -41,6 +41,9 @@ enum class Blend {
 std::string ToString(Blend b);                       // "core" | "feather"
 Blend ParseBlend(const std::string& s);
 
+// InputError unless `scale` (--learned-from-scale) is a power of two.
+void CheckLearnedFromScale(int scale);
+
 struct SimilarityOptions {
   SimilarityKind kind = SimilarityKind::kNcc;
   std::string model;           // model.json of a learned similarity (kCosine, kMlp)

@@ -12,11 +12,7 @@ void MatchPlanOptions::Check() const {
   selection.Check();
   DIMKIT_REQUIRE(range_sift_images >= 1, "range_sift_images: expected >= 1, got ", range_sift_images);
   DIMKIT_REQUIRE(tile_margin >= 0, "--tile-margin: expected >= 0, got ", tile_margin);
-  if (range) {
-    DIMKIT_REQUIRE(range->first < range->second, "--depth-range: empty or inverted range [", range->first, ", ",
-                   range->second, "]");
-  }
-  consistency.Check();
+  consistency.Check();  // the range, given or found, is checked where it is chosen
 }
 
 TileWindow AlignTile(const TileRequest& r, int margin, int width, int height, int levels, int block) {
