@@ -32,6 +32,9 @@ class ByteSource {
     DIMKIT_REQUIRE(++overrun_ <= 4, *name_, ": LAZ chunk ends early (truncated or corrupt compressed data)");
     return 0;
   }
+  [[noreturn]] void Corrupt() const {
+    throw InputError(StrCat(*name_, ": corrupt LAZ chunk (the arithmetic decoder left its interval)"));
+  }
 
  private:
   const uint8_t* p_;
@@ -153,6 +156,8 @@ class Decoder {
     if (m->table_size_) {
       const uint32_t dv = value_ / (length_ >>= kLengthShift);
       const uint32_t t = dv >> m->table_shift_;
+      // A valid stream keeps value < length, so t <= table_size; corrupt bytes do not.
+      if (t > m->table_size_) in_.Corrupt();
       sym = m->table_[t];
       n = m->table_[t + 1] + 1;
       while (n > sym + 1) {
