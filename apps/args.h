@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "core/memory.h"
+#include "core/radiometry.h"
 #include "eval/masks.h"
 #include "eval/metrics.h"
 #include "eval/report.h"
@@ -38,6 +39,7 @@ struct SynthArgs {
 struct CoregisterArgs {
   std::string scene, out, report;
   gt::CoregisterOptions options;
+  RadiometryOptions radiometry;  // --radiometry, --band
 };
 
 struct GtArgs {
@@ -55,6 +57,7 @@ struct MatchArgs {
   matching::SimilarityOptions similarity;
   matching::MatchOptions options;
   MemoryLimit memory;
+  RadiometryOptions radiometry;  // --radiometry, --band
 };
 
 struct StereoArgs {
@@ -63,6 +66,7 @@ struct StereoArgs {
   matching::SimilarityOptions similarity;
   matching::MatchOptions options;
   MemoryLimit memory;
+  RadiometryOptions radiometry;  // --radiometry, --band
 };
 
 struct FuseArgs {
@@ -71,12 +75,14 @@ struct FuseArgs {
   matching::SimilarityOptions similarity;
   matching::MatchOptions options;
   matching::FuseOptions fuse;
+  RadiometryOptions radiometry;  // --radiometry, --band
 };
 
 struct ExportPairsArgs {
   std::string scene, out, gt_dir;
   std::vector<std::string> images;  // ids; empty = all
   gt::PairExportOptions options;
+  RadiometryOptions radiometry;  // --radiometry, --band
 };
 
 struct ConvertArgs {
@@ -113,6 +119,7 @@ struct EvalArgs {
   bool auto_masks = false;
   eval::AutoMaskOptions auto_mask;
   std::optional<double> error_range;  // default: the inlier threshold
+  RadiometryOptions radiometry;  // --radiometry, --band
 };
 
 struct ReportArgs {

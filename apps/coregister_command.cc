@@ -5,6 +5,7 @@
 #include "core/error.h"
 #include "gt/coregister.h"
 #include "io/atomic_file.h"
+#include "io/grey_io.h"
 #include "io/raster_io.h"
 #include "io/scene_io.h"
 
@@ -27,10 +28,11 @@ void RunCoregister(const CoregisterArgs& a, std::ostream& log, std::ostream& /*e
     cams.push_back(io::ReadCamera(im.camera_path, scene.crs));
     ptrs.push_back(cams.back().get());
   }
+  io::GreyImages grey(a.radiometry);
   std::vector<Image8> images;
   std::vector<const Image8*> image_ptrs;
   if (o.tie_points) {
-    for (const auto& im : scene.images) images.push_back(io::ReadGrey8(im.image_path));
+    for (const auto& im : scene.images) images.push_back(grey.Read8(im.image_path, im.id));
     for (const auto& im : images) image_ptrs.push_back(&im);
   }
   gt::CoregisterReport report;

@@ -2,6 +2,7 @@
 #include <CLI/CLI.hpp>
 
 #include "apps/args.h"
+#include "apps/flag_util.h"
 
 namespace dimkit::apps {
 
@@ -9,6 +10,7 @@ void AddCoregisterFlags(CLI::App* sub, CoregisterArgs* a) {
   gt::CoregisterOptions& o = a->options;
   sub->add_option("SCENE.json", a->scene, "scene manifest with 'gcp'")->required();
   sub->add_option("--out", a->out, "corrected manifest; its cameras go to <stem>_cameras/ beside it")->required();
+  AddRadiometryFlags(sub, &a->radiometry);
   sub->add_option("--report", a->report, "folder for coregister.json and coregister.md");
   sub->add_flag("--refine-intrinsics", o.refine_intrinsics, "also adjust f, cx, cy, k1, k2 per camera group");
   sub->add_option("--freeze", o.frozen_intrinsics, "intrinsics kept fixed when refining")->delimiter(',')->capture_default_str();

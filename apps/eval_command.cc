@@ -10,6 +10,7 @@
 #include "eval/resample.h"
 #include "eval/visualize.h"
 #include "io/atomic_file.h"
+#include "io/grey_io.h"
 #include "io/raster_io.h"
 #include "io/scene_io.h"
 
@@ -71,6 +72,7 @@ void RunEval(const EvalArgs& a, std::ostream& out, std::ostream& /*err*/) {
   std::vector<std::unique_ptr<RasterSource>> mask_sources;
   std::vector<eval::NamedMask> masks;
   json mask_paths = json::object();
+  json radiometry = nullptr;  // of --image, when the textureless mask reads it
   for (const std::string& m : a.masks) {
     const size_t eq = m.find('=');
     const std::string name = eq == std::string::npos ? fs::path(m).stem().string() : m.substr(0, eq);
@@ -90,7 +92,9 @@ void RunEval(const EvalArgs& a, std::ostream& out, std::ostream& /*err*/) {
         MaskToFloat(eval::DiscontinuityMask(g, jump, a.auto_mask.disc_radius)), "auto:discontinuities"));
     masks.push_back({"discontinuities", mask_sources.back().get()});
     if (!a.image.empty()) {
-      const RasterF im = io::ReadGreyImage(a.image);
+      io::GreyImages grey(a.radiometry);
+      const RasterF im = grey.Read(a.image, "image");
+      radiometry = grey.Json();
       DIMKIT_REQUIRE(SameSize(im, g), a.image, " is ", im.Width(), "x", im.Height(), " but ", a.gt,
                      " is ", g.Width(), "x", g.Height());
       mask_sources.push_back(std::make_unique<OwnedRasterSource>(
@@ -146,6 +150,7 @@ void RunEval(const EvalArgs& a, std::ostream& out, std::ostream& /*err*/) {
     outputs["histogram_csv"] = fs::absolute(a.histogram_csv).string();
   }
   j["outputs"] = outputs;
+  if (!radiometry.is_null()) j["radiometry"] = radiometry;
   if (!a.json_out.empty()) io::WriteJsonFile(a.json_out, j);
 
   out << "eval " << j["label"].get<std::string>() << " (" << a.pred << " vs " << a.gt << ")\n"

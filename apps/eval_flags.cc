@@ -10,6 +10,7 @@ void AddEvalFlags(CLI::App* sub, EvalArgs* a) {
   eval::EvalOptions& o = a->options;
   sub->add_option("--pred", a->pred, "predicted depth / height / disparity raster")->required();
   sub->add_option("--gt", a->gt, "ground-truth raster, same units")->required();
+  AddRadiometryFlags(sub, &a->radiometry);
   sub->add_option("--gsd", o.gsd, "ground sampling distance (units of the rasters: m, or px)")->required();
   sub->add_option("--mask", a->masks,
                   "evaluation mask, [NAME=]PATH; repeatable: 'metrics' is for the first, "

@@ -17,6 +17,7 @@
 #include "gt/training_pairs.h"
 #include "io/atomic_file.h"
 #include "io/cloud_io.h"
+#include "io/grey_io.h"
 #include "io/raster_io.h"
 #include "io/scene_io.h"
 
@@ -71,6 +72,7 @@ void RunExportPairs(const ExportPairsArgs& a, std::ostream& out, std::ostream& e
     for (const auto& l : scene.lidar) DIMKIT_REQUIRE(fs::exists(l), l, ": no such file (listed in ", a.scene, ")");
     io::OpenPointStreams(scene.lidar);  // every header validated
   }
+  io::GreyImages grey(a.radiometry);
   std::vector<Image8> images;
   std::vector<DepthMap> depths;
   std::vector<gt::PairView> views;
@@ -78,7 +80,7 @@ void RunExportPairs(const ExportPairsArgs& a, std::ostream& out, std::ostream& e
     Progress bar(a.gt_dir.empty() ? "gt" : "read", int64_t(which.size()), Progress::DefaultEnabled());
     for (size_t k = 0; k < which.size(); ++k) {
       const SceneImage& im = scene.images[which[k]];
-      images.push_back(io::ReadGrey8(im.image_path));
+      images.push_back(grey.Read8(im.image_path, im.id));
       if (!a.gt_dir.empty()) {
         depths.push_back(io::ReadFloatRaster(gt_files[k]));
         DIMKIT_REQUIRE(depths.back().Width() == cams[k]->Width() && depths.back().Height() == cams[k]->Height(),
@@ -178,7 +180,7 @@ void RunExportPairs(const ExportPairsArgs& a, std::ostream& out, std::ostream& e
                                {"occlusion_px", a.options.occlusion_px}, {"tile", a.options.tile},
                                {"tile_overlap", a.options.tile_overlap}, {"min_valid", a.options.min_valid}}},
                   {"candidates", cand_json}, {"pairs", pairs_json}, {"tiles", tiles_written},
-                  {"tiles_skipped_low_valid", tiles_skipped}, {"seconds", seconds},
+                  {"tiles_skipped_low_valid", tiles_skipped}, {"radiometry", grey.Json()}, {"seconds", seconds},
                   {"inputs", {{"scene", io::HashFile(a.scene)}}}};
   io::WriteJsonFile((fs::path(a.out) / "export.json").string(), summary);
   io::WriteTextFile((fs::path(a.out) / "index.csv").string(), index.str());

@@ -10,6 +10,7 @@ void AddExportPairsFlags(CLI::App* sub, ExportPairsArgs* a) {
   gt::PairExportOptions& o = a->options;
   sub->add_option("scene", a->scene, "scene manifest (JSON)")->required();
   sub->add_option("--out", a->out, "output folder (index.csv, export.json, <left>-<right>/tNNN/)")->required();
+  AddRadiometryFlags(sub, &a->radiometry);
   sub->add_option("--gt", a->gt_dir, "GT folder: <id>/depth.tif (dimkit gt) or <id>.tif; default: made from the Lidar");
   AddIds(sub, "--images", &a->images, "image ids to pair (default: all)");
   sub->add_option("--min-overlap", o.min_overlap, "share of the first image's GT seen by the second")->capture_default_str();

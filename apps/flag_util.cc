@@ -74,6 +74,21 @@ CLI::Option* AddIds(CLI::App* sub, const std::string& name, std::vector<std::str
       ->type_name("ID,ID,...");
 }
 
+void AddRadiometryFlags(CLI::App* sub, RadiometryOptions* o) {
+  sub->add_option_function<std::string>(
+         "--radiometry",
+         [o](const std::string& text) {
+           const int band = o->band;  // --band may come first
+           *o = ParseRadiometry(text);
+           o->band = band;
+         },
+         "grey range of each image mapped onto 0-255: auto (8-bit as is; else NBITS, else the 0.1/99.9 % "
+         "percentiles of its pixels), type (by data type: UInt16 / 65535) or range:MIN,MAX")
+      ->default_str("auto");
+  sub->add_option("--band", o->band, "band matched (1-based); 0: the panchromatic band, RGB luminance, else band 1")
+      ->capture_default_str();
+}
+
 void AddMatcherFlags(CLI::App* sub, matching::MatchOptions* o) {
   sub->add_option_function<int>(
          "--window",

@@ -9,6 +9,7 @@
 #include <utility>
 #include <vector>
 
+#include "core/radiometry.h"
 #include "matching/options.h"
 #include "matching/views.h"
 
@@ -48,6 +49,8 @@ CLI::Option* AddIds(CLI::App* sub, const std::string& name, std::vector<std::str
 void AddMatcherFlags(CLI::App* sub, matching::MatchOptions* o);
 // --similarity, --model, --learned-from-scale: match, stereo and fuse.
 void AddSimilarityFlags(CLI::App* sub, matching::SimilarityOptions* o);
+// --radiometry auto|type|range:MIN,MAX and --band N: every command that reads images.
+void AddRadiometryFlags(CLI::App* sub, RadiometryOptions* o);
 // --num-views, --bh, --min-overlap: the automatic choice of queries (match and fuse).
 void AddViewSelectionFlags(CLI::App* sub, matching::ViewSelectionOptions* o);
 

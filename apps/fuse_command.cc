@@ -24,7 +24,7 @@ void RunFuse(const FuseArgs& a, std::ostream& out, std::ostream& err) {
   CheckRasterOutput(a.out);
   json model_json;
   std::optional<matching::LearnedSetup> learned = LoadSimilarity(a.similarity, a.options.ncc, &model_json);
-  const SceneFiles files(a.scene);
+  const SceneFiles files(a.scene, a.radiometry);
   const Scene& scene = files.scene();
   const matching::MatchPlan plan = matching::PlanMatch(scene, files.cameras(), a.ref, a.plan,
                                                        /*learned=*/false, /*sweep=*/nullptr, files);
@@ -37,13 +37,13 @@ void RunFuse(const FuseArgs& a, std::ostream& out, std::ostream& err) {
   // One factory for every pair: its caches know images by what they are (the pair's name).
   std::shared_ptr<const matching::LearnedStats> learned_stats;
   const matching::SimilarityFactory factory = MakeFactory(learned, &learned_stats);
-  const RasterF ref_img = io::ReadGreyAs8Bit(scene.images[size_t(plan.ref)].image_path);
+  const RasterF ref_img = files.Grey(plan.ref);
   std::vector<DepthMap> maps;
   json pairs = json::array();
   for (size_t k = 0; k < plan.queries.size(); ++k) {
     const std::string& id = plan.query_ids[k];
     const std::string pair = a.ref + "-" + id;
-    const RasterF q = io::ReadGreyAs8Bit(scene.images[size_t(plan.queries[k])].image_path);
+    const RasterF q = files.Grey(plan.queries[k]);
     const auto tp = std::chrono::steady_clock::now();
     matching::PairDepthInfo info;
     maps.push_back(matching::PairwiseDepth({&ref_img, &ref_cam}, {&q, plan.query_cameras[k]}, plan.range.min,
@@ -79,7 +79,7 @@ void RunFuse(const FuseArgs& a, std::ostream& out, std::ostream& err) {
             {"fusion", {{"tolerance", a.fuse.tolerance}, {"min_agree", a.fuse.min_agree}, {"fused", st.fused},
                         {"disagreed", st.disagreed}, {"unseen", st.unseen}}},
             {"pairs", pairs}, {"options", a.options.ToJson()}, {"valid_pixels", st.fused},
-            {"pixels", int64_t(pixels)}, {"seconds", seconds}, {"inputs", {{"scene", io::HashFile(a.scene)}}}};
+            {"pixels", int64_t(pixels)}, {"radiometry", files.RadiometryJson()}, {"seconds", seconds}, {"inputs", {{"scene", io::HashFile(a.scene)}}}};
   io::WriteJsonFile(SidecarPath(a.out, a.sidecar), j);
   out << "fuse " << a.ref << ": " << plan.queries.size() << " pairs, " << std::fixed << std::setprecision(1)
       << 100.0 * st.fused / pixels << " % fused, " << 100.0 * st.disagreed / pixels << " % without agreement, "

@@ -45,7 +45,7 @@ void RunMatch(const MatchArgs& a, std::ostream& out, std::ostream& err) {
   std::optional<matching::LearnedSetup> learned = LoadSimilarity(a.similarity, a.options.ncc, &model_json);
   CheckRasterOutput(a.out);
 
-  const SceneFiles files(a.scene);
+  const SceneFiles files(a.scene, a.radiometry);
   const Scene& scene = files.scene();
   const matching::MatchPlan plan =
       matching::PlanMatch(scene, files.cameras(), a.ref, a.plan, learned.has_value(), &a.options, files);
@@ -59,11 +59,10 @@ void RunMatch(const MatchArgs& a, std::ostream& out, std::ostream& err) {
 
   // The work.
   const std::string& ref_path = scene.images[size_t(plan.ref)].image_path;
-  const RasterF ref8 = plan.tile ? io::ReadGreyAs8Bit(ref_path, plan.tile->rx0, plan.tile->ry0, plan.tile->rw,
-                                                      plan.tile->rh)
-                                 : io::ReadGreyAs8Bit(ref_path);
+  const RasterF ref8 = plan.tile ? files.Grey(plan.ref, plan.tile->rx0, plan.tile->ry0, plan.tile->rw, plan.tile->rh)
+                                 : files.Grey(plan.ref);
   std::vector<RasterF> queries;
-  for (int i : plan.queries) queries.push_back(io::ReadGreyAs8Bit(scene.images[size_t(i)].image_path));
+  for (int i : plan.queries) queries.push_back(files.Grey(i));
   std::vector<DepthMap> query_values;
   for (const std::string& f : consistency_files) query_values.push_back(io::ReadFloatRaster(f));
   matching::MatchRunResult r =
@@ -87,7 +86,7 @@ void RunMatch(const MatchArgs& a, std::ostream& out, std::ostream& err) {
             {"view_selection", {{"num_views", a.plan.selection.count},
                                 {"bh", {a.plan.selection.min_base_to_height, a.plan.selection.max_base_to_height}},
                                 {"min_overlap", a.plan.selection.min_overlap}}},
-            {"seconds", seconds}, {"inputs", {{"scene", io::HashFile(a.scene)}}}});
+            {"radiometry", files.RadiometryJson()}, {"seconds", seconds}, {"inputs", {{"scene", io::HashFile(a.scene)}}}});
   if (!a.confidence.empty()) j["confidence"] = fs::absolute(a.confidence).string();
   if (plan.tile) j["tile_margin"] = a.plan.tile_margin;
   if (!j["consistency"].is_null()) j["consistency"]["dir"] = fs::absolute(a.consistency_dir).string();

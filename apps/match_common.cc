@@ -15,14 +15,25 @@ namespace dimkit::apps {
 namespace fs = std::filesystem;
 using nlohmann::json;
 
-SceneFiles::SceneFiles(const std::string& manifest) : scene_(io::ReadScene(manifest)) {
+SceneFiles::SceneFiles(const std::string& manifest, const RadiometryOptions& radiometry)
+    : scene_(io::ReadScene(manifest)), grey_(radiometry) {
   for (const SceneImage& im : scene_.images) {
     DIMKIT_REQUIRE(fs::exists(im.image_path), im.image_path, ": no such file (image '", im.id, "' of ", manifest, ")");
     cameras_.push_back(io::ReadImageCamera(im, scene_.crs));
   }
 }
 
-Image8 SceneFiles::Grey8(int index) const { return io::ReadGrey8(scene_.images[size_t(index)].image_path); }
+Image8 SceneFiles::Grey8(int index) const { return ToImage8(Grey(index)); }
+
+RasterF SceneFiles::Grey(int index) const {
+  const SceneImage& im = scene_.images[size_t(index)];
+  return grey_.Read(im.image_path, im.id);
+}
+
+RasterF SceneFiles::Grey(int index, int x0, int y0, int width, int height) const {
+  const SceneImage& im = scene_.images[size_t(index)];
+  return grey_.Read(im.image_path, x0, y0, width, height, im.id);
+}
 
 std::unique_ptr<PointStream> SceneFiles::Lidar() const {
   if (scene_.lidar.empty()) return nullptr;

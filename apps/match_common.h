@@ -12,7 +12,9 @@
 #include <nlohmann/json.hpp>
 
 #include "core/camera.h"
+#include "core/radiometry.h"
 #include "core/scene.h"
+#include "io/grey_io.h"
 #include "matching/learned.h"
 #include "matching/options.h"
 #include "matching/plan.h"
@@ -21,18 +23,26 @@
 namespace dimkit::apps {
 
 // A scene manifest read through io/: every camera (each checked against its image's size, every
-// image present) before any heavy work, and what a plan reads (grey images, the Lidar).
+// image present) before any heavy work, and what a plan reads (grey images, the Lidar). Every
+// grey read goes through one io::GreyImages, so each image's radiometry is chosen once and the
+// prior, the sweep and the sidecar see the same range.
 class SceneFiles : public matching::SceneData {
  public:
-  explicit SceneFiles(const std::string& manifest);
+  explicit SceneFiles(const std::string& manifest, const RadiometryOptions& radiometry = {});
   const Scene& scene() const { return scene_; }
   const std::vector<std::shared_ptr<const Camera>>& cameras() const { return cameras_; }
   Image8 Grey8(int index) const override;
+  // On the 0-255 scale in float; the window form reads [x0, x0 + w) x [y0, y0 + h) only.
+  RasterF Grey(int index) const;
+  RasterF Grey(int index, int x0, int y0, int width, int height) const;
+  // The ranges read so far, keyed by image id (the sidecars' "radiometry").
+  nlohmann::json RadiometryJson() const { return grey_.Json(); }
   std::unique_ptr<PointStream> Lidar() const override;
 
  private:
   Scene scene_;
   std::vector<std::shared_ptr<const Camera>> cameras_;
+  mutable io::GreyImages grey_;
 };
 
 // The learned similarity of `options` (nullopt for NCC), its model checked against its

@@ -12,6 +12,7 @@ void AddMatchFlags(CLI::App* sub, MatchArgs* a) {
   sub->add_option("scene", a->scene, "scene manifest (JSON)")->required();
   sub->add_option("--ref", a->ref, "id of the reference image")->required();
   sub->add_option("--out", a->out, "depth (pinhole) or height (RPC) raster, .tif or .pfm")->required();
+  AddRadiometryFlags(sub, &a->radiometry);
   AddIds(sub, "--views", &plan.views, "query image ids (default: chosen automatically)");
   AddViewSelectionFlags(sub, &plan.selection);
   AddOptionalMinMax(sub, "--depth-range", &plan.range,

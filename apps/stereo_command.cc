@@ -9,6 +9,7 @@
 #include "core/progress.h"
 #include "core/version.h"
 #include "io/atomic_file.h"
+#include "io/grey_io.h"
 #include "io/raster_io.h"
 #include "io/scene_io.h"
 
@@ -31,7 +32,8 @@ void RunStereo(const StereoArgs& a, std::ostream& out, std::ostream& err) {
                  "x", li.height, " but right ", a.right, " is ", ri.width, "x", ri.height,
                  ": a rectified pair has one size");
   a.memory.Check(matching::EstimateMatchBytes(li.width, li.height, 1, dmax - dmin + 1, a.options), "this pair");
-  const RasterF left = io::ReadGreyAs8Bit(a.left), right = io::ReadGreyAs8Bit(a.right);
+  io::GreyImages grey(a.radiometry);
+  const RasterF left = grey.Read(a.left, "left"), right = grey.Read(a.right, "right");
   const matching::MatchResult r = matching::MatchStereo(left, right, dmin, dmax, a.options, factory,
                                                         LevelPrinter(&err, "stereo"), Progress::DefaultEnabled());
   io::WriteFloatRaster(a.out, r.value);
@@ -45,7 +47,7 @@ void RunStereo(const StereoArgs& a, std::ostream& out, std::ostream& err) {
             {"model", model_json}, {"feature_seconds", learned_stats->feature_seconds},
             {"disparities", {dmin, dmax}}, {"options", a.options.ToJson()},
             {"levels", LevelsJson(r)}, {"valid_pixels", valid},
-            {"pixels", int64_t(left.Width()) * left.Height()}, {"seconds", seconds},
+            {"pixels", int64_t(left.Width()) * left.Height()}, {"radiometry", grey.Json()}, {"seconds", seconds},
             {"inputs", {{"left", io::HashFile(a.left)}, {"right", io::HashFile(a.right)}}}};
   if (!a.confidence.empty()) j["confidence"] = fs::absolute(a.confidence).string();
   io::WriteJsonFile(SidecarPath(a.out, a.sidecar), j);

@@ -13,6 +13,7 @@ void AddStereoFlags(CLI::App* sub, StereoArgs* a) {
   sub->add_option("--left", a->left, "left image of a rectified pair (any GDAL format: PNG, PPM, PGM, TIFF)")->required();
   sub->add_option("--right", a->right, "right image, same size")->required();
   sub->add_option("--out", a->out, "left-image disparities, float32 .tif or .pfm, NaN = none")->required();
+  AddRadiometryFlags(sub, &a->radiometry);
   sub->add_option_function<std::string>(
          "--disparities",
          [a](const std::string& s) {

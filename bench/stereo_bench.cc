@@ -14,6 +14,7 @@
 #include <tbb/global_control.h>
 
 #include "eval/metrics.h"
+#include "io/grey_io.h"
 #include "io/raster_io.h"
 #include "matching/pyramid.h"
 #include "matching/sgm.h"
@@ -87,7 +88,8 @@ int main(int argc, char** argv) {
               "nonocc2", "all1", "all2", "disc1", "disc2", "median s");
   for (const Scene& s : scenes) {
     const std::string dir = shared + "/data/middlebury/" + s.name + "/";
-    const RasterF left = io::ReadGreyImage(dir + s.l), right = io::ReadGreyImage(dir + s.r);
+    io::GreyImages grey;
+    const RasterF left = grey.Read(dir + s.l), right = grey.Read(dir + s.r);
     RasterF gt = io::ReadFloatRaster(dir + "groundtruth.png");
     for (float& v : gt.Vector()) v = v == 0 ? kInvalidDepth : float(v / s.scale);
     const Mask nonocc = io::ReadMask(dir + "nonocc.png", 255), all = io::ReadMask(dir + "all.png", 255),

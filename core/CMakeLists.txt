@@ -8,6 +8,7 @@ dimkit_add_library(dimkit_core
     module.cc
     point_cloud.cc
     progress.cc
+    radiometry.cc
     rectification.cc
     rpc_camera.cc
     statistics.cc

@@ -17,6 +17,7 @@ dimkit_add_library(dimkit_io
     laz/rgb12.cc
     laz/vlr.cc
     pcl_module.cc
+    grey_io.cc
     raster_io.cc
     scene_io.cc
   PUBLIC_DEPS

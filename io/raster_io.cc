@@ -187,55 +187,6 @@ RasterF ReadFloatRaster(const std::string& path, int band) {
   return r;
 }
 
-namespace {
-RasterF ReadGreyWindow(const std::string& path, Window win) {
-  if (IsPfm(path)) {
-    const RasterF whole = ReadPfm(path);
-    if (win.w < 0) return whole;
-    DIMKIT_REQUIRE(win.x0 >= 0 && win.y0 >= 0 && win.x0 + win.w <= whole.Width() && win.y0 + win.h <= whole.Height(),
-                   path, ": window outside the image");
-    RasterF r(win.w, win.h);
-    for (int y = 0; y < win.h; ++y)
-      for (int x = 0; x < win.w; ++x) r.At(x, y) = whole.At(win.x0 + x, win.y0 + y);
-    return r;
-  }
-  DatasetPtr d = OpenRaster(path);
-  if (d->GetRasterCount() < 3) return ReadBand(d.get(), 1, path, false, win);
-  RasterF r = ReadBand(d.get(), 1, path, false, win);
-  const RasterF g = ReadBand(d.get(), 2, path, false, win);
-  const RasterF b = ReadBand(d.get(), 3, path, false, win);
-  for (size_t i = 0; i < r.Size(); ++i)
-    r.Data()[i] = 0.299f * r.Data()[i] + 0.587f * g.Data()[i] + 0.114f * b.Data()[i];
-  return r;
-}
-
-RasterF GreyAs8Bit(const std::string& path, Window win) {
-  DIMKIT_REQUIRE(std::filesystem::exists(path), path, ": no such file");
-  RasterF r = ReadGreyWindow(path, win);
-  if (ReadRasterInfo(path).type == "UInt16")
-    for (float& v : r.Vector()) v = static_cast<float>(v * 255.0 / 65535);
-  return r;
-}
-}  // namespace
-
-RasterF ReadGreyImage(const std::string& path) { return ReadGreyWindow(path, {}); }
-
-RasterF ReadGreyAs8Bit(const std::string& path) { return GreyAs8Bit(path, {}); }
-
-RasterF ReadGreyAs8Bit(const std::string& path, int x0, int y0, int width, int height) {
-  return GreyAs8Bit(path, {x0, y0, width, height});
-}
-
-Image8 ReadGrey8(const std::string& path) {
-  const RasterF grey = ReadGreyAs8Bit(path);
-  Image8 out(grey.Width(), grey.Height());
-  for (size_t i = 0; i < grey.Size(); ++i) {
-    const float v = grey.Data()[i];
-    out.Data()[i] = std::isfinite(v) ? static_cast<uint8_t>(std::clamp(std::lround(v), 0L, 255L)) : 0;
-  }
-  return out;
-}
-
 Mask ReadMask(const std::string& path, double min_value) {
   DIMKIT_REQUIRE(!IsPfm(path), path, ": a mask must be an 8-bit raster, not PFM");
   DatasetPtr d = OpenRaster(path);

@@ -25,17 +25,7 @@ RasterInfo ReadRasterInfo(const std::string& path);
 // read through their palette (value = the entry's grey level). PFM by extension.
 RasterF ReadFloatRaster(const std::string& path, int band = 1);
 
-// An image as grey in its native range (0-255 or 0-65535): one band as is, three or more bands
-// (RGB) as luminance 0.299 R + 0.587 G + 0.114 B; palettes through the palette.
-RasterF ReadGreyImage(const std::string& path);
-// The same on the 8-bit scale the matcher's thresholds assume: 16-bit images scaled by
-// 255/65535, decided by the file's type (not by its content, so a dark 16-bit image stays dark).
-RasterF ReadGreyAs8Bit(const std::string& path);
-// The window [x0, x0 + width) x [y0, y0 + height) only, read from the file as such (tiled
-// matching: memory bounded by the window, not the image).
-RasterF ReadGreyAs8Bit(const std::string& path, int x0, int y0, int width, int height);
-// That, rounded and clamped to 8 bits.
-Image8 ReadGrey8(const std::string& path);
+// Images as grey for matching: io/grey_io.h (the radiometry rule of core/radiometry.h).
 
 // A mask: 255 where the stored (palette-resolved) value >= min_value, else 0.
 Mask ReadMask(const std::string& path, double min_value = 1);

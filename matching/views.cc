@@ -145,7 +145,7 @@ std::pair<double, double> ValueRangeFromMatches(const MatchView& ref,
                                                 const std::string& what, int* matches) {
   const SiftFeatures fa = DetectSift(*ref.image);
   const Camera& rc = *ref.camera;
-  std::vector<double> values;
+  std::vector<double> residual, value;  // per match: the larger miss of the two views, px; the value
   for (const MatchView& q : queries) {
     std::vector<cv::Point2f> pas, pbs;
     RatioMatches(fa, DetectSift(*q.image), &pas, &pbs);
@@ -165,11 +165,20 @@ std::pair<double, double> ValueRangeFromMatches(const MatchView& ref,
       const Eigen::Vector3d X = 0.5 * (oa + s * dA + ob + t * dB);
       Eigen::Vector3d pr, pq;
       if (!rc.Project(X, &pr) || !q.camera->Project(X, &pq)) continue;
-      if (std::hypot(pr[0] - pa.x, pr[1] - pa.y) > 2 || std::hypot(pq[0] - pb.x, pq[1] - pb.y) > 2)
-        continue;
-      values.push_back(pr[2]);
+      residual.push_back(std::max(std::hypot(pr[0] - pa.x, pr[1] - pa.y), std::hypot(pq[0] - pb.x, pq[1] - pb.y)));
+      value.push_back(pr[2]);
     }
   }
+  // Consistent = within 2 px of both lines of sight, or, for satellite pairs whose RPCs disagree
+  // by a few pixels (a real Pleiades pair: every match 2.2-2.5 px off), within 3x the median
+  // miss: a systematic pointing error shifts every match alike and leaves the heights usable,
+  // where a wrong match misses by far more. Capped at 20 px.
+  std::vector<double> sorted = residual;
+  std::nth_element(sorted.begin(), sorted.begin() + std::ptrdiff_t(sorted.size() / 2), sorted.end());
+  const double tolerance = sorted.empty() ? 2.0 : std::clamp(3 * sorted[sorted.size() / 2], 2.0, 20.0);
+  std::vector<double> values;
+  for (size_t k = 0; k < residual.size(); ++k)
+    if (residual[k] <= tolerance) values.push_back(value[k]);
   if (matches) *matches = static_cast<int>(values.size());
   DIMKIT_REQUIRE(values.size() >= 20, what, ": only ", values.size(),
                  " SIFT matches triangulate consistently (need 20) to find the depth range: "

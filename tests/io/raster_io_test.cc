@@ -1,4 +1,5 @@
 #include "io/raster_io.h"
+#include "io/grey_io.h"
 
 #include <cmath>
 #include <cstring>
@@ -122,33 +123,6 @@ TEST(RasterIo, PaletteRasterIsReadThroughItsPalette) {
   EXPECT_EQ(m.At(2, 0), 0);
 }
 
-TEST(RasterIo, RgbIsReadAsGrey) {
-  testing::ScratchDir dir;
-  std::vector<uint8_t> rgb = {255, 0, 0, 0, 255, 0, 0, 0, 255, 10, 10, 10};
-  WriteRgbPng(dir.Path("c.png"), 4, 1, rgb.data());
-  const Image8 g = ReadGrey8(dir.Path("c.png"));
-  EXPECT_EQ(g.At(0, 0), 76);   // 0.299 * 255
-  EXPECT_EQ(g.At(1, 0), 150);  // 0.587 * 255
-  EXPECT_EQ(g.At(2, 0), 29);   // 0.114 * 255
-  EXPECT_EQ(g.At(3, 0), 10);
-}
-
-TEST(RasterIo, SixteenBitImagesAreScaledByTheirType) {
-  testing::ScratchDir dir;
-  // A dark 16-bit image (all values below 256) is still 16-bit: 65535 is white, 200 near black.
-  Image16 im(3, 1);
-  im.At(0, 0) = 200, im.At(1, 0) = 65535, im.At(2, 0) = 32768;
-  WriteImage16(dir.Path("d.png"), im);
-  const Image8 g = ReadGrey8(dir.Path("d.png"));
-  EXPECT_EQ(g.At(0, 0), 1);
-  EXPECT_EQ(g.At(1, 0), 255);
-  EXPECT_EQ(g.At(2, 0), 128);
-  im.At(1, 0) = 250, im.At(2, 0) = 100;  // every value below 256: the type still decides
-  WriteImage16(dir.Path("e.tif"), im);
-  EXPECT_NEAR(ReadGreyAs8Bit(dir.Path("e.tif")).At(1, 0), 250 * 255.0 / 65535, 1e-4);
-  EXPECT_INPUT_ERROR(ReadGreyAs8Bit(dir.Path("none.png")), "none.png", "no such file");
-}
-
 TEST(RasterIo, Image8RoundTripAndNoLeftovers) {
   testing::ScratchDir dir;
   Image8 im(16, 9);
@@ -156,7 +130,7 @@ TEST(RasterIo, Image8RoundTripAndNoLeftovers) {
   WriteImage8(dir.Path("sub/x.png"), im);
   WriteImage8(dir.Path("sub/x.tif"), im);
   for (const char* name : {"sub/x.png", "sub/x.tif"}) {
-    const Image8 back = ReadGrey8(dir.Path(name));
+    const Image8 back = GreyImages().Read8(dir.Path(name));
     EXPECT_EQ(back.Vector(), im.Vector()) << name;
   }
   int files = 0;
