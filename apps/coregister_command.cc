@@ -19,13 +19,19 @@ void RunCoregister(const CoregisterArgs& a, std::ostream& log, std::ostream& /*e
   const gt::CoregisterOptions& o = a.options;
   o.Check();
   const Scene scene = io::ReadScene(scene_path);
-  DIMKIT_REQUIRE(!scene.gcp_ground.empty(), scene_path, ": the scene has no 'gcp' (ground and observations CSVs)");
-  const auto ground = io::ReadGroundPoints(scene.gcp_ground);
-  const auto obs = io::ReadObservations(scene.gcp_observations);
+  DIMKIT_REQUIRE(!scene.gcp_ground.empty() || o.tie_points, scene_path,
+                 ": the scene has no 'gcp' (ground and observations CSVs); without GCPs only --tie-points "
+                 "(RPC images, oriented relative to one of them) can run");
+  std::vector<GroundPoint> ground;
+  std::vector<GcpObservation> obs;
+  if (!scene.gcp_ground.empty()) {
+    ground = io::ReadGroundPoints(scene.gcp_ground);
+    obs = io::ReadObservations(scene.gcp_observations);
+  }
   std::vector<std::unique_ptr<Camera>> cams;
   std::vector<const Camera*> ptrs;
   for (const auto& im : scene.images) {
-    cams.push_back(io::ReadCamera(im.camera_path, scene.crs));
+    cams.push_back(io::ReadImageCamera(im, scene.crs));
     ptrs.push_back(cams.back().get());
   }
   io::GreyImages grey(a.radiometry);
@@ -48,8 +54,10 @@ void RunCoregister(const CoregisterArgs& a, std::ostream& log, std::ostream& /*e
     } else {
       const auto* r = dynamic_cast<const RpcCamera*>(corrected[i].get());
       const nlohmann::json raw = io::ReadJsonFile(scene.images[i].camera_path);
+      std::optional<std::array<double, 2>> origin;
+      if (raw.contains("rpc_origin")) origin = raw["rpc_origin"].get<std::array<double, 2>>();
       io::WriteRpcCamera(path, r->Width(), r->Height(), io::ResolvePath(scene.images[i].camera_path, raw["rpc"]),
-                         r->correction());
+                         r->correction(), origin);
     }
     s.images[i].camera_path = path;
   }
@@ -61,6 +69,13 @@ void RunCoregister(const CoregisterArgs& a, std::ostream& log, std::ostream& /*e
   }
   int flagged = 0;
   for (const auto& r : report.observations) flagged += r.flagged;
+  for (const auto& p : report.rpc_pairs)
+    log << "coregister: pair " << p.a << "-" << p.b << ": " << p.tie_points << " tie points, vertical parallax RMS "
+        << p.parallax_before << " -> " << p.parallax_after << " px, residual RMS " << p.rms_before << " -> "
+        << p.rms_after << " px\n";
+  for (const auto& [id, c] : report.rpc_corrections)
+    log << "coregister: " << id << " correction [" << c[0] << ", " << c[1] << ", " << c[2] << ", " << c[3] << ", "
+        << c[4] << ", " << c[5] << "]\n";
   if (report.tie_tracks > 0)
     log << "coregister: " << report.tie_tracks << " tie tracks, " << report.tie_observations
         << " tie observations kept, RMSE " << report.tie_rmse_px << " px\n";

@@ -87,7 +87,7 @@ void RunWorkflow(const WorkflowArgs& a, std::ostream& out, std::ostream& /*err*/
       counts.push_back(uint64_t(std::max<int64_t>(0, h.points)));  // unknown (PLY...) counts as 0
     }
     std::vector<std::unique_ptr<Camera>> cams;
-    for (const SceneImage& im : scene.images) cams.push_back(io::ReadCamera(im.camera_path, scene.crs));
+    for (const SceneImage& im : scene.images) cams.push_back(io::ReadCamera(im.camera_path, scene.crs, im.image_path));
     matching::MatchOptions mo;
     json images = json::object();
     double gt_minutes = 0, match_minutes = 0;

@@ -1,6 +1,8 @@
 dimkit_add_library(dimkit_gt
   SRCS
     coregister.cc
+    rpc_tie_points.cc
+    tie_points.cc
     densify.cc
     gt_options.cc
     knn_grid.cc

@@ -1,6 +1,7 @@
 #include "gt/coregister.h"
 
 #include <cmath>
+#include <optional>
 #include <sstream>
 
 #include <ceres/ceres.h>
@@ -11,6 +12,8 @@
 #include <opencv2/features2d.hpp>
 
 #include "core/error.h"
+#include "gt/rpc_tie_points.h"
+#include "gt/tie_points.h"
 
 namespace dimkit::gt {
 namespace {
@@ -165,72 +168,6 @@ bool TriangulateAtHeight(const PixelObservations& obs, double height, Eigen::Vec
   return true;
 }
 
-struct TieObservation {
-  size_t image;
-  double u, v;
-};
-using Track = std::vector<TieObservation>;
-
-int Find(std::vector<int>& parent, int x) {
-  while (parent[x] != x) x = parent[x] = parent[parent[x]];
-  return x;
-}
-
-// SIFT tracks over the pinhole images: pairwise matches (ratio 0.8, mutual), RANSAC on F,
-// union-find into tracks seen at most once per image.
-std::vector<Track> TieTracks(const std::vector<const Image8*>& images, const std::vector<bool>& pinhole,
-                             int features) {
-  const size_t n = images.size();
-  std::vector<std::vector<cv::KeyPoint>> kp(n);
-  std::vector<cv::Mat> desc(n);
-  cv::Ptr<cv::SIFT> sift = cv::SIFT::create(features);
-  for (size_t i = 0; i < n; ++i) {
-    if (!pinhole[i] || !images[i]) continue;
-    const cv::Mat m(images[i]->Height(), images[i]->Width(), CV_8U, const_cast<uint8_t*>(images[i]->Data()));
-    sift->detectAndCompute(m, cv::noArray(), kp[i], desc[i]);
-  }
-  std::vector<size_t> base(n + 1, 0);
-  for (size_t i = 0; i < n; ++i) base[i + 1] = base[i] + kp[i].size();
-  std::vector<int> parent(base[n]);
-  for (size_t k = 0; k < parent.size(); ++k) parent[k] = static_cast<int>(k);
-  cv::BFMatcher matcher(cv::NORM_L2);
-  for (size_t a = 0; a < n; ++a)
-    for (size_t b = a + 1; b < n; ++b) {
-      if (desc[a].empty() || desc[b].empty()) continue;
-      std::vector<std::vector<cv::DMatch>> ab, ba;
-      matcher.knnMatch(desc[a], desc[b], ab, 2);
-      matcher.knnMatch(desc[b], desc[a], ba, 1);
-      std::vector<cv::Point2f> pa, pb;
-      std::vector<std::pair<int, int>> idx;
-      for (const auto& m : ab) {
-        if (m.size() < 2 || m[0].distance > 0.8f * m[1].distance) continue;
-        if (ba[m[0].trainIdx].empty() || ba[m[0].trainIdx][0].trainIdx != m[0].queryIdx) continue;
-        pa.push_back(kp[a][m[0].queryIdx].pt);
-        pb.push_back(kp[b][m[0].trainIdx].pt);
-        idx.emplace_back(m[0].queryIdx, m[0].trainIdx);
-      }
-      if (pa.size() < 16) continue;
-      std::vector<uchar> inlier;
-      cv::findFundamentalMat(pa, pb, cv::FM_RANSAC, 1.0, 0.999, inlier);
-      for (size_t k = 0; k < idx.size(); ++k)
-        if (k < inlier.size() && inlier[k])
-          parent[Find(parent, static_cast<int>(base[a] + idx[k].first))] = Find(parent, static_cast<int>(base[b] + idx[k].second));
-    }
-  std::map<int, Track> tracks;
-  for (size_t i = 0; i < n; ++i)
-    for (size_t k = 0; k < kp[i].size(); ++k)
-      tracks[Find(parent, static_cast<int>(base[i] + k))].push_back({i, kp[i][k].pt.x, kp[i][k].pt.y});
-  std::vector<Track> out;
-  for (auto& [root, t] : tracks) {
-    if (t.size() < 2) continue;
-    std::set<size_t> seen;
-    bool twice = false;
-    for (const auto& o : t) twice |= !seen.insert(o.image).second;
-    if (!twice) out.push_back(std::move(t));  // a track seen twice in one image is ambiguous
-  }
-  return out;
-}
-
 }  // namespace
 
 void CoregisterOptions::Check() const {
@@ -264,6 +201,12 @@ std::vector<std::unique_ptr<Camera>> Coregister(
     DIMKIT_REQUIRE(scene.FindImage(ob.image) >= 0, scene.gcp_observations, ": observation of GCP '",
                    ob.id, "' names image '", ob.image, "', which the scene does not have");
   }
+  if (ground.empty()) {
+    bool all_rpc = o.tie_points;
+    for (const Camera* c : cams) all_rpc &= dynamic_cast<const RpcCamera*>(c) != nullptr;
+    DIMKIT_REQUIRE(all_rpc, scene.source_path, ": no GCP: only RPC images with --tie-points can be oriented "
+                   "without ground control (relative to one of them); pinhole blocks need GCPs");
+  }
   CoregisterReport report;
   // Local origin: the centroid of the ground points (large projected coordinates otherwise cost
   // the solver digits).
@@ -279,9 +222,48 @@ std::vector<std::unique_ptr<Camera>> Coregister(
   if (o.tie_points) {
     std::vector<bool> pinhole(cams.size());
     for (size_t i = 0; i < cams.size(); ++i) pinhole[i] = dynamic_cast<const PinholeCamera*>(cams[i]) != nullptr;
-    tracks = TieTracks(grey, pinhole, o.tie_features);
+    TieTrackOptions to;
+    to.features = o.tie_features;
+    tracks = TieTracks(grey, pinhole, to);
     for (const Track& t : tracks)
       for (const auto& ob : t) ++tie_count[ob.image];
+  }
+  // RPC images on tie points: their biases solved together (with their GCPs when there are).
+  std::optional<RpcTieResult> rpc_ties;
+  if (o.tie_points) {
+    std::vector<const RpcCamera*> rpcs(n, nullptr);
+    std::vector<bool> use(n, false);
+    std::vector<std::string> ids(n);
+    int count = 0;
+    for (size_t i = 0; i < n; ++i) {
+      ids[i] = scene.images[i].id;
+      rpcs[i] = dynamic_cast<const RpcCamera*>(cams[i]);
+      use[i] = rpcs[i] != nullptr;
+      count += use[i];
+    }
+    if (count > 0) {
+      std::vector<RpcGcpObservation> gobs;
+      for (const auto& ob : observations) {
+        const int i = scene.FindImage(ob.image);
+        const GroundPoint& g = *by_id[ob.id];
+        if (rpcs[size_t(i)] && g.role == GroundPoint::Role::kGcp) gobs.push_back({size_t(i), {g.x, g.y, g.z}, ob.u, ob.v, ob.su});
+      }
+      TieTrackOptions to;
+      to.features = o.tie_features;
+      to.ransac_px = 1.5;  // RPC pairs: the fundamental matrix holds to about a pixel over a crop
+      RpcTieOptions ro;
+      ro.affine = o.rpc_affine;
+      ro.sigma_px = o.tie_sigma_px;
+      ro.huber_px = o.tie_huber_px;
+      ro.reject_px = o.tie_reject_px;
+      ro.max_iterations = o.max_iterations;
+      if (!o.fixed_image.empty()) {
+        ro.fixed = scene.FindImage(o.fixed_image);
+        DIMKIT_REQUIRE(ro.fixed >= 0 && rpcs[size_t(ro.fixed)], "--fixed: '", o.fixed_image,
+                       "' is not an RPC image of ", scene.source_path);
+      }
+      rpc_ties = AdjustRpcOnTiePoints(rpcs, ids, TieTracks(grey, use, to), gobs, ro);
+    }
   }
   // Pinhole images with enough GCP observations are adjusted; RPC images get a bias.
   std::vector<PoseBlock> poses(n), poses0(n);
@@ -540,9 +522,17 @@ std::vector<std::unique_ptr<Camera>> Coregister(
       images[i].adjusted = adjust[i];
       continue;
     }
-    // RPC: bias from the observations by linear least squares.
     const auto* rpc = dynamic_cast<const RpcCamera*>(cams[i]);
     DIMKIT_CHECK(rpc != nullptr);
+    if (rpc_ties) {
+      out[i] = std::make_unique<RpcCamera>(rpc->Width(), rpc->Height(), rpc->coefficients(), rpc->world_crs(),
+                                           rpc_ties->correction[i]);
+      images[i].adjusted = rpc_ties->adjusted[i];
+      images[i].note = rpc_ties->note[i];
+      report.rpc_corrections.emplace_back(images[i].id, rpc_ties->correction[i]);
+      continue;
+    }
+    // RPC: bias from the observations by linear least squares.
     std::vector<Eigen::Vector4d> rows;  // u0, v0, u_obs, v_obs
     for (const auto& ob : observations) {
       if (ob.image != images[i].id || by_id[ob.id]->role != GroundPoint::Role::kGcp) continue;
@@ -627,6 +617,16 @@ std::vector<std::unique_ptr<Camera>> Coregister(
     report.check_points.push_back({g.id, static_cast<int>(obs.size()), X.x() - g.x, X.y() - g.y, X.z() - g.z,
                                    H.x() - g.x, H.y() - g.y});
   }
+  if (rpc_ties) {
+    report.tie_tracks += rpc_ties->tracks;
+    report.tie_observations += rpc_ties->observations;
+    report.tie_rejected += rpc_ties->rejected;
+    report.tie_rmse_px = rpc_ties->rmse_px;
+    report.converged = rpc_ties->converged;
+    report.solver_brief += rpc_ties->solver_brief;
+    for (const RpcPairReport& p : rpc_ties->pairs)
+      report.rpc_pairs.push_back({p.a, p.b, p.tie_points, p.rms_before, p.rms_after, p.parallax_before, p.parallax_after});
+  }
   if (rep) *rep = report;
   return out;
 }
@@ -651,10 +651,18 @@ nlohmann::json CoregisterReport::ToJson() const {
   const CheckSummary cs = SummariseChecks();
   int flagged = 0;
   for (const auto& r : observations) flagged += r.flagged;
+  json rpc_pairs_json = json::array();
+  for (const auto& p : rpc_pairs)
+    rpc_pairs_json.push_back({{"a", p.a}, {"b", p.b}, {"tie_points", p.tie_points},
+                              {"residual_rms_px", {{"before", p.rms_before}, {"after", p.rms_after}}},
+                              {"vertical_parallax_rms_px", {{"before", p.parallax_before}, {"after", p.parallax_after}}}});
+  json corrections_json = json::object();
+  for (const auto& [id, c] : rpc_corrections) corrections_json[id] = c;
   return {{"dimkit", "coregister"}, {"rmse_before_px", rmse_before}, {"rmse_after_px", rmse_after},
           {"flagged", flagged}, {"converged", converged}, {"solver", solver_brief},
           {"tie_points", {{"tracks", tie_tracks}, {"observations", tie_observations},
                           {"rejected", tie_rejected}, {"rmse_px", tie_rmse_px}}},
+          {"rpc_pairs", rpc_pairs_json}, {"rpc_corrections", corrections_json},
           {"images", imgs}, {"check_points", checks},
           {"check_summary", {{"count", cs.count}, {"planimetric_rms_m", cs.planimetric_rms},
                              {"height_rms_m", cs.height_rms},
@@ -686,6 +694,21 @@ std::string CoregisterReport::Markdown() const {
   if (tie_tracks > 0)
     s << "Tie points: " << tie_tracks << " tracks, " << tie_observations << " observations kept ("
       << tie_rejected << " rejected), RMSE " << tie_rmse_px << " px.\n\n";
+  if (!rpc_pairs.empty()) {
+    s << "RPC pairs on tie points (two-view residual and vertical parallax, RMS px):\n\n"
+         "| pair | tie points | residual before | residual after | parallax before | parallax after |\n"
+         "|---|---:|---:|---:|---:|---:|\n";
+    for (const auto& p : rpc_pairs)
+      s << "| " << p.a << "-" << p.b << " | " << p.tie_points << " | " << p.rms_before << " | " << p.rms_after << " | "
+        << p.parallax_before << " | " << p.parallax_after << " |\n";
+    s << "\n";
+  }
+  if (!rpc_corrections.empty()) {
+    s << "RPC corrections (c0..c5: u' = u + c0 + c1 u + c2 v, v' = v + c3 + c4 u + c5 v):\n\n";
+    for (const auto& [id, c] : rpc_corrections)
+      s << "- " << id << ": " << c[0] << ", " << c[1] << ", " << c[2] << ", " << c[3] << ", " << c[4] << ", " << c[5] << "\n";
+    s << "\n";
+  }
   s << "| image | adjusted | GCP obs | RMSE before px | RMSE after px | note |\n|---|---|---:|---:|---:|---|\n";
   for (const auto& i : images)
     s << "| " << i.id << " | " << (i.adjusted ? "yes" : "no") << " | " << i.observations << " | "

@@ -16,6 +16,7 @@
 // RPC images: an image-space bias (shift, or the 6-parameter affine) by linear least squares.
 #pragma once
 
+#include <array>
 #include <map>
 #include <memory>
 #include <set>
@@ -47,7 +48,10 @@ struct CoregisterOptions {
   // Tie points: SIFT matches between pinhole images (ratio test, RANSAC on the fundamental
   // matrix), chained into tracks, triangulated from the initial cameras and adjusted as free
   // points with a Huber loss; the second pass drops tie observations beyond tie_reject_px.
+  // RPC images with tie_points: a bias per image solved jointly over the tracks (gt/rpc_tie_points.h),
+  // absolute with GCPs, else relative to `fixed_image` (default: the first RPC image).
   bool tie_points = false;
+  std::string fixed_image;            // --fixed ID
   int tie_features = 4000;            // SIFT features per image
   double tie_sigma_px = 1.0;          // standard deviation of a tie observation
   double tie_huber_px = 2.0;          // Huber loss scale, pixels
@@ -90,6 +94,15 @@ struct CoregisterReport {
   double rmse_before = 0, rmse_after = 0;
   int tie_tracks = 0, tie_observations = 0, tie_rejected = 0;
   double tie_rmse_px = 0;             // after adjustment, over the kept tie observations
+  // RPC tie-point orientation: per overlapping pair, the tie points and the residual and
+  // vertical-parallax RMS before and after.
+  struct RpcPair {
+    std::string a, b;
+    int tie_points = 0;
+    double rms_before = 0, rms_after = 0, parallax_before = 0, parallax_after = 0;
+  };
+  std::vector<RpcPair> rpc_pairs;
+  std::vector<std::pair<std::string, std::array<double, 6>>> rpc_corrections;  // per RPC image
   struct CheckSummary {
     int count = 0;
     double planimetric_rms = 0, height_rms = 0, planimetric_at_height_rms = 0;  // metres

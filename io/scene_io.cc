@@ -11,6 +11,7 @@
 
 #include <Eigen/Dense>
 #include <cpl_error.h>
+#include <cpl_minixml.h>
 #include <gdal_priv.h>
 
 #include "core/error.h"
@@ -322,6 +323,75 @@ RpcCoefficients ParseRpb(const std::string& path) {
   return c;
 }
 
+// OSSIM keyword list (.geom, as CARS and shareloc write them): "key:  value" lines, RPC00B
+// coefficients in polynomial_format B as line_num_coeff_00 ... _19; offsets 0-based, GDAL's
+// corner-based pixels (the same numbers as a GeoTIFF RPC tag of the same camera).
+RpcCoefficients ParseOssimGeom(const std::string& path) {
+  std::ifstream in(path);
+  DIMKIT_REQUIRE(in.good(), path, ": cannot open (missing or unreadable)");
+  std::map<std::string, std::string> kv;
+  std::string line;
+  while (std::getline(in, line)) {
+    const size_t colon = line.find(':');
+    if (colon == std::string::npos) continue;
+    std::string key = line.substr(0, colon);
+    key.erase(std::remove_if(key.begin(), key.end(), ::isspace), key.end());
+    std::istringstream rest(line.substr(colon + 1));
+    std::string value;
+    rest >> value;
+    kv[key] = value;
+  }
+  auto need = [&](const std::string& key) -> const std::string& {
+    DIMKIT_REQUIRE(kv.count(key), path, ": field '", key, "' is missing (expected an OSSIM RPC keyword list, "
+                   "polynomial_format B)");
+    return kv[key];
+  };
+  const std::string& format = need("polynomial_format");
+  DIMKIT_REQUIRE(format == "B", path, ": field 'polynomial_format': expected B (RPC00B), got '", format, "'");
+  RpcCoefficients c;
+  for (int i = 0; i < 10; ++i) {
+    std::string key = kRpcScalars[i];
+    std::transform(key.begin(), key.end(), key.begin(), ::tolower);
+    *ScalarSlot(&c, i) = ParseRpcNumber(need(key), path, key);
+  }
+  for (int l = 0; l < 4; ++l)
+    for (int k = 0; k < 20; ++k) {
+      std::string key = StrCat(kRpcLists[l], "_", k < 10 ? "0" : "", k);
+      std::transform(key.begin(), key.end(), key.begin(), ::tolower);
+      (*ListSlot(&c, l))[k] = ParseRpcNumber(need(key), path, key);
+    }
+  return c;
+}
+
+// DIMAP v2 RPC_*.XML (Pleiades, SPOT 6/7): the Inverse_Model (ground -> image) coefficients in
+// RPC00B order, the offsets and scales in RFM_Validity. DIMAP counts pixels from 1: its
+// SAMP_OFF / LINE_OFF are one more than GDAL's corner-based 0-based ones.
+RpcCoefficients ParseDimapRpc(const std::string& path) {
+  const std::string text = ReadTextFile(path);
+  CPLPushErrorHandler(CPLQuietErrorHandler);  // dimkit names the file itself
+  CPLXMLNode* root = CPLParseXMLString(text.c_str());
+  CPLPopErrorHandler();
+  DIMKIT_REQUIRE(root != nullptr, path, ": not XML (expected a DIMAP v2 RPC file)");
+  struct Free { CPLXMLNode* n; ~Free() { CPLDestroyXMLNode(n); } } guard{root};
+  const CPLXMLNode* doc = CPLSearchXMLNode(root, "=Dimap_Document");
+  const CPLXMLNode* inverse = doc ? CPLGetXMLNode(doc, "Rational_Function_Model.Global_RFM.Inverse_Model") : nullptr;
+  const CPLXMLNode* validity = doc ? CPLGetXMLNode(doc, "Rational_Function_Model.Global_RFM.RFM_Validity") : nullptr;
+  DIMKIT_REQUIRE(inverse && validity, path, ": no Rational_Function_Model.Global_RFM.Inverse_Model and RFM_Validity "
+                 "(expected a DIMAP v2 RPC file, RPC_*.XML)");
+  auto value = [&](const CPLXMLNode* parent, const std::string& key) {
+    const char* v = CPLGetXMLValue(parent, key.c_str(), nullptr);
+    DIMKIT_REQUIRE(v != nullptr, path, ": field '", key, "' is missing");
+    return ParseRpcNumber(v, path, key);
+  };
+  RpcCoefficients c;
+  for (int i = 0; i < 10; ++i) *ScalarSlot(&c, i) = value(validity, kRpcScalars[i]);
+  c.samp_off -= 1;
+  c.line_off -= 1;
+  for (int l = 0; l < 4; ++l)
+    for (int k = 0; k < 20; ++k) (*ListSlot(&c, l))[k] = value(inverse, StrCat(kRpcLists[l], "_", k + 1));
+  return c;
+}
+
 RpcCoefficients ReadRpcFromRaster(const std::string& path) {
   EnsureGdal();
   CPLPushErrorHandler(CPLQuietErrorHandler);
@@ -372,6 +442,8 @@ RpcCoefficients ReadRpcCoefficients(const std::string& path) {
   auto ends = [&](const std::string& s) { return up.size() >= s.size() && up.compare(up.size() - s.size(), s.size(), s) == 0; };
   if (ends(".TXT")) return ParseRpcTxt(path);
   if (ends(".RPB")) return ParseRpb(path);
+  if (ends(".GEOM")) return ParseOssimGeom(path);
+  if (ends(".XML")) return ParseDimapRpc(path);
   return ReadRpcFromRaster(path);
 }
 
@@ -387,7 +459,7 @@ void WriteRpcTxt(const std::string& path, const RpcCoefficients& rpc) {
   WriteTextFile(path, s.str());
 }
 
-std::unique_ptr<Camera> ReadCamera(const std::string& path, const std::string& world_crs) {
+std::unique_ptr<Camera> ReadCamera(const std::string& path, const std::string& world_crs, const std::string& image_path) {
   const json j = ReadJsonFile(path);
   Fields f(j, path, "");
   const std::string model = f.String("model");
@@ -416,11 +488,29 @@ std::unique_ptr<Camera> ReadCamera(const std::string& path, const std::string& w
       const std::vector<double> c = f.Numbers("correction", 6);
       std::copy(c.begin(), c.end(), corr.begin());
     }
+    std::optional<std::pair<double, double>> origin;
+    if (f.Has("rpc_origin")) {
+      const std::vector<double> o = f.Numbers("rpc_origin", 2);
+      origin = std::make_pair(o[0], o[1]);
+    }
     f.Finish();
+    if (!origin && !image_path.empty() && fs::exists(image_path) &&
+        fs::absolute(image_path).lexically_normal() != fs::absolute(rpc_path).lexically_normal()) {
+      const RasterInfo info = ReadRasterInfo(image_path);
+      if (info.geo && info.geo->crs_wkt.empty()) {
+        const auto& t = info.geo->transform;
+        if (t[1] == 1 && t[5] == 1 && t[2] == 0 && t[4] == 0 && (t[0] != 0 || t[3] != 0)) origin = std::make_pair(t[0], t[3]);
+      }
+    }
     DIMKIT_REQUIRE(!world_crs.empty(), path, ": RPC camera in a scene without 'crs' (a local "
                    "frame cannot be converted to WGS84)");
     try {
-      return std::make_unique<RpcCamera>(w, h, ReadRpcCoefficients(rpc_path), world_crs, corr);
+      RpcCoefficients rpc = ReadRpcCoefficients(rpc_path);
+      if (origin) {  // sensor pixel = crop pixel + origin
+        rpc.samp_off -= origin->first;
+        rpc.line_off -= origin->second;
+      }
+      return std::make_unique<RpcCamera>(w, h, rpc, world_crs, corr);
     } catch (const InputError& e) {
       throw InputError(StrCat(path, ": ", e.what()));
     }
@@ -450,13 +540,14 @@ void WritePinholeCamera(const std::string& path, const PinholeCamera& camera) {
 }
 
 void WriteRpcCamera(const std::string& path, int width, int height, const std::string& rpc_file,
-                    const std::array<double, 6>& correction) {
+                    const std::array<double, 6>& correction, const std::optional<std::array<double, 2>>& rpc_origin) {
   json j;
   j["model"] = "rpc";
   j["width"] = width;
   j["height"] = height;
   j["rpc"] = RelativeTo(rpc_file, fs::absolute(path).parent_path().string());
   j["correction"] = correction;
+  if (rpc_origin) j["rpc_origin"] = *rpc_origin;
   WriteJsonFile(path, j);
 }
 
@@ -469,7 +560,7 @@ void CheckImageSize(const std::string& image_path, const Camera& camera, const s
 }
 
 std::unique_ptr<Camera> ReadImageCamera(const SceneImage& image, const std::string& world_crs) {
-  auto camera = ReadCamera(image.camera_path, world_crs);
+  auto camera = ReadCamera(image.camera_path, world_crs, image.image_path);
   CheckImageSize(image.image_path, *camera, image.camera_path);
   return camera;
 }

@@ -8,6 +8,8 @@
 #include <string>
 #include <vector>
 
+#include <optional>
+
 #include <nlohmann/json.hpp>
 
 #include "core/camera.h"
@@ -16,7 +18,12 @@
 namespace dimkit::io {
 
 // Reads a camera JSON ("pinhole" or "rpc"). `world_crs` is the scene's CRS (needed by RPC).
-std::unique_ptr<Camera> ReadCamera(const std::string& path, const std::string& world_crs = "");
+// `image_path` (optional) is the camera's image: an RPC camera whose coefficients are those of the
+// full product (.geom, RPC_*.XML, _RPC.TXT, .RPB beside a crop) takes the crop's origin in the
+// product from the image's geotransform when that is a pixel grid (scale 1, no rotation, no CRS,
+// as CARS' and shareloc's crops carry it), unless the camera gives "rpc_origin": [col, row].
+std::unique_ptr<Camera> ReadCamera(const std::string& path, const std::string& world_crs = "",
+                                   const std::string& image_path = "");
 // The camera of a scene image, checked against the image itself (its raster header): InputError
 // naming both when the image is missing or of another size.
 std::unique_ptr<Camera> ReadImageCamera(const SceneImage& image, const std::string& world_crs);
@@ -26,8 +33,10 @@ void CheckImageSize(const std::string& image_path, const Camera& camera, const s
 // Writes a pinhole camera JSON (atomic). RPC cameras: WriteRpcCamera.
 void WritePinholeCamera(const std::string& path, const PinholeCamera& camera);
 // Writes an RPC camera JSON whose "rpc" points to rpc_file (relative to the JSON if possible).
+// `rpc_origin` (when set) is written as given (see ReadCamera).
 void WriteRpcCamera(const std::string& path, int width, int height, const std::string& rpc_file,
-                    const std::array<double, 6>& correction);
+                    const std::array<double, 6>& correction,
+                    const std::optional<std::array<double, 2>>& rpc_origin = std::nullopt);
 nlohmann::json PinholeToJson(const PinholeCamera& camera);
 
 // RPC00B coefficients from a _RPC.TXT, an .RPB, or any raster with RPC metadata (GDAL).

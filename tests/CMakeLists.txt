@@ -11,6 +11,7 @@ dimkit_add_test(io_laz_roundtrip_test SRCS io/laz_roundtrip_test.cc DEPS dimkit_
 dimkit_add_test(io_raster_io_test SRCS io/raster_io_test.cc DEPS dimkit_io GDAL::GDAL)
 dimkit_add_test(io_grey_io_test SRCS io/grey_io_test.cc DEPS dimkit_io GDAL::GDAL)
 dimkit_add_test(io_scene_io_test SRCS io/scene_io_test.cc DEPS dimkit_io)
+dimkit_add_test(io_rpc_formats_test SRCS io/rpc_formats_test.cc DEPS dimkit_io)
 dimkit_add_test(io_cloud_io_test SRCS io/cloud_io_test.cc DEPS dimkit_io)
 dimkit_add_test(io_colmap_test SRCS io/colmap_test.cc DEPS dimkit_io)
 dimkit_add_test(io_micmac_test SRCS io/micmac_test.cc DEPS dimkit_io)
