@@ -103,6 +103,9 @@ void WriteScene(const sim::SyntheticScene& s, const fs::path& dir, double second
     double worst = 0;
     for (const auto& v : s.views) worst = std::max(worst, v.rpc_fit_residual_px);
     meta["stats"]["rpc_fit_max_residual_px"] = worst;
+    nlohmann::json bias = nlohmann::json::object();
+    for (const auto& v : s.views) bias[v.id] = v.rpc_bias_px;
+    meta["stats"]["rpc_bias_px"] = bias;
   }
   meta["truth"] = {
       {"depth", "truth/depth/<id>.tif: z-depth (pinhole) or ellipsoidal height (rpc) in metres through truth/cameras/<id>.json, NaN = no surface"},

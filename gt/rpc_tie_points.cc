@@ -339,12 +339,14 @@ RpcTieResult AdjustRpcOnTiePoints(const std::vector<const RpcCamera*>& cams, con
           if (obs[k][j].image == a) { oa = &obs[k][j]; kept &= keep[k][j] != 0; }
           if (obs[k][j].image == b) { ob = &obs[k][j]; kept &= keep[k][j] != 0; }
         }
-        if (!oa || !ob) continue;
+        // Both figures over the tie points the solve kept: the outliers it dropped would
+        // otherwise dominate "before".
+        if (!oa || !ob || !kept) continue;
         ++pr.tie_points;
         const Eigen::Vector2d pa(oa->u, oa->v), pbv(ob->u, ob->v);
         double r2, p2;
         if (PairFigures(*cams[a], *cams[b], pa, pbv, points0[k].z(), &r2, &p2)) { rb += r2; pb2 += p2; ++nb; }
-        if (kept && PairFigures(*after[a], *after[b], pa, pbv, (origin + dx[k]).z(), &r2, &p2)) { ra += r2; pa2 += p2; ++na; }
+        if (PairFigures(*after[a], *after[b], pa, pbv, (origin + dx[k]).z(), &r2, &p2)) { ra += r2; pa2 += p2; ++na; }
       }
       if (pr.tie_points == 0) continue;
       pr.rms_before = nb ? std::sqrt(rb / (2.0 * nb)) : 0;

@@ -43,7 +43,7 @@ struct RpcGcpObservation {
 
 struct RpcPairReport {
   std::string a, b;
-  int tie_points = 0;
+  int tie_points = 0;             // shared by a and b and kept by the solve
   // Two-view triangulation of each shared tie point: reprojection RMS, and RMS of the distance
   // of b's observation from the epipolar line of a's (the vertical parallax after rectification).
   double rms_before = 0, rms_after = 0, parallax_before = 0, parallax_after = 0;

@@ -135,7 +135,8 @@ const std::map<std::string, Field<LidarSynthOptions>>& LidarFields() {
 const std::map<std::string, Field<MisregistrationOptions>>& MisregFields() {
   using M = MisregistrationOptions;
   static const std::map<std::string, Field<M>> f = {{"rotation_deg", Num(&M::rotation_deg)},
-                                                    {"position_m", Num(&M::position_m)}};
+                                                    {"position_m", Num(&M::position_m)},
+                                                    {"rpc_bias_px", Num(&M::rpc_bias_px)}};
   return f;
 }
 
@@ -239,7 +240,8 @@ bool LidarSynthOptions::Check(std::string* e) const {
 
 bool MisregistrationOptions::Check(std::string* e) const {
   return In(rotation_deg, 0, 5, "misregistration.rotation_deg", e) &&
-         In(position_m, 0, 100, "misregistration.position_m", e);
+         In(position_m, 0, 100, "misregistration.position_m", e) &&
+         In(rpc_bias_px, 0, 1000, "misregistration.rpc_bias_px", e);
 }
 
 bool GcpSynthOptions::Check(std::string* e) const {

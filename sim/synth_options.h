@@ -84,6 +84,10 @@ struct LidarSynthOptions {
 struct MisregistrationOptions {
   double rotation_deg = 0.01;      // angle of the rotation error of every camera written
   double position_m = 0.15;        // length of the centre error
+  // RPC views: an image-space pointing bias of this length (px, random direction) added to each
+  // given RPC on top of the position error, as the relative pointing errors of real satellite
+  // RPCs (about a pixel within one Pleiades pass). synth.json lists each view's bias.
+  double rpc_bias_px = 0;
   bool Check(std::string* error) const;
 };
 

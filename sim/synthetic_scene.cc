@@ -296,6 +296,7 @@ SyntheticScene GenerateSyntheticScene(const SynthOptions& options, bool progress
   scene.lidar_seen_radius_m = 1.5 / std::sqrt(options.lidar.density);
   const PointGrid grid(lidar, scene.lidar_seen_radius_m);
   Rng perturb(Hash(options.seed, 0x9E27));
+  Rng pointing(Hash(options.seed, 0xB1A5));  // its own stream: existing seeds draw as before
   for (size_t i = 0; i < ids.size(); ++i) {
     SyntheticView v;
     v.id = ids[i];
@@ -320,6 +321,13 @@ SyntheticScene GenerateSyntheticScene(const SynthOptions& options, bool progress
       PushbroomSensor moved = sensors[i];
       moved.c0 += dC;
       v.given_rpc = FitRpc(moved, origin, options.crs, h_lo, h_hi, &res2);
+      if (options.misregistration.rpc_bias_px > 0) {
+        const Eigen::Vector3d d = RandomUnit(pointing);
+        const Eigen::Vector2d b = Eigen::Vector2d(d.x(), d.y()).normalized() * options.misregistration.rpc_bias_px;
+        v.rpc_bias_px = {b.x(), b.y()};
+        v.given_rpc->samp_off += b.x();  // u = polynomial * scale + offset: a shift of every projection
+        v.given_rpc->line_off += b.y();
+      }
       v.rpc_fit_residual_px = std::max(res, res2);
       v.true_camera = std::make_unique<RpcCamera>(sensors[i].width, sensors[i].height, *v.true_rpc, options.crs);
       v.given_camera = std::make_unique<RpcCamera>(sensors[i].width, sensors[i].height, *v.given_rpc, options.crs);

@@ -7,6 +7,7 @@
 // occlusion masks between image pairs.
 #pragma once
 
+#include <array>
 #include <memory>
 #include <optional>
 #include <string>
@@ -29,6 +30,7 @@ struct SyntheticView {
   // RPC views: the coefficients behind the cameras, and the fit's largest residual (pixels).
   std::optional<RpcCoefficients> true_rpc, given_rpc;
   double rpc_fit_residual_px = 0;
+  std::array<double, 2> rpc_bias_px{0, 0};  // (du, dv) added to the given RPC's projections
   Image8 image;
   DepthMap depth;     // exact z-depth (pinhole) or height (RPC), metres, through the true camera
   Mask lidar_seen;    // 255 where the pixel's surface carries Lidar points nearby

@@ -13,7 +13,8 @@ namespace dimkit {
 namespace {
 using testing::RunCli;
 
-std::string SmallRpcScene(const testing::ScratchDir& dir) {
+std::string SmallRpcScene(const testing::ScratchDir& dir, const std::string& misregistration = R"({ "rotation_deg": 0, "position_m": 0.9 })",
+                          const std::string& gcp = R"({ "count": 12 })") {
   std::ofstream(dir.Path("rpc.json")) << R"({
     "name": "small-rpc", "crs": "EPSG:32631", "origin_x": 360000, "origin_y": 4830000,
     "city": { "width_m": 160, "depth_m": 130, "buildings": 12, "trees": 8, "cars": 6,
@@ -22,8 +23,8 @@ std::string SmallRpcScene(const testing::ScratchDir& dir) {
                  "flying_height_m": 600000, "base_to_height": 0.15 },
     "render": { "supersampling": 1 },
     "lidar": { "density": 6 },
-    "misregistration": { "rotation_deg": 0, "position_m": 0.9 },
-    "gcp": { "count": 12 } })";
+    "misregistration": )" + misregistration + R"(,
+    "gcp": )" + gcp + R"( })";
   const std::string out = dir.Path("scene");
   EXPECT_EQ(RunCli({"synth", "--out", out, "--config", dir.Path("rpc.json")}).code, 0);
   return out;
@@ -67,6 +68,46 @@ TEST(RpcPipeline, CoregistrationRecoversTheBias) {
   const Scene c = io::ReadScene(dir.Path("c/scene.json"));
   const auto j = io::ReadJsonFile(c.images[0].camera_path);
   EXPECT_NE(j["correction"][0].get<double>(), 0.0);
+}
+
+// Pointing biases injected per image (synth's misregistration.rpc_bias_px) are recovered on tie
+// points and GCPs together, and matching the corrected scene gives the heights of the true one.
+TEST(RpcPipeline, TiePointsRecoverInjectedPointingBiases) {
+  testing::ScratchDir dir;
+  const std::string scene = SmallRpcScene(dir, R"({ "rotation_deg": 0, "position_m": 0, "rpc_bias_px": 3 })",
+                                          R"({ "count": 12, "noise_px": 0.02 })");
+  const auto meta = io::ReadJsonFile(scene + "/synth.json");
+  const auto r = RunCli({"coregister", scene + "/scene.json", "--tie-points", "--out", dir.Path("c/scene.json"),
+                         "--report", dir.Path("c")});
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto rep = io::ReadJsonFile(dir.Path("c/coregister.json"));
+  for (const auto& [id, bias] : meta["stats"]["rpc_bias_px"].items()) {
+    SCOPED_TRACE(id);
+    ASSERT_NEAR(std::hypot(bias[0].get<double>(), bias[1].get<double>()), 3, 1e-9);
+    const auto& c = rep["rpc_corrections"][id];
+    EXPECT_NEAR(c[0].get<double>(), -bias[0].get<double>(), 0.05);
+    EXPECT_NEAR(c[3].get<double>(), -bias[1].get<double>(), 0.05);
+  }
+  // SIFT on 300 x 240 renders without supersampling localises to a few tenths of a pixel.
+  for (const auto& p : rep["rpc_pairs"]) {
+    EXPECT_LT(p["vertical_parallax_rms_px"]["after"].get<double>(), 0.7) << p;
+    EXPECT_GT(p["vertical_parallax_rms_px"]["before"].get<double>(), 2) << p;
+  }
+  // Matching after co-registration = matching with the true cameras.
+  const std::string range = "100,250";
+  ASSERT_EQ(RunCli({"match", dir.Path("c/scene.json"), "--ref", "v01", "--out", dir.Path("corrected.tif"),
+                    "--depth-range", range}).code, 0);
+  ASSERT_EQ(RunCli({"match", scene + "/truth/scene.json", "--ref", "v01", "--out", dir.Path("true.tif"),
+                    "--depth-range", range}).code, 0);
+  const RasterF a = io::ReadFloatRaster(dir.Path("corrected.tif")), b = io::ReadFloatRaster(dir.Path("true.tif"));
+  size_t both = 0, close = 0;
+  for (size_t i = 0; i < a.Size(); ++i)
+    if (IsValid(a.Data()[i]) && IsValid(b.Data()[i])) {
+      ++both;
+      close += std::abs(a.Data()[i] - b.Data()[i]) < 0.3;  // 1 GSD
+    }
+  ASSERT_GT(both, a.Size() / 2);
+  EXPECT_GT(double(close) / both, 0.97);
 }
 
 }  // namespace
