@@ -40,6 +40,7 @@ struct CoregisterArgs {
   std::string scene, out, report;
   gt::CoregisterOptions options;
   RadiometryOptions radiometry;  // --radiometry, --band
+  std::string dem, dem_geoid;    // --dem, --dem-geoid
 };
 
 struct GtArgs {
@@ -58,6 +59,7 @@ struct MatchArgs {
   matching::MatchOptions options;
   MemoryLimit memory;
   RadiometryOptions radiometry;  // --radiometry, --band
+  std::string dem, dem_geoid;    // --dem, --dem-geoid
 };
 
 struct StereoArgs {
@@ -76,6 +78,7 @@ struct FuseArgs {
   matching::MatchOptions options;
   matching::FuseOptions fuse;
   RadiometryOptions radiometry;  // --radiometry, --band
+  std::string dem, dem_geoid;    // --dem, --dem-geoid
 };
 
 struct ExportPairsArgs {

@@ -5,6 +5,7 @@
 #include "core/error.h"
 #include "gt/coregister.h"
 #include "io/atomic_file.h"
+#include "io/dem_io.h"
 #include "io/grey_io.h"
 #include "io/raster_io.h"
 #include "io/scene_io.h"
@@ -42,7 +43,10 @@ void RunCoregister(const CoregisterArgs& a, std::ostream& log, std::ostream& /*e
     for (const auto& im : images) image_ptrs.push_back(&im);
   }
   gt::CoregisterReport report;
-  const auto corrected = gt::Coregister(scene, ptrs, ground, obs, o, &report, image_ptrs);
+  DIMKIT_REQUIRE(a.dem.empty() || o.tie_points, "--dem: a prior on tie points' heights, needs --tie-points");
+  DIMKIT_REQUIRE(!a.dem.empty() || a.dem_geoid.empty(), "--dem-geoid ", a.dem_geoid, " given without --dem");
+  const std::unique_ptr<Terrain> dem = a.dem.empty() ? nullptr : io::OpenDem(a.dem, a.dem_geoid, scene.crs);
+  const auto corrected = gt::Coregister(scene, ptrs, ground, obs, o, &report, image_ptrs, dem.get());
   // The corrected manifest and its cameras (beside it, in <stem>_cameras/).
   const fs::path out_path = fs::absolute(out);
   const fs::path cam_dir = out_path.parent_path() / (out_path.stem().string() + "_cameras");

@@ -11,6 +11,7 @@ void AddCoregisterFlags(CLI::App* sub, CoregisterArgs* a) {
   sub->add_option("SCENE.json", a->scene, "scene manifest (with 'gcp', or RPC images and --tie-points)")->required();
   sub->add_option("--out", a->out, "corrected manifest; its cameras go to <stem>_cameras/ beside it")->required();
   AddRadiometryFlags(sub, &a->radiometry);
+  AddDemFlags(sub, &a->dem, &a->dem_geoid, nullptr);
   sub->add_option("--report", a->report, "folder for coregister.json and coregister.md");
   sub->add_flag("--refine-intrinsics", o.refine_intrinsics, "also adjust f, cx, cy, k1, k2 per camera group");
   sub->add_option("--freeze", o.frozen_intrinsics, "intrinsics kept fixed when refining")->delimiter(',')->capture_default_str();

@@ -89,6 +89,13 @@ void AddRadiometryFlags(CLI::App* sub, RadiometryOptions* o) {
       ->capture_default_str();
 }
 
+void AddDemFlags(CLI::App* sub, std::string* dem, std::string* geoid, double* margin) {
+  sub->add_option("--dem", *dem, margin ? "DEM raster (SRTM-like, any CRS GDAL knows): the height range, DEM +- --dem-margin"
+                                        : "DEM raster (SRTM-like): a prior on the tie points' heights (fixes the shift along the epipolar lines)");
+  sub->add_option("--dem-geoid", *geoid, "geoid grid (e.g. EGM96 .gtx) when the DEM's heights are above a geoid (SRTM: yes)");
+  if (margin) sub->add_option("--dem-margin", *margin, "metres around the DEM's heights")->capture_default_str();
+}
+
 void AddMatcherFlags(CLI::App* sub, matching::MatchOptions* o) {
   sub->add_option_function<int>(
          "--window",

@@ -51,6 +51,9 @@ void AddMatcherFlags(CLI::App* sub, matching::MatchOptions* o);
 void AddSimilarityFlags(CLI::App* sub, matching::SimilarityOptions* o);
 // --radiometry auto|type|range:MIN,MAX and --band N: every command that reads images.
 void AddRadiometryFlags(CLI::App* sub, RadiometryOptions* o);
+// --dem FILE, --dem-geoid FILE (and with `margin`, --dem-margin): the height range (match, fuse)
+// or the tie points' height prior (coregister).
+void AddDemFlags(CLI::App* sub, std::string* dem, std::string* geoid, double* margin = nullptr);
 // --num-views, --bh, --min-overlap: the automatic choice of queries (match and fuse).
 void AddViewSelectionFlags(CLI::App* sub, matching::ViewSelectionOptions* o);
 

@@ -24,7 +24,7 @@ void RunFuse(const FuseArgs& a, std::ostream& out, std::ostream& err) {
   CheckRasterOutput(a.out);
   json model_json;
   std::optional<matching::LearnedSetup> learned = LoadSimilarity(a.similarity, a.options.ncc, &model_json);
-  const SceneFiles files(a.scene, a.radiometry);
+  const SceneFiles files(a.scene, a.radiometry, a.dem, a.dem_geoid);
   const Scene& scene = files.scene();
   const matching::MatchPlan plan = matching::PlanMatch(scene, files.cameras(), a.ref, a.plan,
                                                        /*learned=*/false, /*sweep=*/nullptr, files);

@@ -11,6 +11,7 @@ void AddFuseFlags(CLI::App* sub, FuseArgs* a) {
   sub->add_option("--ref", a->ref, "id of the reference image")->required();
   sub->add_option("--out", a->out, "fused depth raster, .tif or .pfm")->required();
   AddRadiometryFlags(sub, &a->radiometry);
+  AddDemFlags(sub, &a->dem, &a->dem_geoid, &a->plan.dem_margin);
   AddIds(sub, "--views", &a->plan.views, "query image ids (default: chosen automatically)");
   AddViewSelectionFlags(sub, &a->plan.selection);
   AddOptionalMinMax(sub, "--depth-range", &a->plan.range, "depth range, metres (default: Lidar bounds, else SIFT matches)");

@@ -45,7 +45,7 @@ void RunMatch(const MatchArgs& a, std::ostream& out, std::ostream& err) {
   std::optional<matching::LearnedSetup> learned = LoadSimilarity(a.similarity, a.options.ncc, &model_json);
   CheckRasterOutput(a.out);
 
-  const SceneFiles files(a.scene, a.radiometry);
+  const SceneFiles files(a.scene, a.radiometry, a.dem, a.dem_geoid);
   const Scene& scene = files.scene();
   const matching::MatchPlan plan =
       matching::PlanMatch(scene, files.cameras(), a.ref, a.plan, learned.has_value(), &a.options, files);

@@ -8,6 +8,7 @@
 #include "core/progress.h"
 #include "io/atomic_file.h"
 #include "io/cloud_io.h"
+#include "io/dem_io.h"
 #include "io/raster_io.h"
 #include "io/scene_io.h"
 
@@ -15,8 +16,11 @@ namespace dimkit::apps {
 namespace fs = std::filesystem;
 using nlohmann::json;
 
-SceneFiles::SceneFiles(const std::string& manifest, const RadiometryOptions& radiometry)
+SceneFiles::SceneFiles(const std::string& manifest, const RadiometryOptions& radiometry, const std::string& dem,
+                       const std::string& geoid)
     : scene_(io::ReadScene(manifest)), grey_(radiometry) {
+  DIMKIT_REQUIRE(!dem.empty() || geoid.empty(), "--dem-geoid ", geoid, " given without --dem");
+  if (!dem.empty()) dem_ = io::OpenDem(dem, geoid, scene_.crs);
   for (const SceneImage& im : scene_.images) {
     DIMKIT_REQUIRE(fs::exists(im.image_path), im.image_path, ": no such file (image '", im.id, "' of ", manifest, ")");
     cameras_.push_back(io::ReadImageCamera(im, scene_.crs));

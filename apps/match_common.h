@@ -28,7 +28,9 @@ namespace dimkit::apps {
 // prior, the sweep and the sidecar see the same range.
 class SceneFiles : public matching::SceneData {
  public:
-  explicit SceneFiles(const std::string& manifest, const RadiometryOptions& radiometry = {});
+  // `dem` (optional; `geoid` when its heights are above a geoid) becomes Dem().
+  explicit SceneFiles(const std::string& manifest, const RadiometryOptions& radiometry = {},
+                      const std::string& dem = "", const std::string& geoid = "");
   const Scene& scene() const { return scene_; }
   const std::vector<std::shared_ptr<const Camera>>& cameras() const { return cameras_; }
   Image8 Grey8(int index) const override;
@@ -38,11 +40,13 @@ class SceneFiles : public matching::SceneData {
   // The ranges read so far, keyed by image id (the sidecars' "radiometry").
   nlohmann::json RadiometryJson() const { return grey_.Json(); }
   std::unique_ptr<PointStream> Lidar() const override;
+  const Terrain* Dem() const override { return dem_.get(); }
 
  private:
   Scene scene_;
   std::vector<std::shared_ptr<const Camera>> cameras_;
   mutable io::GreyImages grey_;
+  std::unique_ptr<Terrain> dem_;
 };
 
 // The learned similarity of `options` (nullopt for NCC), its model checked against its

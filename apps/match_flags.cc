@@ -13,6 +13,7 @@ void AddMatchFlags(CLI::App* sub, MatchArgs* a) {
   sub->add_option("--ref", a->ref, "id of the reference image")->required();
   sub->add_option("--out", a->out, "depth (pinhole) or height (RPC) raster, .tif or .pfm")->required();
   AddRadiometryFlags(sub, &a->radiometry);
+  AddDemFlags(sub, &a->dem, &a->dem_geoid, &a->plan.dem_margin);
   AddIds(sub, "--views", &plan.views, "query image ids (default: chosen automatically)");
   AddViewSelectionFlags(sub, &plan.selection);
   AddOptionalMinMax(sub, "--depth-range", &plan.range,

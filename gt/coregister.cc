@@ -189,7 +189,7 @@ double ObservationResidual::After() const { return std::hypot(du_after, dv_after
 std::vector<std::unique_ptr<Camera>> Coregister(
     const Scene& scene, const std::vector<const Camera*>& cams, const std::vector<GroundPoint>& ground,
     const std::vector<GcpObservation>& observations, const CoregisterOptions& o, CoregisterReport* rep,
-    const std::vector<const Image8*>& grey) {
+    const std::vector<const Image8*>& grey, const Terrain* terrain) {
   o.Check();
   DIMKIT_CHECK(!o.tie_points || grey.size() == cams.size());
   DIMKIT_CHECK(cams.size() == scene.images.size());
@@ -257,6 +257,7 @@ std::vector<std::unique_ptr<Camera>> Coregister(
       ro.huber_px = o.tie_huber_px;
       ro.reject_px = o.tie_reject_px;
       ro.max_iterations = o.max_iterations;
+      ro.terrain = terrain;
       if (!o.fixed_image.empty()) {
         ro.fixed = scene.FindImage(o.fixed_image);
         DIMKIT_REQUIRE(ro.fixed >= 0 && rpcs[size_t(ro.fixed)], "--fixed: '", o.fixed_image,
@@ -511,8 +512,12 @@ std::vector<std::unique_ptr<Camera>> Coregister(
     report.tie_observations = m;
     report.tie_rmse_px = m ? std::sqrt(s2 / m) : 0;
   }
-  report.converged = summary.IsSolutionUsable();
-  report.solver_brief = summary.BriefReport();
+  bool any_pinhole = false;
+  for (size_t i = 0; i < n; ++i) any_pinhole |= adjust[i];
+  if (any_pinhole) {  // else no pinhole solve ran
+    report.converged = summary.IsSolutionUsable();
+    report.solver_brief = summary.BriefReport() + "\n";
+  }
 
   // Corrected cameras.
   for (size_t i = 0; i < n; ++i) {
@@ -622,7 +627,7 @@ std::vector<std::unique_ptr<Camera>> Coregister(
     report.tie_observations += rpc_ties->observations;
     report.tie_rejected += rpc_ties->rejected;
     report.tie_rmse_px = rpc_ties->rmse_px;
-    report.converged = rpc_ties->converged;
+    report.converged = rpc_ties->converged && (report.solver_brief.empty() || report.converged);
     report.solver_brief += rpc_ties->solver_brief;
     for (const RpcPairReport& p : rpc_ties->pairs)
       report.rpc_pairs.push_back({p.a, p.b, p.tie_points, p.rms_before, p.rms_after, p.parallax_before, p.parallax_after});

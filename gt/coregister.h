@@ -28,6 +28,7 @@
 #include "core/camera.h"
 #include "core/raster.h"
 #include "core/scene.h"
+#include "core/terrain.h"
 
 namespace dimkit::gt {
 
@@ -117,11 +118,12 @@ struct CoregisterReport {
 // cameras[i] corresponds to scene.images[i]; the corrected cameras are returned in the same
 // order (unadjusted images keep theirs). Throws InputError for inconsistent GCPs (an observation
 // of an unknown image or GCP) and Error when the solve does not converge.
-// `images` (same order; 8-bit grey) are needed only with tie_points.
+// `images` (same order; 8-bit grey) are needed only with tie_points; `terrain` (optional) ties
+// RPC tie points' heights to a DEM (gt/rpc_tie_points.h).
 std::vector<std::unique_ptr<Camera>> Coregister(
     const Scene& scene, const std::vector<const Camera*>& cameras,
     const std::vector<GroundPoint>& ground, const std::vector<GcpObservation>& observations,
     const CoregisterOptions& options, CoregisterReport* report,
-    const std::vector<const Image8*>& images = {});
+    const std::vector<const Image8*>& images = {}, const Terrain* terrain = nullptr);
 
 }  // namespace dimkit::gt

@@ -90,6 +90,17 @@ struct ShiftPrior {
   double sigma_;
 };
 
+// (z - z_dem) / sigma on a tie point's local position.
+struct HeightPrior {
+  HeightPrior(double z_local, double sigma) : z_(z_local), sigma_(sigma) {}
+  template <typename T>
+  bool operator()(const T* dx, T* r) const {
+    r[0] = (dx[2] - T(z_)) / T(sigma_);
+    return true;
+  }
+  double z_, sigma_;
+};
+
 // Least-squares intersection of the lines of sight of `obs` (pixel, camera) pairs.
 bool Intersect(const std::vector<std::pair<const Camera*, Eigen::Vector2d>>& obs, double height, Eigen::Vector3d* X) {
   Eigen::Matrix3d A = Eigen::Matrix3d::Zero();
@@ -248,6 +259,21 @@ RpcTieResult AdjustRpcOnTiePoints(const std::vector<const RpcCamera*>& cams, con
         problem.AddResidualBlock(new RpcObservationCost(plain[ob.image].get(), origin, ob.u, ob.v, o.sigma_px),
                                  new ceres::HuberLoss(o.huber_px / o.sigma_px), c[ob.image].data(), dx[k].data());
       }
+    if (o.terrain) {
+      int covered = 0;
+      for (size_t k = 0; k < points.size(); ++k) {
+        const std::optional<double> h = o.terrain->HeightAt(points[k].x(), points[k].y());
+        if (!h) continue;
+        ++covered;
+        problem.AddResidualBlock(new ceres::AutoDiffCostFunction<HeightPrior, 1, 3>(
+                                     new HeightPrior(*h - origin.z(), o.terrain_sigma_m)),
+                                 new ceres::HuberLoss(2.0), dx[k].data());
+      }
+      DIMKIT_REQUIRE(covered > 0 || points.empty(), o.terrain->Path(), ": the DEM covers none of the ",
+                     points.size(), " tie points");
+      if (pass == 0) brief << "DEM height prior on " << covered << " of " << points.size() << " tie points ("
+                           << o.terrain->Describe() << ", sigma " << o.terrain_sigma_m << " m)\n";
+    }
     for (size_t g = 0; g < gcps.size(); ++g) {
       gdx[g] = gcps[g].ground - origin;
       const RpcGcpObservation& ob = gcps[g];

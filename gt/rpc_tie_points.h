@@ -17,6 +17,7 @@
 #include <Eigen/Core>
 
 #include "core/camera.h"
+#include "core/terrain.h"
 #include "gt/tie_points.h"
 
 namespace dimkit::gt {
@@ -33,6 +34,11 @@ struct RpcTieOptions {
   double shift_prior_px = 100;
   double affine_prior_px = 0.5;   // 1 sigma of a linear term's change across the image, px
   int max_iterations = 50;
+  // A DEM (optional): each tie point's height is tied to the DEM's under it with this sigma and
+  // a Huber loss (buildings and trees stand on the terrain). Without GCPs it decides the shift
+  // along the epipolar lines, which tie points alone cannot see.
+  const Terrain* terrain = nullptr;
+  double terrain_sigma_m = 10;
 };
 
 struct RpcGcpObservation {

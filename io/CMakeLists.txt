@@ -3,6 +3,7 @@ dimkit_add_library(dimkit_io
     atomic_file.cc
     cloud_io.cc
     colmap.cc
+    dem_io.cc
     describe.cc
     micmac.cc
     las.cc

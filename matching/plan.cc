@@ -52,7 +52,7 @@ ValueRange ChooseRange(const Scene& scene, const std::vector<std::shared_ptr<con
   const Camera& ref_cam = *cams[size_t(ref)];
   ValueRange r;
   std::optional<std::pair<Eigen::Vector3d, Eigen::Vector3d>> box;
-  if (!o.range) {
+  if (!o.range && !data.Dem()) {
     if (std::unique_ptr<PointStream> lidar = data.Lidar()) box = RobustCloudBox(lidar.get());
   }
   std::optional<std::pair<double, double>> from_box;
@@ -60,6 +60,9 @@ ValueRange ChooseRange(const Scene& scene, const std::vector<std::shared_ptr<con
   if (o.range) {
     std::tie(r.min, r.max) = *o.range;
     r.source = "--depth-range";
+  } else if (const Terrain* dem = data.Dem()) {
+    std::tie(r.min, r.max) = ValueRangeFromTerrain(ref_cam, *dem, o.dem_margin);
+    r.source = StrCat(dem->Describe(), " +- ", o.dem_margin, " m");
   } else if (from_box) {
     std::tie(r.min, r.max) = *from_box;
     r.source = "lidar z percentiles 0.1-99.9";

@@ -17,6 +17,7 @@
 #include "core/point_cloud.h"
 #include "core/raster.h"
 #include "core/scene.h"
+#include "core/terrain.h"
 #include "matching/consistency.h"
 #include "matching/geometry.h"
 #include "matching/options.h"
@@ -34,7 +35,10 @@ struct TileRequest {
 struct MatchPlanOptions {
   std::vector<std::string> views;                  // query ids; empty = chosen by `selection`
   ViewSelectionOptions selection;
-  std::optional<std::pair<double, double>> range;  // given; else the Lidar's box, else SIFT
+  std::optional<std::pair<double, double>> range;  // given; else the DEM (--dem), else the
+                                                   // Lidar's box, else SIFT
+  double dem_margin = 30;                          // m around the DEM's heights (SRTM: ~10 m RMS,
+                                                   // plus what stands on the terrain)
   int range_sift_images = 4;                       // images SIFT-matched with the reference for
                                                    // the range when no query is given
   PriorKind prior = PriorKind::kNone;              // shapes learned features only
@@ -53,6 +57,8 @@ class SceneData {
   virtual Image8 Grey8(int index) const = 0;
   // The scene's Lidar as one stream; nullptr when the scene lists none.
   virtual std::unique_ptr<PointStream> Lidar() const = 0;
+  // The DEM given for the range (--dem), or nullptr.
+  virtual const Terrain* Dem() const { return nullptr; }
 };
 
 // The window a tile is matched in: the tile grown by the margin, clipped to the image, its origin
@@ -67,7 +73,7 @@ TileWindow AlignTile(const TileRequest& tile, int margin, int width, int height,
 
 struct ValueRange {
   double min = 0, max = 0;
-  std::string source;  // "--depth-range", "lidar z percentiles 0.1-99.9", "sift (...)"
+  std::string source;  // "--depth-range", "dem ... +- 30 m", "lidar z percentiles 0.1-99.9", "sift (...)"
   double mid = 0;      // harmonic mean depth (pinhole) or mean height (RPC): views and priors
 };
 

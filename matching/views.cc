@@ -121,6 +121,43 @@ std::optional<std::pair<double, double>> ValueRangeFromBox(const Camera& ref,
   return std::make_pair(a, b);
 }
 
+std::pair<double, double> ValueRangeFromTerrain(const Camera& ref, const Terrain& dem, double margin) {
+  double lo = INFINITY, hi = -INFINITY;
+  int missing = 0;
+  // The ground under each pixel: alternate between its line of sight and the DEM (a few steps
+  // converge for any view off nadir by less than 45 degrees).
+  const double start = ref.ValueIsHeight() ? 0.0 : 100.0;
+  for (int iy = 0; iy <= 8; ++iy)
+    for (int ix = 0; ix <= 8; ++ix) {
+      const double u = (ref.Width() - 1) * ix / 8.0, v = (ref.Height() - 1) * iy / 8.0;
+      Eigen::Vector3d X = ref.Unproject(u, v, start);
+      std::optional<double> h;
+      for (int it = 0; it < 8 && X.allFinite(); ++it) {
+        h = dem.HeightAt(X.x(), X.y());
+        if (!h) break;
+        if (ref.ValueIsHeight()) {
+          X = ref.Unproject(u, v, *h);
+        } else {
+          // Along the pinhole ray: the depth whose point has the DEM's height.
+          const Eigen::Vector3d a = ref.Unproject(u, v, 1), b = ref.Unproject(u, v, 2);
+          const double dz = b.z() - a.z();
+          if (std::abs(dz) < 1e-12) { h.reset(); break; }
+          X = a + (b - a) * ((*h - a.z()) / dz);
+        }
+      }
+      Eigen::Vector3d p;
+      if (!h || !X.allFinite() || !ref.Project(X, &p)) { ++missing; continue; }
+      lo = std::min(lo, p[2]);
+      hi = std::max(hi, p[2]);
+    }
+  DIMKIT_REQUIRE(missing == 0, dem.Path(), ": the DEM does not cover the reference image (", missing,
+                 " of 81 sampled pixels fall outside it or on nodata)");
+  lo -= margin;
+  hi += margin;
+  if (!ref.ValueIsHeight()) lo = std::max(lo, 0.01 * hi);
+  return {lo, hi};
+}
+
 SiftFeatures DetectSift(const Image8& image) {
   const cv::Mat m(image.Height(), image.Width(), CV_8U, const_cast<uint8_t*>(image.Data()));
   SiftFeatures f;

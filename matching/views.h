@@ -9,6 +9,7 @@
 #include <nlohmann/json.hpp>
 
 #include "core/camera.h"
+#include "core/terrain.h"
 #include "core/point_cloud.h"
 #include "core/raster.h"
 
@@ -48,6 +49,11 @@ std::optional<std::pair<Eigen::Vector3d, Eigen::Vector3d>> RobustCloudBox(PointS
 
 // Depths / heights of the reference spanned by a world box (the 8 corners projected), widened
 // by 2 %; nullopt when fewer than one corner projects.
+// The range of values (heights for RPC, depths for pinhole) of the terrain `dem` under a 9 x 9
+// grid of `ref`'s pixels, +- margin metres. InputError naming the DEM when it does not cover
+// every grid pixel.
+std::pair<double, double> ValueRangeFromTerrain(const Camera& ref, const Terrain& dem, double margin);
+
 std::optional<std::pair<double, double>> ValueRangeFromBox(const Camera& ref,
                                                            const Eigen::Vector3d& lo,
                                                            const Eigen::Vector3d& hi);

@@ -1,11 +1,15 @@
 // Real Pleiades pairs (../shared/data/real/pleiades, CNES shareloc / CARS test data) end to end:
 // matching with defaults only (radiometry and height range from the data), and the relative
 // orientation of RPC images on tie points, including the deliberately biased right camera.
+#include <algorithm>
 #include <cmath>
+#include <iostream>
 
 #include <gtest/gtest.h>
 
 #include "io/atomic_file.h"
+#include "io/dem_io.h"
+#include "io/raster_io.h"
 #include "io/scene_io.h"
 #include "tests/apps/cli_runner.h"
 #include "tests/test_util.h"
@@ -95,6 +99,74 @@ TEST(SatelliteReal, AnImageOverlappingNoOtherIsRefused) {
   const auto r = RunCli({"coregister", scene, "--tie-points", "--out", dir.Path("far/c/scene.json")});
   EXPECT_EQ(r.code, 2);
   EXPECT_NE(r.err.find("overlaps no other image"), std::string::npos) << r.err;
+}
+
+// SRTM + EGM96 as the DEM: the height range of a match, the along-epipolar part of the biased
+// camera's error that tie points alone cannot see, and a coarse check of the heights.
+TEST(SatelliteReal, DemGivesRangeAndAbsoluteHeights) {
+  const std::string root = testing::SharedPath("data/real/pleiades");
+  DIMKIT_SKIP_WITHOUT(root, "data/real/pleiades");
+  testing::ScratchDir dir;
+  const std::string dem = root + "/dtm/srtm_ventoux/srtm90_non_void_filled/N44E005.hgt";
+  const std::string geoid = root + "/dtm/geoid/egm96_15.gtx";
+  const std::string img = root + "/image/phr_ventoux/", rpc = root + "/rpc/phr_ventoux/";
+  std::array<double, 2> shift[2];
+  std::string corrected;
+  for (int biased = 0; biased < 2; ++biased) {
+    const std::string name = biased ? "biased" : "plain";
+    const std::string scene = PairScene(dir, name, "EPSG:32631", img + "left_image.tif", rpc + "left_image.geom", 500, 500,
+                                        img + "right_image.tif",
+                                        rpc + (biased ? "right_image_bias.geom" : "right_image.geom"), 498, 495);
+    const auto r = RunCli({"coregister", scene, "--tie-points", "--dem", dem, "--dem-geoid", geoid, "--out",
+                           dir.Path(name + "/c/scene.json"), "--report", dir.Path(name + "/c")});
+    ASSERT_EQ(r.code, 0) << r.err;
+    const auto c = io::ReadJsonFile(dir.Path(name + "/c/coregister.json"))["rpc_corrections"]["b"];
+    shift[biased] = {c[0].get<double>(), c[3].get<double>()};
+    if (biased) corrected = dir.Path(name + "/c/scene.json");
+  }
+  // With the DEM the whole 60-line error is seen, along the epipolar lines too.
+  EXPECT_NEAR(shift[1][0] - shift[0][0], 0, 0.5);
+  EXPECT_NEAR(shift[1][1] - shift[0][1], -60, 0.5);
+
+  // Match the corrected biased pair with the DEM's range; compare its heights with SRTM + EGM96.
+  const std::string out = dir.Path("left.tif");
+  const auto m = RunCli({"match", corrected, "--ref", "a", "--dem", dem, "--dem-geoid", geoid, "--out", out});
+  ASSERT_EQ(m.code, 0) << m.err;
+  const auto side = io::ReadJsonFile(dir.Path("left.json"));
+  EXPECT_NE(side["range"]["source"].get<std::string>().find("N44E005.hgt"), std::string::npos) << side["range"];
+  const Scene s = io::ReadScene(corrected);
+  const auto cam = io::ReadImageCamera(s.images[0], s.crs);
+  const auto terrain = io::OpenDem(dem, geoid, s.crs);
+  const RasterF h = io::ReadFloatRaster(out);
+  std::vector<double> d;
+  // The crops overlap on the reference's rows 330-499 (the README): compare there.
+  for (int y = 340; y < h.Height(); y += 4)
+    for (int x = 0; x < h.Width(); x += 4) {
+      const float v = h.At(x, y);
+      if (!IsValid(v)) continue;
+      const Eigen::Vector3d X = cam->Unproject(x, y, v);
+      if (const auto t = terrain->HeightAt(X.x(), X.y())) d.push_back(v - *t);
+    }
+  ASSERT_GT(d.size(), 1000u);
+  std::sort(d.begin(), d.end());
+  const double median = d[d.size() / 2];
+  std::vector<double> dev;
+  for (double x : d) dev.push_back(std::abs(x - median));
+  std::sort(dev.begin(), dev.end());
+  const double nmad = 1.4826 * dev[dev.size() / 2];
+  std::cout << "Ventoux (biased right, corrected with tie points + SRTM) height - (SRTM + EGM96): median " << median
+            << " m, NMAD " << nmad << " m over " << d.size() << " pixels\n";
+  EXPECT_LT(std::abs(median), 10);  // SRTM is 90 m and +-10 m: a coarse check
+  EXPECT_LT(nmad, 15);
+
+  // A DEM that does not cover the image: Gizeh against the Ventoux tile.
+  const std::string c = root + "/crops_with_rpc/";
+  const std::string gizeh = PairScene(dir, "gizeh", "EPSG:32636", c + "gizeh_img1_rpc.tif", c + "gizeh_img1_rpc.tif", 800,
+                                      801, c + "gizeh_img2_rpc.tif", c + "gizeh_img2_rpc.tif", 795, 801);
+  const auto bad = RunCli({"match", gizeh, "--ref", "a", "--dem", dem, "--out", dir.Path("g.tif")});
+  EXPECT_EQ(bad.code, 2);
+  EXPECT_NE(bad.err.find("N44E005.hgt"), std::string::npos) << bad.err;
+  EXPECT_NE(bad.err.find("does not cover"), std::string::npos) << bad.err;
 }
 
 }  // namespace
