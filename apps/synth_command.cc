@@ -32,7 +32,11 @@ void WriteScene(const sim::SyntheticScene& s, const fs::path& dir, double second
   for (const auto& v : s.views) {
     const std::string image = (dir / "images" / (v.id + ".tif")).string();
     const std::string camera = (dir / "cameras" / (v.id + ".json")).string();
-    io::WriteImage8(image, v.image);
+    if (v.image16.Empty()) {
+      io::WriteImage8(image, v.image);
+    } else {
+      io::WriteImage16(image, v.image16, s.options.render.nbits_tag ? s.options.render.bits : 0);
+    }
     const std::string truth_camera = (dir / "truth" / "cameras" / (v.id + ".json")).string();
     if (v.true_rpc) {
       // RPC00B beside each camera JSON, in the _RPC.TXT form GDAL reads.

@@ -58,6 +58,7 @@ int main(int argc, char** argv) {
   if (flags.count("levels")) o.pyramid.levels = std::atoi(flags["levels"].c_str());
   if (flags.count("window")) o.ncc.radius = std::atoi(flags["window"].c_str()) / 2;
   if (flags.count("paths")) o.sgm.paths = std::atoi(flags["paths"].c_str());
+  if (flags.count("gamma")) o.sgm.p2_gamma = std::atof(flags["gamma"].c_str());
   const int threads = flags.count("threads") ? std::atoi(flags["threads"].c_str()) : 2;
   tbb::global_control tc(tbb::global_control::max_allowed_parallelism, threads);
   {

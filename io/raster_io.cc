@@ -111,7 +111,7 @@ void SetGeo(GDALDataset* d, const RasterF::value_type*, const std::optional<GeoR
 }
 
 void WriteThroughMem(const std::string& path, const char* driver_name, int w, int h, int bands,
-                     const void* data, bool interleaved, GDALDataType type = GDT_Byte) {
+                     const void* data, bool interleaved, GDALDataType type = GDT_Byte, int nbits = 0) {
   const int bytes = GDALGetDataTypeSizeBytes(type);
   EnsureGdal();
   GDALDriver* mem = GetGDALDriverManager()->GetDriverByName("MEM");
@@ -127,7 +127,8 @@ void WriteThroughMem(const std::string& path, const char* driver_name, int w, in
     DIMKIT_CHECK(err == CE_None);
   }
   AtomicOutput out(path);
-  const char* options[] = {"COMPRESS=DEFLATE", nullptr};
+  const std::string nbits_option = StrCat("NBITS=", nbits);
+  const char* options[] = {"COMPRESS=DEFLATE", nbits > 0 ? nbits_option.c_str() : nullptr, nullptr};
   const bool tiff = std::string(driver_name) == "GTiff";
   CPLPushErrorHandler(CPLQuietErrorHandler);
   GDALDataset* written = drv->CreateCopy(out.TempPath().c_str(), tmp.get(), FALSE,
@@ -229,12 +230,13 @@ void WriteImage8(const std::string& path, const Image8& image) {
   WriteThroughMem(path, driver, image.Width(), image.Height(), 1, image.Data(), false);
 }
 
-void WriteImage16(const std::string& path, const Image16& image) {
+void WriteImage16(const std::string& path, const Image16& image, int nbits) {
   const std::string ext = LowerExtension(path);
   DIMKIT_REQUIRE(ext == ".png" || ext == ".tif" || ext == ".tiff", path,
                  ": 16-bit images are written as .png or .tif, not '", ext, "'");
+  DIMKIT_REQUIRE(nbits == 0 || ext != ".png", path, ": NBITS is written to .tif only");
   WriteThroughMem(path, ext == ".png" ? "PNG" : "GTiff", image.Width(), image.Height(), 1, image.Data(), false,
-                  GDT_UInt16);
+                  GDT_UInt16, nbits);
 }
 
 void WriteRgbPng(const std::string& path, int width, int height, const uint8_t* rgb) {

@@ -35,7 +35,9 @@ void WriteFloatGeoTiff(const std::string& path, const RasterF& raster);
 // 8-bit single band; the format follows the extension (.png, .tif/.tiff).
 void WriteImage8(const std::string& path, const Image8& image);
 // 16-bit single band, .png or .tif (KITTI-style disparities: uint16 PNG, value = d * 256).
-void WriteImage16(const std::string& path, const Image16& image);
+// nbits > 0 (.tif only): the file declares that many significant bits (TIFF BitsPerSample, GDAL's
+// IMAGE_STRUCTURE NBITS), as satellite products with 11- or 12-bit values do.
+void WriteImage16(const std::string& path, const Image16& image, int nbits = 0);
 // 8-bit RGB (interleaved r, g, b per pixel, width*height*3 bytes), PNG.
 void WriteRgbPng(const std::string& path, int width, int height, const uint8_t* rgb);
 

@@ -6,6 +6,7 @@ dimkit_add_library(dimkit_matching
     geometry.cc
     learned.cc
     mosaic.cc
+    noise.cc
     options.cc
     plan.cc
     priors.cc

@@ -133,6 +133,9 @@ RenderedView RenderRays(const CityModel& city, int w, int h, const RayFunction& 
   const Eigen::Vector3d sun(std::sin(az) * std::cos(el), std::cos(az) * std::cos(el), std::sin(el));
   const int ss = o.supersampling;
   const auto& prims = city.geometry.Primitives();
+  if (o.bits > 8) out.image16 = Image16(w, h, 0);
+  const bool full = o.dark_dn == 0 && o.bright_dn == 0;
+  const double dark = full ? 0 : o.dark_dn, bright = full ? std::ldexp(1.0, o.bits) - 1 : o.bright_dn;
 
   auto shade = [&](const Hit& hit) {
     const Primitive& p = prims[hit.primitive];
@@ -174,6 +177,8 @@ RenderedView RenderRays(const CityModel& city, int w, int h, const RayFunction& 
         const double noise = o.noise_dn * HashNormal(Hash(seed, 0x1A9E, view, static_cast<uint64_t>(v) * w + u));
         const double dn = 255.0 * std::pow(std::clamp(radiance * 1.1, 0.0, 1.0), 1 / 1.6) + noise;
         out.image.At(u, v) = static_cast<uint8_t>(std::clamp(std::lround(dn), 0L, 255L));
+        if (o.bits > 8)  // the unrounded rendering, on the sensor's own scale
+          out.image16.At(u, v) = static_cast<uint16_t>(std::lround(dark + (bright - dark) * std::clamp(dn, 0.0, 255.0) / 255.0));
       }
   });
   return out;

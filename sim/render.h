@@ -20,6 +20,7 @@ struct RenderedView {
   DepthMap depth;                 // z along the optical axis, metres; NaN where nothing is hit
   Raster<int32_t> primitive;      // primitive seen at each pixel centre, -1 none
   Raster<uint8_t> face;           // 1 = roof or ground-like (normal up), 2 = wall-like
+  Image16 image16;                // options.bits > 8: the same rendering in dark_dn..bright_dn
 };
 
 // `camera` must be in the city's local frame. Deterministic for (seed, view).

@@ -1,5 +1,6 @@
 #include "sim/synth_options.h"
 
+#include <cmath>
 #include <functional>
 #include <map>
 
@@ -115,7 +116,8 @@ const std::map<std::string, Field<RenderSynthOptions>>& RenderFields() {
   static const std::map<std::string, Field<R>> f = {
       {"sun_azimuth_deg", Num(&R::sun_azimuth_deg)},
       {"sun_elevation_deg", Num(&R::sun_elevation_deg)}, {"ambient", Num(&R::ambient)},
-      {"noise_dn", Num(&R::noise_dn)}, {"supersampling", Num(&R::supersampling)}};
+      {"noise_dn", Num(&R::noise_dn)}, {"supersampling", Num(&R::supersampling)}, {"bits", Num(&R::bits)},
+      {"dark_dn", Num(&R::dark_dn)}, {"bright_dn", Num(&R::bright_dn)}, {"nbits_tag", Num(&R::nbits_tag)}};
   return f;
 }
 
@@ -220,11 +222,31 @@ bool CameraSynthOptions::Check(std::string* e) const {
   return true;
 }
 
+namespace {
+bool CheckBits(const RenderSynthOptions& o, std::string* e) {
+  if (o.bits != 8 && o.bits != 11 && o.bits != 12 && o.bits != 14 && o.bits != 16) {
+    *e = StrCat("render.bits: expected 8, 11, 12, 14 or 16, got ", o.bits);
+    return false;
+  }
+  const double top = std::ldexp(1.0, o.bits) - 1;
+  if (!In(o.dark_dn, 0, top, "render.dark_dn", e) || !In(o.bright_dn, 0, top, "render.bright_dn", e)) return false;
+  if (!(o.dark_dn == 0 && o.bright_dn == 0) && !(o.dark_dn < o.bright_dn)) {
+    *e = StrCat("render.dark_dn must be below render.bright_dn, got ", o.dark_dn, " and ", o.bright_dn);
+    return false;
+  }
+  if (o.bits == 8 && (o.dark_dn != 0 || o.bright_dn != 0 || o.nbits_tag)) {
+    *e = "render.dark_dn, bright_dn and nbits_tag apply to render.bits above 8";
+    return false;
+  }
+  return true;
+}
+}  // namespace
+
 bool RenderSynthOptions::Check(std::string* e) const {
   return In(sun_azimuth_deg, -360, 360, "render.sun_azimuth_deg", e) &&
          In(sun_elevation_deg, 5, 90, "render.sun_elevation_deg", e) &&
          In(ambient, 0, 1, "render.ambient", e) && In(noise_dn, 0, 50, "render.noise_dn", e) &&
-         In(supersampling, 1, 4, "render.supersampling", e);
+         In(supersampling, 1, 4, "render.supersampling", e) && CheckBits(*this, e);
 }
 
 bool LidarSynthOptions::Check(std::string* e) const {

@@ -61,6 +61,12 @@ struct RenderSynthOptions {
   double ambient = 0.3;            // share of light that reaches shadows
   double noise_dn = 1.5;           // sensor noise, standard deviation in grey levels
   int supersampling = 2;           // n x n rays per pixel for the image (depth: pixel centre)
+  // Radiometry of the written images: 8 bits (Byte), or 11 / 12 / 14 / 16 bits in UInt16 as
+  // satellite products store them, the 0-255 rendering mapped linearly onto dark_dn..bright_dn
+  // before rounding (0, 0: the full 0..2^bits - 1), NBITS declared in the file when nbits_tag.
+  int bits = 8;
+  double dark_dn = 0, bright_dn = 0;
+  bool nbits_tag = false;
   bool Check(std::string* error) const;
 };
 

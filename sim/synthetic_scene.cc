@@ -334,6 +334,7 @@ SyntheticScene GenerateSyntheticScene(const SynthOptions& options, bool progress
     }
     const LocalView& lv = *local[i];
     v.image = std::move(renders[i].image);
+    v.image16 = std::move(renders[i].image16);
     v.depth = std::move(renders[i].depth);
     v.lidar_seen = Mask(lv.Width(), lv.Height(), 0);
     tbb::parallel_for(0, lv.Height(), [&](int row) {

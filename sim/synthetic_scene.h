@@ -32,6 +32,7 @@ struct SyntheticView {
   double rpc_fit_residual_px = 0;
   std::array<double, 2> rpc_bias_px{0, 0};  // (du, dv) added to the given RPC's projections
   Image8 image;
+  Image16 image16;                 // render.bits > 8: what is written instead of `image`
   DepthMap depth;     // exact z-depth (pinhole) or height (RPC), metres, through the true camera
   Mask lidar_seen;    // 255 where the pixel's surface carries Lidar points nearby
   bool oblique = false;

@@ -40,6 +40,7 @@ dimkit_add_test(apps_gt_command_test SRCS apps/gt_command_test.cc DEPS dimkit_ap
 dimkit_add_test(apps_coregister_command_test SRCS apps/coregister_command_test.cc DEPS dimkit_apps)
 dimkit_add_test(sim_pushbroom_test SRCS sim/pushbroom_test.cc DEPS dimkit_sim)
 dimkit_add_test(apps_rpc_pipeline_test SRCS apps/rpc_pipeline_test.cc DEPS dimkit_apps)
+dimkit_add_test(apps_radiometry_pipeline_test SRCS apps/radiometry_pipeline_test.cc DEPS dimkit_apps)
 dimkit_add_test(apps_satellite_real_test SRCS apps/satellite_real_test.cc DEPS dimkit_apps)
 dimkit_add_test(matching_sweep_test SRCS matching/sweep_test.cc DEPS dimkit_matching)
 dimkit_add_test(matching_sgm_test SRCS matching/sgm_test.cc DEPS dimkit_matching)
