@@ -12,3 +12,4 @@ dimkit_add_bench(satellite_stereo_bench SRCS satellite_stereo_bench.cc
   DEPS dimkit_matching dimkit_io opencv_core opencv_calib3d TBB::tbb)
 target_compile_definitions(satellite_stereo_bench PRIVATE DIMKIT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 dimkit_add_bench(noise_probe SRCS noise_probe.cc DEPS dimkit_matching dimkit_io)
+dimkit_add_bench(radiometry_bench SRCS radiometry_bench.cc DEPS dimkit_io GDAL::GDAL)

@@ -69,14 +69,18 @@ struct SweepOptions {
 
 struct SgmOptions {
   int paths = 8;             // 8 or 16
-  // Penalties, cost units (cost in [0, 1]). Measured (docs/matching.md): 0.4 / 1.5 against the
-  // 0.03 / 0.25 first tried, D_3xGSD 54 -> 70 % on the default scene, Middlebury bad > 1 px
-  // venus 3.7 -> 1.7 %. NCC costs of neighbouring hypotheses differ little: weak penalties let
-  // the noise through.
-  double p1 = 0.4;           // a one-step change
-  double p2 = 1.5;           // a larger jump (<= 2: the uint16 sums of 16 paths stay in range)
+  // Penalties, cost units (cost in [0, 1]). NCC costs of neighbouring hypotheses differ little:
+  // weak penalties let the noise through. Measured (docs/matching.md) on three kinds of data:
+  // against 0.4 / 1.5 / gamma 12, the real WorldView-3 tiles of US3D go from 40.5 to 32.1 % bad
+  // > 3 px (SGBM 39.6 %), the default scene's MAE drops on every view, Middlebury venus improves
+  // on every mask and tsukuba stays ahead of SGBM on every mask (disc > 1 px 15.2 -> 17.4 %).
+  double p1 = 0.6;           // a one-step change
+  double p2 = 2.0;           // a larger jump (<= 2: the uint16 sums of 16 paths stay in range)
   bool adaptive_p2 = true;   // P2 / (1 + |dI| / p2_gamma) along each path, at least P1
-  double p2_gamma = 12;      // grey-level difference (DN) that halves P2
+  // Grey-level difference (DN, on the 0-255 scale of the radiometry) that halves P2. 12 relaxed
+  // P2 on every texture edge of satellite images (whose neighbouring pixels differ by 10-20 DN
+  // on roofs and roads): 48 keeps it for the object edges.
+  double p2_gamma = 48;
   double uniqueness = 0.0;   // reject when best > (1 - u) x second best (0 = off)
   bool subpixel = true;      // parabola through the aggregated costs at d - 1, d, d + 1
   void Check() const;

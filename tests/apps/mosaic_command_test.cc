@@ -56,7 +56,8 @@ TEST(MosaicCommand, TiledMatchingAgainstTheUntiledRun) {
     int64_t same = 0, n = 0;
     for (int y = 0; y < 288; ++y)
       for (int x = 0; x < 384; ++x, ++n) same += first.At(x, y) == full.At(x, y);
-    EXPECT_GT(double(same) / n, 0.995);
+    // SGM paths from beyond the margin reach in: 96 % with P2 2.0 / gamma 48 (99.8 % with 1.5 / 12).
+    EXPECT_GT(double(same) / n, 0.95);
   }
   std::vector<std::string> args = {"mosaic"};
   args.insert(args.end(), tiles.begin(), tiles.end());
@@ -69,7 +70,7 @@ TEST(MosaicCommand, TiledMatchingAgainstTheUntiledRun) {
   }
   const RasterF mosaic = io::ReadFloatRaster(dir.Path("mosaic_core.tif"));
   ASSERT_EQ(mosaic.Width(), 768);
-  EXPECT_GT(Identical(full, mosaic), 0.90);
+  EXPECT_GT(Identical(full, mosaic), 0.85);  // 88 % bit for bit (docs/matching.md, tiled matching)
   const DepthMap gt = io::ReadFloatRaster(std::string(DIMKIT_SOURCE_DIR) + "/data-samples/default/truth/depth/v02.tif");
   eval::EvalOptions options;
   options.gsd = 0.08;
