@@ -29,7 +29,7 @@ int main(int argc, char** argv) {
     const char* opts[] = {"TILED=YES", nullptr};
     GDALDataset* d = GetGDALDriverManager()->GetDriverByName("GTiff")->Create(path.c_str(), side, side, 1, GDT_UInt16,
                                                                            const_cast<char**>(opts));
-    std::vector<uint16_t> row(size_t(side));
+    std::vector<uint16_t> row(static_cast<size_t>(side));
     for (int y = 0; y < side; ++y) {
       for (int x = 0; x < side; ++x) row[size_t(x)] = uint16_t(300 + 900 * (0.5 + 0.5 * std::sin(0.05 * x + 0.031 * y)));
       if (d->GetRasterBand(1)->RasterIO(GF_Write, 0, y, side, 1, row.data(), side, 1, GDT_UInt16, 0, 0) != CE_None) return 1;

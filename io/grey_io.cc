@@ -75,12 +75,16 @@ RasterF ReadBands(GDALDataset* d, const std::vector<int>& bands, const std::stri
                  d->GetRasterYSize(), " raster");
   static constexpr float kW[3] = {0.299f, 0.587f, 0.114f};
   RasterF out(bw, bh);
-  std::vector<float> buf(size_t(bw) * bh);
+  // One band (the common case) is read straight into the output: no second buffer to fault in.
+  std::vector<float> own;
+  if (bands.size() > 1) own.resize(size_t(bw) * bh);
   for (size_t k = 0; k < bands.size(); ++k) {
+    float* const buf = bands.size() == 1 ? out.Data() : own.data();
+    const size_t n = size_t(bw) * bh;
     GDALRasterBand* band = d->GetRasterBand(bands[k]);
     GDALColorTable* palette = band->GetColorTable();
     if (palette != nullptr && band->GetColorInterpretation() == GCI_PaletteIndex) {
-      std::vector<int32_t> idx(buf.size());
+      std::vector<int32_t> idx(n);
       if (band->RasterIO(GF_Read, x0, y0, w, h, idx.data(), bw, bh, GDT_Int32, 0, 0) != CE_None)
         throw InputError(StrCat(path, ": read failed (GDAL: ", CPLGetLastErrorMsg(), ")"));
       for (size_t i = 0; i < idx.size(); ++i) {
@@ -88,16 +92,16 @@ RasterF ReadBands(GDALDataset* d, const std::vector<int>& bands, const std::stri
         buf[i] = e ? float(std::lround(0.299 * e->c1 + 0.587 * e->c2 + 0.114 * e->c3)) : NAN;
       }
     } else {
-      if (band->RasterIO(GF_Read, x0, y0, w, h, buf.data(), bw, bh, GDT_Float32, 0, 0) != CE_None)
+      if (band->RasterIO(GF_Read, x0, y0, w, h, buf, bw, bh, GDT_Float32, 0, 0) != CE_None)
         throw InputError(StrCat(path, ": read failed (GDAL: ", CPLGetLastErrorMsg(), ")"));
       int has = 0;
       const double nd = band->GetNoDataValue(&has);
       if (has && !std::isnan(nd))
-        for (float& v : buf)
-          if (v == float(nd)) v = NAN;
+        for (size_t i = 0; i < n; ++i)
+          if (buf[i] == float(nd)) buf[i] = NAN;
     }
-    const float weight = bands.size() == 1 ? 1.f : kW[k];
-    for (size_t i = 0; i < buf.size(); ++i) out.Data()[i] = k == 0 ? weight * buf[i] : out.Data()[i] + weight * buf[i];
+    if (bands.size() == 1) break;
+    for (size_t i = 0; i < n; ++i) out.Data()[i] = k == 0 ? kW[k] * buf[i] : out.Data()[i] + kW[k] * buf[i];
   }
   return out;
 }
@@ -156,9 +160,10 @@ RasterF ReadGrey(const std::string& path, const GreyRange& range, int x0, int y0
     if (width < 0) { x0 = 0; y0 = 0; width = d->GetRasterXSize(); height = d->GetRasterYSize(); }
     grey = ReadBands(d.get(), bands, path, x0, y0, width, height, width, height);
   }
-  ApplyGreyRange(range, &grey);
-  for (float& v : grey.Vector())
-    if (!std::isfinite(v)) v = 0;
+  // The map and nodata -> 0 in one pass over the pixels.
+  const bool identity = range.IsIdentity();
+  const float scale = float(255.0 / (range.max - range.min)), offset = float(range.min);
+  for (float& v : grey.Vector()) v = !std::isfinite(v) ? 0.f : identity ? v : (v - offset) * scale;
   return grey;
 }
 
