@@ -68,7 +68,9 @@ void RunCoregister(const CoregisterArgs& a, std::ostream& log, std::ostream& /*e
   s.name = scene.name + " (co-registered)";
   io::WriteScene(out_path.string(), s);
   if (!report_dir.empty()) {
-    io::WriteJsonFile((fs::path(report_dir) / "coregister.json").string(), report.ToJson());
+    nlohmann::json j = report.ToJson();
+    if (o.tie_points) j["radiometry"] = grey.Json();
+    io::WriteJsonFile((fs::path(report_dir) / "coregister.json").string(), j);
     io::WriteTextFile((fs::path(report_dir) / "coregister.md").string(), report.Markdown());
   }
   int flagged = 0;

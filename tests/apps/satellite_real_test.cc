@@ -88,6 +88,24 @@ TEST(SatelliteReal, TiePointsRecoverTheBiasedCamera) {
   EXPECT_LT(std::abs(dx * rx + dy * ry) / (std::hypot(dx, dy) * std::hypot(rx, ry)), 0.05);
 }
 
+TEST(SatelliteReal, AffineBiasOnTiePoints) {
+  const std::string root = testing::SharedPath("data/real/pleiades");
+  DIMKIT_SKIP_WITHOUT(root, "data/real/pleiades");
+  testing::ScratchDir dir;
+  const std::string c = root + "/crops_with_rpc/";
+  const std::string scene = PairScene(dir, "gizeh", "EPSG:32636", c + "gizeh_img1_rpc.tif", c + "gizeh_img1_rpc.tif", 800,
+                                      801, c + "gizeh_img2_rpc.tif", c + "gizeh_img2_rpc.tif", 795, 801);
+  const auto r = RunCli({"coregister", scene, "--tie-points", "--rpc-affine", "--fixed", "b", "--out",
+                         dir.Path("c/scene.json"), "--report", dir.Path("c")});
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto rep = io::ReadJsonFile(dir.Path("c/coregister.json"));
+  EXPECT_LT(rep["rpc_pairs"][0]["vertical_parallax_rms_px"]["after"].get<double>(), 0.35);
+  // --fixed b holds b; a moves, by about the opposite of what b moves by when a is held (0.51 px).
+  for (int k = 0; k < 6; ++k) EXPECT_EQ(rep["rpc_corrections"]["b"][k].get<double>(), 0.0);
+  EXPECT_NEAR(rep["rpc_corrections"]["a"][0].get<double>(), -0.5, 0.3);
+  EXPECT_EQ(rep["radiometry"]["images"]["a"]["source"], "percentiles 0.1/99.9");
+}
+
 TEST(SatelliteReal, AnImageOverlappingNoOtherIsRefused) {
   const std::string root = testing::SharedPath("data/real/pleiades");
   DIMKIT_SKIP_WITHOUT(root, "data/real/pleiades");
