@@ -11,6 +11,7 @@
 #include "io/atomic_file.h"
 #include "io/cloud_io.h"
 #include "io/las.h"
+#include "io/grey_io.h"
 #include "io/raster_io.h"
 #include "io/scene_io.h"
 
@@ -62,6 +63,14 @@ json DescribeRaster(const std::string& path) {
     j["valid"] = valid;
     j["min"] = valid ? json(lo) : json(nullptr);
     j["max"] = valid ? json(hi) : json(nullptr);
+  }
+  if (!info.IsFloat() || info.bands > 1) {
+    // What matching would see of an image: the grey range of --radiometry auto.
+    try {
+      j["grey_range"] = GreyRangeJson(ReadGreyRange(path, {}));
+    } catch (const InputError& e) {
+      j["grey_range"] = StrCat("none: ", e.what());
+    }
   }
   return j;
 }

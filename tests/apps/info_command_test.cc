@@ -50,6 +50,24 @@ TEST(InfoCommand, FloatRasterStatistics) {
   EXPECT_EQ(j["max"], 5.0);
 }
 
+// An integer image: the grey range matching would use, or why there is none.
+TEST(InfoCommand, ImageGreyRange) {
+  testing::ScratchDir dir;
+  Image16 im(40, 30);
+  for (size_t i = 0; i < im.Size(); ++i) im.Data()[i] = uint16_t(300 + (i * 37) % 900);
+  io::WriteImage16(dir.Path("p.tif"), im, 12);
+  CliResult run = Dimkit({"info", dir.Path("p.tif"), "--json"});
+  ASSERT_EQ(run.code, 0) << run.err;
+  auto j = nlohmann::json::parse(run.out);
+  EXPECT_EQ(j["grey_range"]["source"], "NBITS=12");
+  EXPECT_EQ(j["grey_range"]["max"], 4095);
+  io::WriteImage16(dir.Path("c.tif"), Image16(8, 8, 500));
+  run = Dimkit({"info", dir.Path("c.tif"), "--json"});
+  ASSERT_EQ(run.code, 0) << run.err;
+  j = nlohmann::json::parse(run.out);
+  EXPECT_NE(j["grey_range"].get<std::string>().find("constant"), std::string::npos) << j;
+}
+
 // A scene's info opens every file it lists: the first that is missing or does not parse is
 // exit 2 naming it; --json lists what was found.
 TEST(InfoCommand, SceneValidatesEveryListedFile) {
