@@ -11,6 +11,8 @@
 #include <set>
 #include <sstream>
 
+#include <unistd.h>
+
 #include "apps/args.h"
 #include "core/error.h"
 #include "io/atomic_file.h"
@@ -60,58 +62,154 @@ std::map<std::string, std::string> ImageIds(const std::vector<std::string>& name
   return ids;
 }
 
-// Locates an image under --images and checks its size against its camera.
-std::string LocateImage(const std::string& dir, const std::string& name, const PinholeCamera& cam,
-                        const std::string& source) {
-  const std::string path = (fs::path(dir) / name).string();
-  io::CheckImageSize(path, cam, StrCat(source, ", looked for in --images ", dir));
-  return path;
+// The images of the orientations, located under --images: those absent are skipped (and
+// listed) or, with --strict, refused; the same image named twice is refused.
+struct Located {
+  std::vector<size_t> kept;            // indices into the orientations
+  std::vector<std::string> paths;      // their images
+  std::vector<std::string> missing;    // names not found
+};
+
+Located LocateImages(const ImportArgs& a, const std::vector<std::string>& names, const std::string& source) {
+  Located l;
+  std::set<std::string> seen;
+  for (size_t i = 0; i < names.size(); ++i) {
+    DIMKIT_REQUIRE(seen.insert(names[i]).second, source, ": image '", names[i], "' is oriented twice");
+    const std::string path = (fs::path(a.images) / names[i]).string();
+    if (!fs::exists(path)) {
+      DIMKIT_REQUIRE(!a.strict, path, ": no such file (the image of '", names[i], "' in ", source,
+                     "; without --strict it would be skipped)");
+      l.missing.push_back(names[i]);
+      continue;
+    }
+    l.kept.push_back(i);
+    l.paths.push_back(path);
+  }
+  DIMKIT_REQUIRE(!l.kept.empty(), a.images, ": none of the ", names.size(), " images of ", source,
+                 " is there (first looked for: ", names.empty() ? "" : names[0], ")");
+  return l;
 }
 
-void WriteSceneWithCameras(const ImportArgs& a, const std::vector<std::pair<std::string, PinholeCamera>>& cams,
+// "skipped 3 orientation(s) whose image is not in DIR: a.tif, b.tif, c.tif"
+void SaySkipped(const Located& l, const ImportArgs& a, std::ostream& out) {
+  if (l.missing.empty()) return;
+  out << "skipped " << l.missing.size() << " orientation(s) whose image is not in " << a.images << ":";
+  for (size_t i = 0; i < l.missing.size() && i < 20; ++i) out << " " << l.missing[i];
+  if (l.missing.size() > 20) out << " ...";
+  out << "\n";
+}
+
+// The whole output staged, then moved into place: a failed import leaves nothing behind and
+// never replaces an existing scene's files. Cameras go to a staging folder beside cameras/, the
+// manifest and CSVs to temporary names in the output folder (so relative paths are final);
+// Commit() swaps them in, the old cameras/ last out.
+class StagedScene {
+ public:
+  explicit StagedScene(const std::string& manifest) : dir_(fs::absolute(manifest).parent_path()) {
+    const std::string tag = StrCat(".import-", ::getpid());
+    stage_ = dir_ / ("cameras" + tag);
+    old_ = dir_ / ("cameras.old" + tag);
+    fs::create_directories(dir_);
+    fs::remove_all(stage_);
+  }
+  ~StagedScene() {
+    std::error_code ec;
+    if (!committed_) {
+      fs::remove_all(stage_, ec);
+      for (const auto& [tmp, final_path] : files_) fs::remove(tmp, ec);
+    }
+  }
+  // Where the camera of `id` is written now, and the path the manifest must name.
+  std::string StagedCamera(const std::string& id) const { return (stage_ / (id + ".json")).string(); }
+  std::string FinalCamera(const std::string& id) const { return (dir_ / "cameras" / (id + ".json")).string(); }
+  // A temporary name for a file of the output folder (final name `name`).
+  std::string File(const std::string& final_path) {
+    const std::string tmp = (dir_ / (fs::path(final_path).filename().string() + StrCat(".import-", ::getpid()))).string();
+    files_.emplace_back(tmp, final_path);
+    return tmp;
+  }
+  void Commit() {
+    const fs::path cams = dir_ / "cameras";
+    const bool had = fs::exists(cams);
+    if (had) fs::rename(cams, old_);
+    try {
+      fs::rename(stage_, cams);
+    } catch (const fs::filesystem_error&) {
+      if (had) fs::rename(old_, cams);  // put the old scene's cameras back
+      throw;
+    }
+    for (const auto& [tmp, final_path] : files_) fs::rename(tmp, final_path);
+    committed_ = true;
+    std::error_code ec;
+    if (had) fs::remove_all(old_, ec);
+  }
+
+ private:
+  fs::path dir_, stage_, old_;
+  std::vector<std::pair<std::string, std::string>> files_;
+  bool committed_ = false;
+};
+
+void CheckLidar(const ImportArgs& a) {
+  for (const std::string& l : a.lidar) DIMKIT_REQUIRE(fs::exists(l), l, ": no such file (--lidar)");
+}
+
+// Writes the cameras (staged) and the manifest naming their final paths.
+void StageSceneWithCameras(const ImportArgs& a, StagedScene* stage,
+                           const std::vector<std::pair<std::string, PinholeCamera>>& cams,
                            const std::vector<std::string>& images, const std::string& default_name) {
   Scene scene;
   scene.name = a.name.empty() ? default_name : a.name;
   scene.crs = a.crs;
-  const fs::path dir = fs::absolute(a.out).parent_path();
   for (size_t i = 0; i < cams.size(); ++i) {
-    const std::string cam_path = (dir / "cameras" / (cams[i].first + ".json")).string();
-    io::WritePinholeCamera(cam_path, cams[i].second);
-    scene.images.push_back({cams[i].first, fs::absolute(images[i]).string(), cam_path});
+    io::WritePinholeCamera(stage->StagedCamera(cams[i].first), cams[i].second);
+    scene.images.push_back({cams[i].first, fs::absolute(images[i]).string(), stage->FinalCamera(cams[i].first)});
   }
-  for (const std::string& l : a.lidar) {
-    DIMKIT_REQUIRE(fs::exists(l), l, ": no such file (--lidar)");
-    scene.lidar.push_back(fs::absolute(l).string());
-  }
-  io::WriteScene(a.out, scene);
+  for (const std::string& l : a.lidar) scene.lidar.push_back(fs::absolute(l).string());
+  io::WriteScene(stage->File(fs::absolute(a.out).string()), scene);
 }
+
+void StageTiePoints(const ImportArgs& a, const io::ColmapModel& model, const Similarity& to_world,
+                    const std::map<uint32_t, std::string>& id_of, StagedScene* stage, std::ostream& out);
 
 void RunColmap(const ImportArgs& a, std::ostream& out) {
   const io::ColmapModel model = io::ReadColmapModel(a.source);
   DIMKIT_REQUIRE(!model.images.empty(), a.source, ": the model has no registered images");
   const Similarity to_world = ParseTransform(a.transform);
+  CheckLidar(a);
   std::vector<std::string> names;
   for (const io::ColmapImage& im : model.images) names.push_back(im.name);
-  const std::map<std::string, std::string> ids = ImageIds(names);
+  const Located located = LocateImages(a, names, a.source);
+  std::vector<std::string> kept_names;
+  for (size_t i : located.kept) kept_names.push_back(names[i]);
+  const std::map<std::string, std::string> ids = ImageIds(kept_names);
   std::vector<std::pair<std::string, PinholeCamera>> cams;
-  std::vector<std::string> images;
   std::map<uint32_t, std::string> id_of;
   std::set<std::string> models;
-  for (const io::ColmapImage& im : model.images) {
+  for (size_t k = 0; k < located.kept.size(); ++k) {
+    const io::ColmapImage& im = model.images[located.kept[k]];
     const io::ColmapCamera& c = model.cameras.at(im.camera_id);
     models.insert(c.model);
     cams.emplace_back(ids.at(im.name), io::ColmapToPinhole(c, im, to_world, a.source));
-    images.push_back(LocateImage(a.images, im.name, cams.back().second, a.source));
+    io::CheckImageSize(located.paths[k], cams.back().second, StrCat(a.source, ", looked for in --images ", a.images));
     id_of[im.id] = ids.at(im.name);
   }
-  WriteSceneWithCameras(a, cams, images, fs::path(fs::absolute(a.source)).filename().string());
+  StagedScene stage(a.out);
+  StageSceneWithCameras(a, &stage, cams, located.paths, fs::path(fs::absolute(a.source)).filename().string());
+  if (a.tie_points) StageTiePoints(a, model, to_world, id_of, &stage, out);
+  stage.Commit();
   out << "wrote " << a.out << ": " << cams.size() << " images from a " << model.encoding << " COLMAP model ("
       << model.cameras.size() << " camera(s):";
   for (const std::string& m : models) out << " " << m;
   out << "), principal points moved by -0.5 px to dimkit's pixel convention\n";
-  if (!a.tie_points) return;
-  // Tie points in the GCP CSV forms: ground points (role check: they never constrain a
-  // co-registration by themselves) and their observations in dimkit pixels.
+  SaySkipped(located, a, out);
+}
+
+// Tie points in the GCP CSV forms: ground points (role check: they never constrain a
+// co-registration by themselves) and their observations in dimkit pixels; observations of
+// skipped images are left out.
+void StageTiePoints(const ImportArgs& a, const io::ColmapModel& model, const Similarity& to_world,
+                    const std::map<uint32_t, std::string>& id_of, StagedScene* stage, std::ostream& out) {
   std::vector<GroundPoint> ground;
   std::vector<GcpObservation> obs;
   std::map<uint32_t, const io::ColmapImage*> by_id;
@@ -127,14 +225,16 @@ void RunColmap(const ImportArgs& a, std::ostream& out) {
       const auto it = by_id.find(image);
       DIMKIT_REQUIRE(it != by_id.end() && index < it->second->xy.size(), a.source, ": point ", p.id,
                      " is observed as keypoint ", index, " of image ", image, ", which the model does not hold");
+      const auto id = id_of.find(image);
+      if (id == id_of.end()) continue;  // a skipped image
       const Eigen::Vector2d& uv = it->second->xy[index];
-      obs.push_back({g.id, id_of.at(image), uv.x() - 0.5, uv.y() - 0.5, 0.5});
+      obs.push_back({g.id, id->second, uv.x() - 0.5, uv.y() - 0.5, 0.5});
     }
   }
   const fs::path dir = fs::absolute(a.out).parent_path();
-  io::WriteGroundPoints((dir / "tie_points.csv").string(), ground);
-  io::WriteObservations((dir / "tie_observations.csv").string(), obs);
-  out << "wrote " << (dir / "tie_points.csv").string() << " and tie_observations.csv: " << ground.size()
+  io::WriteGroundPoints(stage->File((dir / "tie_points.csv").string()), ground);
+  io::WriteObservations(stage->File((dir / "tie_observations.csv").string()), obs);
+  out << "tie points: " << (dir / "tie_points.csv").string() << " and tie_observations.csv: " << ground.size()
       << " points, " << obs.size() << " observations\n";
 }
 
@@ -143,21 +243,27 @@ void RunMicmac(const ImportArgs& a, std::ostream& out) {
   DIMKIT_REQUIRE(a.max_fit_residual > 0, "--max-fit-residual: expected a positive number of pixels");
   const std::vector<io::MicmacOrientation> oris = io::ReadMicmacOrientations(a.source);
   const Similarity to_world = ParseTransform(a.transform);
+  CheckLidar(a);
   std::vector<std::string> names;
   for (const io::MicmacOrientation& o : oris) names.push_back(o.image);
-  const std::map<std::string, std::string> ids = ImageIds(names);
+  const Located located = LocateImages(a, names, a.source);
+  std::vector<std::string> kept_names;
+  for (size_t i : located.kept) kept_names.push_back(names[i]);
+  const std::map<std::string, std::string> ids = ImageIds(kept_names);
   std::vector<std::pair<std::string, PinholeCamera>> cams;
-  std::vector<std::string> images;
   int fitted = 0;
   double worst = 0;
-  for (const io::MicmacOrientation& o : oris) {
+  for (size_t k = 0; k < located.kept.size(); ++k) {
+    const io::MicmacOrientation& o = oris[located.kept[k]];
     const io::MicmacConversion c = io::MicmacToPinhole(o, to_world, a.max_fit_residual);
     fitted += !c.exact;
     worst = std::max(worst, c.max_residual_px);
     cams.emplace_back(ids.at(o.image), c.camera);
-    images.push_back(LocateImage(a.images, o.image, c.camera, o.file));
+    io::CheckImageSize(located.paths[k], c.camera, StrCat(o.file, ", looked for in --images ", a.images));
   }
-  WriteSceneWithCameras(a, cams, images, fs::path(fs::absolute(a.source)).filename().string());
+  StagedScene stage(a.out);
+  StageSceneWithCameras(a, &stage, cams, located.paths, fs::path(fs::absolute(a.source)).filename().string());
+  stage.Commit();
   out << "wrote " << a.out << ": " << cams.size() << " images from " << a.source << "; ";
   if (fitted == 0) {
     out << "every distortion held exactly\n";
@@ -165,6 +271,7 @@ void RunMicmac(const ImportArgs& a, std::ostream& out) {
     out << fitted << " camera(s) with distortion fitted to OpenCV's model, largest residual " << std::setprecision(3)
         << worst << " px (limit " << a.max_fit_residual << ")\n";
   }
+  SaySkipped(located, a, out);
 }
 
 }  // namespace

@@ -14,6 +14,7 @@ void AddCommon(CLI::App* s, ImportArgs* a) {
   s->add_option("--crs", a->crs, "CRS of the target frame, written to the manifest (e.g. EPSG:2154)");
   s->add_option("--lidar", a->lidar, "Lidar file(s) of the block, listed in the manifest");
   s->add_option("--name", a->name, "scene name (default: the model folder's name)");
+  s->add_flag("--strict", a->strict, "refuse orientations whose image is not in --images (default: skip them, listed)");
 }
 
 }  // namespace

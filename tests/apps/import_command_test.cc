@@ -9,6 +9,7 @@
 #include <nlohmann/json.hpp>
 
 #include "io/raster_io.h"
+#include "io/atomic_file.h"
 #include "io/scene_io.h"
 #include "tests/apps/cli_runner.h"
 #include "tests/io/orientation_writers.h"
@@ -136,6 +137,61 @@ TEST(ImportCommand, BadInputsExit2) {
   EXPECT_EQ(RunCli({"import", "--help"}).code, 0);
   EXPECT_EQ(RunCli({"import", "micmac", "--help"}).code, 0);
   EXPECT_EQ(RunCli({"import"}).code, 2);
+}
+
+// A folder holding the orientations of more images than --images has (MicMac's multi-band
+// projects): the others are skipped and listed, or refused with --strict. A failed import into a
+// folder that holds a scene leaves that scene as it was, and no staging file behind.
+TEST(ImportCommand, PartialFoldersAndNoHalfWrites) {
+  testing::ScratchDir dir;
+  ASSERT_EQ(RunCli({"synth", "--config", std::string(DIMKIT_SOURCE_DIR) + "/data-samples/tiny.json", "--out",
+                    dir.Path("s")})
+                .code,
+            0);
+  const testing::NamedCameras cams = SceneCameras(io::ReadScene(dir.Path("s/scene.json")));
+  testing::WriteColmapModel(dir.Path("colmap"), cams, "OPENCV", false);
+  std::filesystem::create_directories(dir.Path("some"));
+  for (const char* id : {"v00", "v01", "v02"})
+    std::filesystem::copy_file(dir.Path(std::string("s/images/") + id + ".tif"), dir.Path(std::string("some/") + id + ".tif"));
+  CliResult r = RunCli({"import", "colmap", dir.Path("colmap"), "--images", dir.Path("some"), "--out", dir.Path("c/scene.json")});
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("3 images"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("skipped 2 orientation(s) whose image is not in"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("v03.tif v04.tif"), std::string::npos) << r.out;
+  EXPECT_EQ(io::ReadScene(dir.Path("c/scene.json")).images.size(), 3u);
+  r = RunCli({"import", "colmap", dir.Path("colmap"), "--images", dir.Path("some"), "--out", dir.Path("d/scene.json"),
+              "--strict"});
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("v03.tif: no such file"), std::string::npos) << r.err;
+  EXPECT_FALSE(std::filesystem::exists(dir.Path("d/scene.json")));
+
+  // A failed import over the existing scene c: nothing of c changes, nothing is left over.
+  const std::string before = io::HashFile(dir.Path("c/scene.json"));
+  const std::string cam_before = io::HashFile(dir.Path("c/cameras/v00.json"));
+  r = RunCli({"import", "colmap", dir.Path("colmap"), "--images", dir.Path("s/images"), "--out", dir.Path("c/scene.json"),
+              "--transform", "2,0,0,500000, 0,2,0,0, 0,0,2,0, 0,0,0,1", "--lidar", dir.Path("nope.las")});
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("nope.las"), std::string::npos) << r.err;
+  EXPECT_EQ(io::HashFile(dir.Path("c/scene.json")), before);
+  EXPECT_EQ(io::HashFile(dir.Path("c/cameras/v00.json")), cam_before);
+  for (const auto& e : std::filesystem::recursive_directory_iterator(dir.Path("c")))
+    EXPECT_EQ(e.path().string().find(".import-"), std::string::npos) << e.path();
+  // A successful one replaces the scene whole: 5 cameras now, none of the old ones left.
+  r = RunCli({"import", "colmap", dir.Path("colmap"), "--images", dir.Path("s/images"), "--out", dir.Path("c/scene.json")});
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(io::ReadScene(dir.Path("c/scene.json")).images.size(), 5u);
+  int files = 0;
+  for ([[maybe_unused]] const auto& e : std::filesystem::directory_iterator(dir.Path("c/cameras"))) ++files;
+  EXPECT_EQ(files, 5);
+  for (const auto& e : std::filesystem::directory_iterator(dir.Path("c")))
+    EXPECT_EQ(e.path().string().find(".import-"), std::string::npos) << e.path();
+
+  // The same image oriented twice.
+  testing::NamedCameras twice = {cams[0], cams[0]};
+  testing::WriteColmapModel(dir.Path("dup"), twice, "OPENCV", false);
+  r = RunCli({"import", "colmap", dir.Path("dup"), "--images", dir.Path("s/images"), "--out", dir.Path("e/scene.json")});
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("oriented twice"), std::string::npos) << r.err;
 }
 
 }  // namespace
