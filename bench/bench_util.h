@@ -3,6 +3,8 @@
 #pragma once
 
 #include <algorithm>
+#include <map>
+#include <string>
 #include <vector>
 
 namespace dimkit::bench {
@@ -11,6 +13,17 @@ namespace dimkit::bench {
 inline double Median(std::vector<double> v) {
   std::sort(v.begin(), v.end());
   return v[v.size() / 2];
+}
+
+// key=value arguments from argv[first] on (the benches' settings); others are ignored.
+inline std::map<std::string, std::string> ParseFlags(int argc, char** argv, int first) {
+  std::map<std::string, std::string> flags;
+  for (int i = first; i < argc; ++i) {
+    const std::string a = argv[i];
+    const size_t eq = a.find('=');
+    if (eq != std::string::npos) flags[a.substr(0, eq)] = a.substr(eq + 1);
+  }
+  return flags;
 }
 
 }  // namespace dimkit::bench

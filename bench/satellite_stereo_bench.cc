@@ -45,12 +45,7 @@ Scores Score(const RasterF& pred, const RasterF& gt) {
 
 int main(int argc, char** argv) {
   const int runs = argc > 1 ? std::atoi(argv[1]) : 3;
-  std::map<std::string, std::string> flags;
-  for (int i = 2; i < argc; ++i) {
-    const std::string a = argv[i];
-    const size_t eq = a.find('=');
-    if (eq != std::string::npos) flags[a.substr(0, eq)] = a.substr(eq + 1);
-  }
+  std::map<std::string, std::string> flags = dimkit::bench::ParseFlags(argc, argv, 2);
   const int threads = flags.count("threads") ? std::atoi(flags["threads"].c_str()) : 2;
   tbb::global_control tc(tbb::global_control::max_allowed_parallelism, threads);
   const matching::MatchOptions defaults;

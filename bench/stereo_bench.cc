@@ -42,12 +42,7 @@ double Bad(const RasterF& pred, const RasterF& gt, const Mask& mask, double t) {
 
 int main(int argc, char** argv) {
   const int runs = argc > 1 ? std::atoi(argv[1]) : 5;
-  std::map<std::string, std::string> flags;
-  for (int i = 2; i < argc; ++i) {
-    const std::string a = argv[i];
-    const size_t eq = a.find('=');
-    if (eq != std::string::npos) flags[a.substr(0, eq)] = a.substr(eq + 1);
-  }
+  std::map<std::string, std::string> flags = dimkit::bench::ParseFlags(argc, argv, 2);
   matching::MatchOptions o;
   o.pyramid.levels = 1;
   o.fill_holes = true;

@@ -629,8 +629,7 @@ std::vector<std::unique_ptr<Camera>> Coregister(
     report.tie_rmse_px = rpc_ties->rmse_px;
     report.converged = rpc_ties->converged && (report.solver_brief.empty() || report.converged);
     report.solver_brief += rpc_ties->solver_brief;
-    for (const RpcPairReport& p : rpc_ties->pairs)
-      report.rpc_pairs.push_back({p.a, p.b, p.tie_points, p.rms_before, p.rms_after, p.parallax_before, p.parallax_after});
+    report.rpc_pairs = rpc_ties->pairs;
   }
   if (rep) *rep = report;
   return out;

@@ -29,6 +29,7 @@
 #include "core/raster.h"
 #include "core/scene.h"
 #include "core/terrain.h"
+#include "gt/rpc_tie_points.h"
 
 namespace dimkit::gt {
 
@@ -97,12 +98,7 @@ struct CoregisterReport {
   double tie_rmse_px = 0;             // after adjustment, over the kept tie observations
   // RPC tie-point orientation: per overlapping pair, the tie points and the residual and
   // vertical-parallax RMS before and after.
-  struct RpcPair {
-    std::string a, b;
-    int tie_points = 0;
-    double rms_before = 0, rms_after = 0, parallax_before = 0, parallax_after = 0;
-  };
-  std::vector<RpcPair> rpc_pairs;
+  std::vector<RpcPairReport> rpc_pairs;
   std::vector<std::pair<std::string, std::array<double, 6>>> rpc_corrections;  // per RPC image
   struct CheckSummary {
     int count = 0;

@@ -11,30 +11,11 @@
 
 #include "core/error.h"
 #include "io/atomic_file.h"
+#include "io/gdal_dataset.h"
 #include "io/raster_io.h"
 
 namespace dimkit::io {
 namespace {
-
-struct DatasetCloser {
-  void operator()(GDALDataset* d) const { GDALClose(d); }
-};
-using DatasetPtr = std::unique_ptr<GDALDataset, DatasetCloser>;
-
-DatasetPtr Open(const std::string& path) {
-  EnsureGdal();
-  DIMKIT_REQUIRE(std::filesystem::exists(path), path, ": no such file");
-  CPLErrorReset();
-  CPLPushErrorHandler(CPLQuietErrorHandler);
-  auto* d = static_cast<GDALDataset*>(GDALOpenEx(path.c_str(), GDAL_OF_RASTER | GDAL_OF_READONLY, nullptr, nullptr, nullptr));
-  CPLPopErrorHandler();
-  DIMKIT_REQUIRE(d != nullptr, path, ": cannot read as a raster (GDAL: ",
-                 CPLGetLastErrorMsg()[0] ? CPLGetLastErrorMsg() : "unknown format", ")");
-  DIMKIT_REQUIRE(d->GetRasterCount() >= 1, path, ": raster has no band");
-  return DatasetPtr(d);
-}
-
-bool IsPfm(const std::string& path) { return LowerExtension(path) == ".pfm"; }
 
 // The bands that make the grey: {b} for one band, {r, g, b} for luminance.
 std::vector<int> GreyBands(GDALDataset* d, int requested, const std::string& path) {
@@ -120,7 +101,7 @@ GreyRange ReadGreyRange(const std::string& path, const RadiometryOptions& option
     r.band = 1;
     return r;
   }
-  DatasetPtr d = Open(path);
+  DatasetPtr d = OpenRaster(path);
   const std::vector<int> bands = GreyBands(d.get(), options.band, path);
   GDALRasterBand* first = d->GetRasterBand(bands[0]);
   facts.type = first->GetColorTable() && first->GetColorInterpretation() == GCI_PaletteIndex
@@ -155,7 +136,7 @@ RasterF ReadGrey(const std::string& path, const GreyRange& range, int x0, int y0
         for (int x = 0; x < width; ++x) grey.At(x, y) = whole.At(x0 + x, y0 + y);
     }
   } else {
-    DatasetPtr d = Open(path);
+    DatasetPtr d = OpenRaster(path);
     const std::vector<int> bands = GreyBands(d.get(), range.band, path);
     if (width < 0) { x0 = 0; y0 = 0; width = d->GetRasterXSize(); height = d->GetRasterYSize(); }
     grey = ReadBands(d.get(), bands, path, x0, y0, width, height, width, height);

@@ -19,18 +19,11 @@
 
 #include "core/error.h"
 #include "io/atomic_file.h"
+#include "io/gdal_dataset.h"
 
 namespace dimkit::io {
-namespace {
 
-bool IsPfm(const std::string& path) {
-  return LowerExtension(path) == ".pfm";
-}
-
-struct DatasetCloser {
-  void operator()(GDALDataset* d) const { GDALClose(d); }
-};
-using DatasetPtr = std::unique_ptr<GDALDataset, DatasetCloser>;
+bool IsPfm(const std::string& path) { return LowerExtension(path) == ".pfm"; }
 
 DatasetPtr OpenRaster(const std::string& path) {
   EnsureGdal();
@@ -45,6 +38,8 @@ DatasetPtr OpenRaster(const std::string& path) {
   DIMKIT_REQUIRE(d->GetRasterCount() >= 1, path, ": raster has no band");
   return DatasetPtr(d);
 }
+
+namespace {
 
 void CheckIo(CPLErr err, const std::string& path) {
   if (err != CE_None)

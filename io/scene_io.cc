@@ -252,8 +252,9 @@ double ParseRpcNumber(const std::string& s, const std::string& path, const std::
   return v;
 }
 
-// _RPC.TXT: "KEY: value [unit]" lines, coefficients as LINE_NUM_COEFF_1 ... _20.
-RpcCoefficients ParseRpcTxt(const std::string& path) {
+// "KEY: value [unit]" lines (_RPC.TXT, OSSIM keyword lists): key without blanks -> first word of
+// the value; lines without a colon are skipped.
+std::map<std::string, std::string> ReadKeyValueLines(const std::string& path) {
   std::ifstream in(path);
   DIMKIT_REQUIRE(in.good(), path, ": cannot open (missing or unreadable)");
   std::map<std::string, std::string> kv;
@@ -268,6 +269,12 @@ RpcCoefficients ParseRpcTxt(const std::string& path) {
     rest >> value;
     kv[key] = value;
   }
+  return kv;
+}
+
+// _RPC.TXT: "KEY: value [unit]" lines, coefficients as LINE_NUM_COEFF_1 ... _20.
+RpcCoefficients ParseRpcTxt(const std::string& path) {
+  std::map<std::string, std::string> kv = ReadKeyValueLines(path);
   RpcCoefficients c;
   for (int i = 0; i < 10; ++i) {
     DIMKIT_REQUIRE(kv.count(kRpcScalars[i]), path, ": field '", kRpcScalars[i],
@@ -327,20 +334,7 @@ RpcCoefficients ParseRpb(const std::string& path) {
 // coefficients in polynomial_format B as line_num_coeff_00 ... _19; offsets 0-based, GDAL's
 // corner-based pixels (the same numbers as a GeoTIFF RPC tag of the same camera).
 RpcCoefficients ParseOssimGeom(const std::string& path) {
-  std::ifstream in(path);
-  DIMKIT_REQUIRE(in.good(), path, ": cannot open (missing or unreadable)");
-  std::map<std::string, std::string> kv;
-  std::string line;
-  while (std::getline(in, line)) {
-    const size_t colon = line.find(':');
-    if (colon == std::string::npos) continue;
-    std::string key = line.substr(0, colon);
-    key.erase(std::remove_if(key.begin(), key.end(), ::isspace), key.end());
-    std::istringstream rest(line.substr(colon + 1));
-    std::string value;
-    rest >> value;
-    kv[key] = value;
-  }
+  std::map<std::string, std::string> kv = ReadKeyValueLines(path);
   auto need = [&](const std::string& key) -> const std::string& {
     DIMKIT_REQUIRE(kv.count(key), path, ": field '", key, "' is missing (expected an OSSIM RPC keyword list, "
                    "polynomial_format B)");
