@@ -35,6 +35,12 @@ void RunCoregister(const CoregisterArgs& a, std::ostream& log, std::ostream& /*e
     inputs.insert(inputs.end(), {{"--dem", a.dem}, {"--dem-geoid", a.dem_geoid}});
     CheckOutputPaths(inputs, outputs);
   }
+  // Manifest, cameras and report written together or not at all; an existing cameras folder is
+  // replaced only when it holds camera files alone (checked here, before any work).
+  const fs::path out_path = fs::absolute(out);
+  const fs::path cam_dir = out_path.parent_path() / (out_path.stem().string() + "_cameras");
+  io::OutputSet files;
+  const fs::path staged_cams = files.Folder(cam_dir.string(), "", {".json"});
   DIMKIT_REQUIRE(!scene.gcp_ground.empty() || o.tie_points, scene_path,
                  ": the scene has no 'gcp' (ground and observations CSVs); without GCPs only --tie-points "
                  "(RPC images, oriented relative to one of them) can run");
@@ -62,32 +68,31 @@ void RunCoregister(const CoregisterArgs& a, std::ostream& log, std::ostream& /*e
   DIMKIT_REQUIRE(!a.dem.empty() || a.dem_geoid.empty(), "--dem-geoid ", a.dem_geoid, " given without --dem");
   const std::unique_ptr<Terrain> dem = a.dem.empty() ? nullptr : io::OpenDem(a.dem, a.dem_geoid, scene.crs);
   const auto corrected = gt::Coregister(scene, ptrs, ground, obs, o, &report, image_ptrs, dem.get());
-  // The corrected manifest and its cameras (beside it, in <stem>_cameras/).
-  const fs::path out_path = fs::absolute(out);
-  const fs::path cam_dir = out_path.parent_path() / (out_path.stem().string() + "_cameras");
   Scene s = scene;
   for (size_t i = 0; i < s.images.size(); ++i) {
     const std::string path = (cam_dir / (s.images[i].id + ".json")).string();
+    const std::string staged = (staged_cams / (s.images[i].id + ".json")).string();
     if (const auto* p = dynamic_cast<const PinholeCamera*>(corrected[i].get())) {
-      io::WritePinholeCamera(path, *p);
+      io::WritePinholeCamera(staged, *p);
     } else {
       const auto* r = dynamic_cast<const RpcCamera*>(corrected[i].get());
       const nlohmann::json raw = io::ReadJsonFile(scene.images[i].camera_path);
       std::optional<std::array<double, 2>> origin;
       if (raw.contains("rpc_origin")) origin = raw["rpc_origin"].get<std::array<double, 2>>();
-      io::WriteRpcCamera(path, r->Width(), r->Height(), io::ResolvePath(scene.images[i].camera_path, raw["rpc"]),
+      io::WriteRpcCamera(staged, r->Width(), r->Height(), io::ResolvePath(scene.images[i].camera_path, raw["rpc"]),
                          r->correction(), origin);
     }
     s.images[i].camera_path = path;
   }
   s.name = scene.name + " (co-registered)";
-  io::WriteScene(out_path.string(), s);
+  io::WriteScene(files.File(out_path.string()), s);
   if (!report_dir.empty()) {
     nlohmann::json j = report.ToJson();
     if (o.tie_points) j["radiometry"] = grey.Json();
-    io::WriteJsonFile((fs::path(report_dir) / "coregister.json").string(), j);
-    io::WriteTextFile((fs::path(report_dir) / "coregister.md").string(), report.Markdown());
+    io::WriteJsonFile(files.File((fs::path(report_dir) / "coregister.json").string()), j);
+    io::WriteTextFile(files.File((fs::path(report_dir) / "coregister.md").string()), report.Markdown());
   }
+  files.Commit();
   int flagged = 0;
   for (const auto& r : report.observations) flagged += r.flagged;
   for (const auto& p : report.rpc_pairs)

@@ -124,6 +124,8 @@ void RunEval(const EvalArgs& a, std::ostream& out, std::ostream& /*err*/) {
                  {"pred_resampled_to_gt_grid", resampled}};
   const eval::Metrics& head = result.Headline();
   json outputs = json::object();
+  // Side outputs and the JSON, written together or not at all.
+  io::OutputSet files;
 
   if (!a.error_map.empty() || !a.hillshade.empty()) {
     const RasterF p = resampled ? [&] {
@@ -139,11 +141,11 @@ void RunEval(const EvalArgs& a, std::ostream& out, std::ostream& /*err*/) {
       if (!a.masks.empty()) first_mask = io::ReadMask(mask_paths.begin().value().get<std::string>(), o.mask_min);
       const auto rgb = eval::ErrorColorMap(p, g, first_mask ? &*first_mask : nullptr,
                                            a.error_range && *a.error_range > 0 ? *a.error_range : o.threshold);
-      io::WriteRgbPng(a.error_map, g.Width(), g.Height(), rgb.data());
+      io::WriteRgbPng(files.File(a.error_map), g.Width(), g.Height(), rgb.data());
       outputs["error_map"] = fs::absolute(a.error_map).string();
     }
     if (!a.hillshade.empty()) {
-      io::WriteImage8(a.hillshade, eval::Hillshade(p, o.gsd, /*depth_is_distance=*/true));
+      io::WriteImage8(files.File(a.hillshade), eval::Hillshade(p, o.gsd, /*depth_is_distance=*/true));
       outputs["hillshade"] = fs::absolute(a.hillshade).string();
     }
   }
@@ -153,12 +155,13 @@ void RunEval(const EvalArgs& a, std::ostream& out, std::ostream& /*err*/) {
     for (size_t b = 0; b < head.histogram.size(); ++b)
       csv << b * head.bin_width << "," << (b + 1) * head.bin_width << "," << head.histogram[b] << ","
           << 100.0 * head.histogram[b] / head.n_evaluated << "," << head.cumulative[b] << "\n";
-    io::WriteTextFile(a.histogram_csv, csv.str());
+    io::WriteTextFile(files.File(a.histogram_csv), csv.str());
     outputs["histogram_csv"] = fs::absolute(a.histogram_csv).string();
   }
   j["outputs"] = outputs;
   if (!radiometry.is_null()) j["radiometry"] = radiometry;
-  if (!a.json_out.empty()) io::WriteJsonFile(a.json_out, j);
+  if (!a.json_out.empty()) io::WriteJsonFile(files.File(a.json_out), j);
+  files.Commit();
 
   out << "eval " << j["label"].get<std::string>() << " (" << a.pred << " vs " << a.gt << ")\n"
       << result.Brief(o);

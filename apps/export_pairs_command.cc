@@ -1,8 +1,9 @@
 // dimkit export-pairs SCENE.json --out DIR [--gt GT_DIR] [--layout default|kitti] ...
 //
 // Epipolar training pairs with disparity GT and occlusion masks, in tiles; each tile folder is a
-// pair in the layout of formats.md. DIR/index.csv lists every tile and is written last, so a
-// folder without it is an interrupted export.
+// pair in the layout of formats.md. DIR/index.csv lists every tile. The folder is staged whole
+// and swapped in at the end (io::StagedFolder): a failure or an interrupt leaves the earlier
+// export complete, or nothing.
 #include <chrono>
 #include <cmath>
 #include <filesystem>
@@ -72,6 +73,9 @@ void RunExportPairs(const ExportPairsArgs& a, std::ostream& out, std::ostream& e
     for (const auto& l : scene.lidar) DIMKIT_REQUIRE(fs::exists(l), l, ": no such file (listed in ", a.scene, ")");
     io::OpenPointStreams(scene.lidar);  // every header validated
   }
+  // Before any work: an existing --out that is not an earlier export is refused here.
+  io::StagedFolder stage(a.out, "export.json");
+  const fs::path root(stage.Path());
   io::GreyImages grey(a.radiometry);
   std::vector<Image8> images;
   std::vector<DepthMap> depths;
@@ -108,7 +112,6 @@ void RunExportPairs(const ExportPairsArgs& a, std::ostream& out, std::ostream& e
   }
   DIMKIT_REQUIRE(chosen > 0, a.scene, ": no pair qualifies", reasons);
 
-  fs::create_directories(a.out);
   std::ostringstream index;
   index << "pair,tile,left,right,x,y,width,height,min_disparity,max_disparity,valid_share,occluded_share\n";
   json pairs_json = json::array();
@@ -128,7 +131,7 @@ void RunExportPairs(const ExportPairsArgs& a, std::ostream& out, std::ostream& e
       }
       std::ostringstream tname;
       tname << "t" << std::setw(3) << std::setfill('0') << k;
-      const fs::path dir = fs::path(a.out) / name / tname.str();
+      const fs::path dir = root / name / tname.str();
       const gt::TrainingPair t = gt::CropTile(p, boxes[k]);
       io::WriteImage8((dir / "left.tif").string(), t.left);
       io::WriteImage8((dir / "right.tif").string(), t.right);
@@ -182,8 +185,9 @@ void RunExportPairs(const ExportPairsArgs& a, std::ostream& out, std::ostream& e
                   {"candidates", cand_json}, {"pairs", pairs_json}, {"tiles", tiles_written},
                   {"tiles_skipped_low_valid", tiles_skipped}, {"radiometry", grey.Json()}, {"seconds", seconds},
                   {"inputs", {{"scene", io::HashFile(a.scene)}}}};
-  io::WriteJsonFile((fs::path(a.out) / "export.json").string(), summary);
-  io::WriteTextFile((fs::path(a.out) / "index.csv").string(), index.str());
+  io::WriteJsonFile((root / "export.json").string(), summary);
+  io::WriteTextFile((root / "index.csv").string(), index.str());
+  stage.Commit();
   out << "export-pairs: " << chosen << " pairs, " << tiles_written << " tiles (" << tiles_skipped
       << " skipped below " << a.options.min_valid << " known), " << Fixed(seconds, 1) << " s -> " << a.out << "/index.csv\n";
   (void)err;

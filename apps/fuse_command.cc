@@ -44,6 +44,8 @@ void RunFuse(const FuseArgs& a, std::ostream& out, std::ostream& err) {
   std::shared_ptr<const matching::LearnedStats> learned_stats;
   const matching::SimilarityFactory factory = MakeFactory(learned, &learned_stats);
   const RasterF ref_img = files.Grey(plan.ref);
+  // Outputs, written together or not at all (fused depth, sidecar, the pairs' depths).
+  io::OutputSet outputs;
   std::vector<DepthMap> maps;
   json pairs = json::array();
   for (size_t k = 0; k < plan.queries.size(); ++k) {
@@ -60,7 +62,7 @@ void RunFuse(const FuseArgs& a, std::ostream& out, std::ostream& err) {
     pj["seconds"] = s;
     if (!a.pairs_dir.empty()) {
       const std::string f = (fs::path(a.pairs_dir) / (pair + ".tif")).string();
-      io::WriteFloatRaster(f, maps.back());
+      io::WriteFloatRaster(outputs.File(f), maps.back());
       pj["depth"] = fs::absolute(f).string();
     }
     pairs.push_back(pj);
@@ -73,7 +75,7 @@ void RunFuse(const FuseArgs& a, std::ostream& out, std::ostream& err) {
   matching::FuseStats st;
   RasterF fused = matching::FuseDepths(ptrs, a.fuse, &st);
   fused.SetGeo(io::ReadRasterInfo(scene.images[size_t(plan.ref)].image_path).geo);
-  io::WriteFloatRaster(a.out, fused);
+  io::WriteFloatRaster(outputs.File(a.out), fused);
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   const double pixels = double(fused.Width()) * fused.Height();
   json j = {{"dimkit", "fuse"}, {"version", Version()}, {"scene", fs::absolute(a.scene).string()},
@@ -86,7 +88,8 @@ void RunFuse(const FuseArgs& a, std::ostream& out, std::ostream& err) {
                         {"disagreed", st.disagreed}, {"unseen", st.unseen}}},
             {"pairs", pairs}, {"options", a.options.ToJson()}, {"valid_pixels", st.fused},
             {"pixels", int64_t(pixels)}, {"radiometry", files.RadiometryJson()}, {"seconds", seconds}, {"inputs", {{"scene", io::HashFile(a.scene)}}}};
-  io::WriteJsonFile(SidecarPath(a.out, a.sidecar), j);
+  io::WriteJsonFile(outputs.File(SidecarPath(a.out, a.sidecar)), j);
+  outputs.Commit();
   out << "fuse " << a.ref << ": " << plan.queries.size() << " pairs, " << std::fixed << std::setprecision(1)
       << 100.0 * st.fused / pixels << " % fused, " << 100.0 * st.disagreed / pixels << " % without agreement, "
       << std::setprecision(2) << seconds << " s -> " << a.out << "\n";

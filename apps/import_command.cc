@@ -105,55 +105,26 @@ void SaySkipped(const Located& l, const ImportArgs& a, std::ostream& out) {
   out << "\n";
 }
 
-// The whole output staged, then moved into place: a failed import leaves nothing behind and
-// never replaces an existing scene's files. Cameras go to a staging folder beside cameras/, the
-// manifest and CSVs to temporary names in the output folder (so relative paths are final);
-// Commit() swaps them in, the old cameras/ last out.
+// The whole output staged, then moved into place as a unit (io::OutputSet): a failed or
+// interrupted import leaves nothing behind and never replaces part of an existing scene. The
+// cameras go to a staging folder beside cameras/ (an existing cameras/ is replaced only when it
+// holds camera files alone), the manifest and CSVs to temporary names in the output folder.
 class StagedScene {
  public:
-  explicit StagedScene(const std::string& manifest) : dir_(fs::absolute(manifest).parent_path()) {
-    const std::string tag = StrCat(".import-", ::getpid());
-    stage_ = dir_ / ("cameras" + tag);
-    old_ = dir_ / ("cameras.old" + tag);
-    fs::create_directories(dir_);
-    fs::remove_all(stage_);
-  }
-  ~StagedScene() {
-    std::error_code ec;
-    if (!committed_) {
-      fs::remove_all(stage_, ec);
-      for (const auto& [tmp, final_path] : files_) fs::remove(tmp, ec);
-    }
-  }
+  explicit StagedScene(const std::string& manifest)
+      : dir_(fs::absolute(manifest).parent_path()),
+        cameras_(outputs_.Folder((dir_ / "cameras").string(), "", {".json"})) {}
   // Where the camera of `id` is written now, and the path the manifest must name.
-  std::string StagedCamera(const std::string& id) const { return (stage_ / (id + ".json")).string(); }
+  std::string StagedCamera(const std::string& id) const { return (fs::path(cameras_) / (id + ".json")).string(); }
   std::string FinalCamera(const std::string& id) const { return (dir_ / "cameras" / (id + ".json")).string(); }
-  // A temporary name for a file of the output folder (final name `name`).
-  std::string File(const std::string& final_path) {
-    const std::string tmp = (dir_ / (fs::path(final_path).filename().string() + StrCat(".import-", ::getpid()))).string();
-    files_.emplace_back(tmp, final_path);
-    return tmp;
-  }
-  void Commit() {
-    const fs::path cams = dir_ / "cameras";
-    const bool had = fs::exists(cams);
-    if (had) fs::rename(cams, old_);
-    try {
-      fs::rename(stage_, cams);
-    } catch (const fs::filesystem_error&) {
-      if (had) fs::rename(old_, cams);  // put the old scene's cameras back
-      throw;
-    }
-    for (const auto& [tmp, final_path] : files_) fs::rename(tmp, final_path);
-    committed_ = true;
-    std::error_code ec;
-    if (had) fs::remove_all(old_, ec);
-  }
+  // A temporary name for a file of the output (final name `final_path`).
+  std::string File(const std::string& final_path) { return outputs_.File(final_path); }
+  void Commit() { outputs_.Commit(); }
 
  private:
-  fs::path dir_, stage_, old_;
-  std::vector<std::pair<std::string, std::string>> files_;
-  bool committed_ = false;
+  fs::path dir_;
+  io::OutputSet outputs_;
+  std::string cameras_;
 };
 
 void CheckLidar(const ImportArgs& a) {

@@ -75,13 +75,14 @@ void RunMatch(const MatchArgs& a, std::ostream& out, std::ostream& err) {
       matching::RunMatchPlan(plan, ref8, queries, a.options, factory, consistency_files.empty() ? nullptr : &query_values,
                              LevelPrinter(&err, "match"), Progress::DefaultEnabled());
 
-  // Outputs, each written whole or not at all.
+  // Outputs, written together or not at all (depth, confidence, sidecar).
+  io::OutputSet outputs;
   RasterF& value = r.match.value;
   std::optional<GeoReference> geo = io::ReadRasterInfo(ref_path).geo;
   if (geo && plan.tile) geo = geo->Shifted(plan.tile->rx0, plan.tile->ry0);  // the region's origin
   value.SetGeo(geo);
-  io::WriteFloatRaster(a.out, value);
-  if (!a.confidence.empty()) io::WriteFloatRaster(a.confidence, r.match.confidence);
+  io::WriteFloatRaster(outputs.File(a.out), value);
+  if (!a.confidence.empty()) io::WriteFloatRaster(outputs.File(a.confidence), r.match.confidence);
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
   json j = plan.ToJson();
   j.update(r.ToJson());
@@ -96,7 +97,8 @@ void RunMatch(const MatchArgs& a, std::ostream& out, std::ostream& err) {
   if (!a.confidence.empty()) j["confidence"] = fs::absolute(a.confidence).string();
   if (plan.tile) j["tile_margin"] = a.plan.tile_margin;
   if (!j["consistency"].is_null()) j["consistency"]["dir"] = fs::absolute(a.consistency_dir).string();
-  io::WriteJsonFile(SidecarPath(a.out, a.sidecar), j);
+  io::WriteJsonFile(outputs.File(SidecarPath(a.out, a.sidecar)), j);
+  outputs.Commit();
   const char* unit = plan.ValueIsHeight() ? "height" : "depth";
   out << "match " << a.ref << ": " << plan.queries.size() << " queries, " << unit << " " << plan.range.min << "-"
       << plan.range.max << " m (" << plan.range.source << "), " << plan.finest.count << " hypotheses, " << std::fixed

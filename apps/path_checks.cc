@@ -40,6 +40,8 @@ void CheckOutputPaths(const NamedPaths& inputs, const NamedPaths& outputs) {
       DIMKIT_REQUIRE(!SameFile(out[i].second, out[j].second), out[i].first, " and ", out[j].first, " are the same file (",
                      out[i].second.string(), "): one would overwrite the other");
     std::error_code ec;
+    DIMKIT_REQUIRE(!fs::is_directory(out[i].second, ec), out[i].first, " ", out[i].second.string(),
+                   " is a folder (expected a file name)");
     fs::path dir = out[i].second.parent_path();
     while (!dir.empty() && !fs::exists(dir, ec)) dir = dir.parent_path();
     if (dir.empty()) dir = fs::current_path();

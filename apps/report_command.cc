@@ -22,9 +22,12 @@ void RunReport(const ReportArgs& a, std::ostream& out, std::ostream& /*err*/) {
     const eval::ReportFiles files = eval::BuildReport(
         runs, a.options, [px](const std::string& p) { return io::PngThumbnail(p, px); });
     const fs::path dir(a.out);
-    io::WriteTextFile((dir / "report.html").string(), files.html);
-    io::WriteTextFile((dir / "report.md").string(), files.markdown);
-    io::WriteTextFile((dir / "results.csv").string(), files.csv);
+    // The three files together or not at all.
+    io::OutputSet outputs;
+    io::WriteTextFile(outputs.File((dir / "report.html").string()), files.html);
+    io::WriteTextFile(outputs.File((dir / "report.md").string()), files.markdown);
+    io::WriteTextFile(outputs.File((dir / "results.csv").string()), files.csv);
+    outputs.Commit();
     out << "report: " << runs.size() << " runs -> " << (dir / "report.html").string() << "\n"
          << files.markdown;
 }

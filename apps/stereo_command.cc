@@ -39,8 +39,10 @@ void RunStereo(const StereoArgs& a, std::ostream& out, std::ostream& err) {
   const RasterF left = grey.Read(a.left, "left"), right = grey.Read(a.right, "right");
   const matching::MatchResult r = matching::MatchStereo(left, right, dmin, dmax, a.options, factory,
                                                         LevelPrinter(&err, "stereo"), Progress::DefaultEnabled());
-  io::WriteFloatRaster(a.out, r.value);
-  if (!a.confidence.empty()) io::WriteFloatRaster(a.confidence, r.confidence);
+  // Outputs, written together or not at all (disparity, confidence, sidecar).
+  io::OutputSet outputs;
+  io::WriteFloatRaster(outputs.File(a.out), r.value);
+  if (!a.confidence.empty()) io::WriteFloatRaster(outputs.File(a.confidence), r.confidence);
   int64_t valid = 0;
   for (float v : r.value.Vector()) valid += IsValid(v);
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -53,7 +55,8 @@ void RunStereo(const StereoArgs& a, std::ostream& out, std::ostream& err) {
             {"pixels", int64_t(left.Width()) * left.Height()}, {"radiometry", grey.Json()}, {"seconds", seconds},
             {"inputs", {{"left", io::HashFile(a.left)}, {"right", io::HashFile(a.right)}}}};
   if (!a.confidence.empty()) j["confidence"] = fs::absolute(a.confidence).string();
-  io::WriteJsonFile(SidecarPath(a.out, a.sidecar), j);
+  io::WriteJsonFile(outputs.File(SidecarPath(a.out, a.sidecar)), j);
+  outputs.Commit();
   out << "stereo: " << left.Width() << "x" << left.Height() << ", disparities " << dmin << ".." << dmax << ", "
       << std::fixed << std::setprecision(1) << 100.0 * valid / (double(left.Width()) * left.Height()) << " % valid, "
       << std::setprecision(2) << seconds << " s -> " << a.out << "\n";

@@ -12,6 +12,7 @@
 #include "core/error.h"
 #include "core/version.h"
 #include "core/progress.h"
+#include "io/atomic_file.h"
 #include "io/cloud_io.h"
 #include "io/las.h"
 #include "io/raster_io.h"
@@ -132,30 +133,14 @@ void RunSynth(const SynthArgs& a, std::ostream& out, std::ostream& /*err*/) {
       throw InputError(StrCat(a.config.empty() ? "options" : a.config, ": ", e.what()));
     }
     const fs::path dir = fs::absolute(a.out).lexically_normal();
-    if (fs::exists(dir)) {
-      DIMKIT_REQUIRE(fs::is_directory(dir), a.out, ": exists and is not a folder");
-      DIMKIT_REQUIRE(fs::is_empty(dir) || fs::exists(dir / "synth.json"), a.out,
-                     ": folder exists and is not a previous 'dimkit synth' output; refusing to "
-                     "replace it");
-    }
+    // Staged whole beside --out and swapped in at the end; an existing folder that is not an
+    // earlier synth output is refused here, before any work.
+    io::StagedFolder stage(dir.string(), "synth.json");
     const auto t0 = std::chrono::steady_clock::now();
     const sim::SyntheticScene scene = sim::GenerateSyntheticScene(options, Progress::DefaultEnabled());
     const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    // Everything goes to a sibling folder first, renamed into place when complete.
-    const fs::path temp = dir.parent_path() / (".partial-" + std::to_string(getpid()) + "-" +
-                                               dir.filename().string());
-    fs::remove_all(temp);
-    fs::create_directories(temp);
-    try {
-      WriteScene(scene, temp, seconds, options.lidar.tile_m);
-      const std::string scene_json = (temp / "scene.json").string();
-      fs::remove_all(dir);
-      fs::rename(temp, dir);
-    } catch (...) {
-      std::error_code ec;
-      fs::remove_all(temp, ec);
-      throw;
-    }
+    WriteScene(scene, stage.Path(), seconds, options.lidar.tile_m);
+    stage.Commit();
     out << "synth: " << scene.views.size() << " views, " << scene.lidar.Size()
          << " Lidar points, " << scene.ground_points.size() << " GCPs, " << scene.buildings
          << " buildings in " << seconds << " s -> " << (dir / "scene.json").string() << "\n";

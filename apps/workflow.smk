@@ -12,6 +12,9 @@ wildcard_constraints:
     image="[^/]+",
     tile="[0-9]+_[0-9]+_[0-9]+_[0-9]+"
 
+# Every path and id is quoted ({x:q}): a block under a folder with spaces runs. The one
+# unquoted field, match_args, is shell words by design (`dimkit workflow` checked them).
+
 # Joining tiles, scoring and the report take seconds: they run where Snakemake runs, not as
 # cluster jobs.
 localrules: all, mosaic, eval, report
@@ -52,7 +55,7 @@ rule coregister:
     log: "logs/coregister.log"
     threads: JOB["coregister"]["threads"]
     resources: mem_mb=JOB["coregister"]["mem_mb"], runtime=JOB["coregister"]["runtime"]
-    shell: "{DIMKIT} -q --threads {threads} coregister {input} --out {output} > {log} 2>&1"
+    shell: "{DIMKIT:q} -q --threads {threads} coregister {input:q} --out {output:q} > {log:q} 2>&1"
 
 rule gt:
     input: CAMERAS
@@ -60,7 +63,8 @@ rule gt:
     log: "logs/gt/{image}.log"
     threads: JOB["threads"]
     resources: mem_mb=est("gt", "mem_mb"), runtime=est("gt", "runtime")
-    shell: "{DIMKIT} -q --threads {threads} gt {input} --out gt/{wildcards.image} --images {wildcards.image} > {log} 2>&1"
+    params: dir=lambda wildcards: "gt/" + wildcards.image
+    shell: "{DIMKIT:q} -q --threads {threads} gt {input:q} --out {params.dir:q} --images {wildcards.image:q} > {log:q} 2>&1"
 
 if config["tiles"]:
     rule match_tile:
@@ -72,15 +76,15 @@ if config["tiles"]:
         params:
             window=lambda wildcards: wildcards.tile.replace("_", ","),
             extra=config["match_args"]
-        shell: "{DIMKIT} -q --threads {threads} match {input} --ref {wildcards.image} --tile {params.window} "
-               "--tile-margin {config[tile_margin]} --out {output} {params.extra} > {log} 2>&1"
+        shell: "{DIMKIT:q} -q --threads {threads} match {input:q} --ref {wildcards.image:q} --tile {params.window} "
+               "--tile-margin {config[tile_margin]} --out {output:q} {params.extra} > {log:q} 2>&1"
 
     rule mosaic:
         input: tile_files
         output: "match/{image}.tif"
         log: "logs/mosaic/{image}.log"
         resources: mem_mb=JOB["light"]["mem_mb"], runtime=JOB["light"]["runtime"]
-        shell: "{DIMKIT} -q mosaic {input} --out {output} > {log} 2>&1"
+        shell: "{DIMKIT:q} -q mosaic {input:q} --out {output:q} > {log:q} 2>&1"
 else:
     rule match:
         input: CAMERAS
@@ -90,20 +94,20 @@ else:
         resources: mem_mb=est("match", "mem_mb"), runtime=est("match", "runtime")
         params:
             extra=config["match_args"]
-        shell: "{DIMKIT} -q --threads {threads} match {input} --ref {wildcards.image} --out {output} "
-               "{params.extra} > {log} 2>&1"
+        shell: "{DIMKIT:q} -q --threads {threads} match {input:q} --ref {wildcards.image:q} --out {output:q} "
+               "{params.extra} > {log:q} 2>&1"
 
 rule eval:
     input: pred="match/{image}.tif", gt="gt/{image}/{image}/depth.tif"
     output: "eval/{image}.json"
     log: "logs/eval/{image}.log"
     resources: mem_mb=JOB["light"]["mem_mb"], runtime=JOB["light"]["runtime"]
-    shell: "{DIMKIT} -q eval --pred {input.pred} --gt {input.gt} --gsd {config[gsd]} --label {wildcards.image} "
-           "--json {output} > {log} 2>&1"
+    shell: "{DIMKIT:q} -q eval --pred {input.pred:q} --gt {input.gt:q} --gsd {config[gsd]} --label {wildcards.image:q} "
+           "--json {output:q} > {log:q} 2>&1"
 
 rule report:
     input: expand("eval/{image}.json", image=IMAGES)
     output: "report/report.html"
     log: "logs/report.log"
     resources: mem_mb=JOB["light"]["mem_mb"], runtime=JOB["light"]["runtime"]
-    shell: "{DIMKIT} -q report --out report {input} > {log} 2>&1"
+    shell: "{DIMKIT:q} -q report --out report {input:q} > {log:q} 2>&1"

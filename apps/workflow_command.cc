@@ -15,6 +15,7 @@
 
 #include <unistd.h>
 
+#include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 
 #include "apps/args.h"
@@ -51,6 +52,77 @@ std::vector<std::string> TileSpecs(int width, int height, int tw, int th) {
   return tiles;
 }
 
+// The words a POSIX shell makes of `s` (the Snakefile hands --match-args to one): blanks split,
+// '...' and "..." quote, a backslash escapes the next character. An unterminated quote is an
+// InputError.
+std::vector<std::string> ShellWords(const std::string& s, const std::string& flag) {
+  std::vector<std::string> words;
+  std::string w;
+  bool in_word = false;
+  for (size_t i = 0; i < s.size(); ++i) {
+    const char c = s[i];
+    if (c == ' ' || c == '\t' || c == '\n') {
+      if (in_word) words.push_back(w), w.clear(), in_word = false;
+    } else if (c == '\'' || c == '"') {
+      const size_t end = s.find(c, i + 1);
+      DIMKIT_REQUIRE(end != std::string::npos, flag, ": unterminated ", c, " in '", s, "'");
+      w += s.substr(i + 1, end - i - 1);
+      i = end;
+      in_word = true;
+    } else if (c == '\\' && i + 1 < s.size()) {
+      w += s[++i];
+      in_word = true;
+    } else {
+      w += c;
+      in_word = true;
+    }
+  }
+  if (in_word) words.push_back(w);
+  return words;
+}
+
+// --match-args parsed as `dimkit match` parses its flags and checked as it checks its options:
+// an unknown flag or a bad value fails here, once, instead of in every match job. The flags each
+// job gets from the workflow itself are refused.
+void CheckMatchArgs(const std::string& match_args, const Scene& scene, const std::string& scene_path,
+                    const std::string& out_dir) {
+  const std::vector<std::string> words = ShellWords(match_args, "--match-args");
+  for (const std::string& w : words)
+    for (const char* own : {"--ref", "--out", "--tile", "--tile-margin", "--threads", "--sidecar", "--confidence",
+                            "-q", "--quiet"})
+      DIMKIT_REQUIRE(w != own && w.rfind(StrCat(own, "="), 0) != 0, "--match-args: ", own,
+                     " is set for each job by the workflow (use the workflow's own flag, if any, or leave it out)");
+  CLI::App app{"match"};
+  MatchArgs m;
+  AddMatchFlags(&app, &m);
+  std::vector<std::string> argv = {scene_path, "--ref", scene.images.front().id, "--out", "checked.tif"};
+  argv.insert(argv.end(), words.begin(), words.end());
+  std::reverse(argv.begin(), argv.end());  // CLI11 takes the words last first
+  try {
+    app.parse(argv);
+  } catch (const CLI::ParseError& e) {
+    throw InputError(StrCat("--match-args '", match_args, "': ", e.what()));
+  }
+  try {
+    m.options.Check();
+    m.plan.Check();
+    m.similarity.Check();
+    m.radiometry.Check();
+  } catch (const InputError& e) {
+    throw InputError(StrCat("--match-args '", match_args, "': ", e.what()));
+  }
+  for (const std::string& id : m.plan.views)
+    DIMKIT_REQUIRE(scene.FindImage(id) >= 0, "--match-args: --views: '", id, "' is not an image of ", scene_path);
+  // The jobs run in the workflow's folder: a relative path is read from there.
+  for (const std::string& f : {m.similarity.model, m.dem, m.dem_geoid, m.consistency_dir}) {
+    if (f.empty()) continue;
+    const fs::path where = fs::path(f).is_absolute() ? fs::path(f) : fs::absolute(out_dir) / f;
+    DIMKIT_REQUIRE(fs::exists(where), "--match-args: ", f, ": no such file",
+                   fs::path(f).is_absolute() ? "" : StrCat(" in ", fs::absolute(out_dir).string(),
+                                                           ", where the jobs run (give an absolute path)"));
+  }
+}
+
 }  // namespace
 
 void RunWorkflow(const WorkflowArgs& a, std::ostream& out, std::ostream& /*err*/) {
@@ -66,6 +138,7 @@ void RunWorkflow(const WorkflowArgs& a, std::ostream& out, std::ostream& /*err*/
                      ": not an executable file");
     const Scene scene = io::ReadScene(a.scene);
     DIMKIT_REQUIRE(!scene.images.empty(), a.scene, ": no images");
+    CheckMatchArgs(a.match_args, scene, a.scene, a.out);
     std::vector<std::string> stages;
     {
       std::stringstream s(a.stages);
@@ -176,10 +249,13 @@ void RunWorkflow(const WorkflowArgs& a, std::ostream& out, std::ostream& /*err*/
     const fs::path dir = fs::absolute(a.out);
     fs::create_directories(dir);
     // YAML is a superset of JSON: the config is JSON under a comment, readable by both.
-    io::WriteTextFile((dir / "config.yaml").string(),
+    // The two files together or not at all (the folder keeps what Snakemake wrote in it).
+    io::OutputSet files;
+    io::WriteTextFile(files.File((dir / "config.yaml").string()),
                       "# Written by `dimkit workflow " + a.scene + "`: the block's inputs and each job's "
                       "threads, memory (MB) and runtime (minutes, 3x the measured rates).\n" + config.dump(2) + "\n");
-    io::WriteTextFile((dir / "Snakefile").string(), kWorkflowSnakefile);
+    io::WriteTextFile(files.File((dir / "Snakefile").string()), kWorkflowSnakefile);
+    files.Commit();
     out << "workflow: " << scene.images.size() << " images, " << jobs << " jobs (" << a.stages << ")"
          << (tw ? StrCat(", tiles of ", tw, " x ", th) : std::string()) << "; expected work "
          << std::setprecision(3) << (gt_minutes + match_minutes) / 60 << " core-hours at " << a.threads

@@ -68,7 +68,15 @@ void RemoveTree(char* path, size_t len) {
   rmdir(path);
 }
 
+// While an OutputSet commits, a signal only records itself; Commit() handles it once done.
+std::atomic<int> g_defer{0};
+std::atomic<int> g_pending{0};
+
 void OnSignal(int sig) {
+  if (g_defer > 0) {
+    g_pending = sig;
+    return;
+  }
   static char buffer[4096];
   for (int i = 0; i < kMaxTemps; ++i) {
     if (!g_used[i]) continue;
@@ -132,52 +140,138 @@ bool HoldsNoFile(const fs::path& dir) {
     if (!it->is_directory(ec)) return false;
   return !ec;
 }
+
+// True when every file under the folder has one of the extensions (lower case, with the dot).
+bool OnlyExtensions(const fs::path& dir, const std::vector<std::string>& extensions) {
+  std::error_code ec;
+  for (auto it = fs::recursive_directory_iterator(dir, ec); !ec && it != fs::recursive_directory_iterator();
+       it.increment(ec)) {
+    if (it->is_directory(ec)) continue;
+    const std::string ext = LowerExtension(it->path().string());
+    if (std::find(extensions.begin(), extensions.end(), ext) == extensions.end()) return false;
+  }
+  return !ec;
+}
+
+std::string Joined(const std::vector<std::string>& v) {
+  std::string s;
+  for (const std::string& x : v) s += (s.empty() ? "" : ", ") + x;
+  return s;
+}
 }  // namespace
 
-StagedFolder::StagedFolder(std::string final_dir, const std::string& marker) : final_(fs::absolute(final_dir).lexically_normal()) {
-  if (final_.filename().empty()) final_ = final_.parent_path();
+std::string OutputSet::File(const std::string& final_path) {
+  Entry e;
+  e.final_path = fs::absolute(final_path).lexically_normal();
+  for (const Entry& o : entries_)
+    DIMKIT_REQUIRE(o.final_path != e.final_path, final_path, ": written twice by one command");
   std::error_code ec;
-  if (fs::exists(final_, ec)) {
-    DIMKIT_REQUIRE(fs::is_directory(final_, ec), final_.string(), ": exists and is not a folder");
-    // Only an empty folder or an earlier output of the same command is replaced.
-    DIMKIT_REQUIRE(HoldsNoFile(final_) || fs::exists(final_ / marker, ec), final_.string(),
-                   ": the folder holds files but no ", marker, " (not an earlier output): refusing to replace it");
-  }
-  fs::create_directories(final_.parent_path(), ec);
-  DIMKIT_REQUIRE(!ec, final_.string(), ": cannot create folder '", final_.parent_path().string(), "': ", ec.message());
+  fs::create_directories(e.final_path.parent_path(), ec);
+  DIMKIT_REQUIRE(!ec, final_path, ": cannot create folder '", e.final_path.parent_path().string(), "': ", ec.message());
+  DIMKIT_REQUIRE(!fs::is_directory(e.final_path, ec), final_path, ": is a folder (expected a file name)");
   const std::string tag = std::to_string(getpid()) + "-" + std::to_string(g_counter++);
-  const std::string name = final_.filename().string();
-  stage_ = final_.parent_path() / StrCat(".", name, ".staging-", tag);
-  old_ = final_.parent_path() / StrCat(".", name, ".old-", tag);
-  fs::create_directories(stage_, ec);
-  DIMKIT_REQUIRE(!ec, stage_.string(), ": cannot create the staging folder: ", ec.message());
-  stage_string_ = stage_.string();
-  slot_ = Register(stage_string_, /*folder=*/true);
+  const std::string name = e.final_path.filename().string();
+  e.temp = e.final_path.parent_path() / StrCat(".partial-", tag, "-", name);
+  e.old = e.final_path.parent_path() / StrCat(".", name, ".old-", tag);
+  e.slot = Register(e.temp.string());
+  entries_.push_back(std::move(e));
+  return entries_.back().temp.string();
 }
 
-StagedFolder::~StagedFolder() {
+std::string OutputSet::Folder(const std::string& final_dir, const std::string& marker,
+                              const std::vector<std::string>& replaceable_extensions) {
+  Entry e;
+  e.folder = true;
+  e.final_path = fs::absolute(final_dir).lexically_normal();
+  if (e.final_path.filename().empty()) e.final_path = e.final_path.parent_path();
+  for (const Entry& o : entries_)
+    DIMKIT_REQUIRE(o.final_path != e.final_path, final_dir, ": written twice by one command");
   std::error_code ec;
-  if (!committed_) fs::remove_all(stage_, ec);
-  Unregister(slot_);
+  if (fs::exists(e.final_path, ec)) {
+    DIMKIT_REQUIRE(fs::is_directory(e.final_path, ec), e.final_path.string(), ": exists and is not a folder");
+    // Only an empty folder or an earlier output of the same command is replaced.
+    const bool ours = HoldsNoFile(e.final_path) || (!marker.empty() && fs::exists(e.final_path / marker, ec)) ||
+                      (!replaceable_extensions.empty() && OnlyExtensions(e.final_path, replaceable_extensions));
+    DIMKIT_REQUIRE(ours, e.final_path.string(), ": the folder holds files but no ",
+                   marker.empty() ? std::string("other than ") + Joined(replaceable_extensions) : marker,
+                   " (not an earlier output): refusing to replace it");
+  }
+  fs::create_directories(e.final_path.parent_path(), ec);
+  DIMKIT_REQUIRE(!ec, e.final_path.string(), ": cannot create folder '", e.final_path.parent_path().string(), "': ",
+                 ec.message());
+  const std::string tag = std::to_string(getpid()) + "-" + std::to_string(g_counter++);
+  const std::string name = e.final_path.filename().string();
+  e.temp = e.final_path.parent_path() / StrCat(".", name, ".staging-", tag);
+  e.old = e.final_path.parent_path() / StrCat(".", name, ".old-", tag);
+  fs::create_directories(e.temp, ec);
+  DIMKIT_REQUIRE(!ec, e.temp.string(), ": cannot create the staging folder: ", ec.message());
+  e.slot = Register(e.temp.string(), /*folder=*/true);
+  entries_.push_back(std::move(e));
+  return entries_.back().temp.string();
 }
 
-void StagedFolder::Commit() {
+OutputSet::~OutputSet() {
   std::error_code ec;
-  const bool had = fs::exists(final_, ec);
-  if (had) {
-    fs::rename(final_, old_, ec);
-    if (ec) throw Error(StrCat(final_.string(), ": cannot move the earlier output aside: ", ec.message()));
+  for (Entry& e : entries_) {
+    if (!committed_) fs::remove_all(e.temp, ec);
+    Unregister(e.slot);
   }
-  fs::rename(stage_, final_, ec);
-  if (ec) {
-    std::error_code ec2;
-    if (had) fs::rename(old_, final_, ec2);  // put the earlier output back
-    throw Error(StrCat(final_.string(), ": cannot move the finished output into place: ", ec.message()));
+}
+
+void OutputSet::Commit() {
+  DIMKIT_REQUIRE(!committed_, "internal: an output set committed twice");
+  // SIGINT / SIGTERM wait until every output is in place (or every earlier one is back).
+  ++g_defer;
+  std::vector<bool> had(entries_.size(), false), moved(entries_.size(), false);
+  std::string failure;
+  for (size_t i = 0; i < entries_.size() && failure.empty(); ++i) {
+    Entry& e = entries_[i];
+    std::error_code ec;
+    if (!e.folder && !fs::exists(e.temp, ec)) {
+      failure = StrCat(e.final_path.string(), ": was never written (internal error)");
+      break;
+    }
+    had[i] = fs::exists(fs::symlink_status(e.final_path, ec));
+    if (had[i] && !e.folder && fs::is_directory(fs::symlink_status(e.final_path, ec))) {
+      // A folder appeared where a file goes: never move (and then remove) a folder for a file.
+      had[i] = false;
+      failure = StrCat(e.final_path.string(), ": is a folder (expected a file name)");
+      break;
+    }
+    if (had[i]) {
+      fs::rename(e.final_path, e.old, ec);
+      if (ec) {
+        had[i] = false;
+        failure = StrCat(e.final_path.string(), ": cannot move the earlier output aside: ", ec.message());
+        break;
+      }
+    }
+    fs::rename(e.temp, e.final_path, ec);
+    if (ec) {
+      failure = StrCat(e.final_path.string(), ": cannot move the finished output into place: ", ec.message());
+      break;
+    }
+    moved[i] = true;
   }
-  committed_ = true;
-  Unregister(slot_);
-  slot_ = -1;
-  if (had) fs::remove_all(old_, ec);
+  std::error_code ec;
+  if (!failure.empty()) {
+    // Back to the earlier state: new outputs out (kept as temporaries, removed below), old in.
+    for (size_t i = 0; i < entries_.size(); ++i) {
+      if (moved[i]) fs::rename(entries_[i].final_path, entries_[i].temp, ec);
+      if (had[i]) fs::rename(entries_[i].old, entries_[i].final_path, ec);
+    }
+  } else {
+    committed_ = true;
+    for (Entry& e : entries_) {
+      Unregister(e.slot);
+      e.slot = -1;
+    }
+  }
+  --g_defer;
+  if (const int sig = g_pending.exchange(0)) OnSignal(sig);  // an interrupt came during the moves
+  if (!failure.empty()) throw Error(failure);
+  for (size_t i = 0; i < entries_.size(); ++i)
+    if (had[i]) fs::remove_all(entries_[i].old, ec);
 }
 
 void WriteTextFile(const std::string& path, const std::string& content) {

@@ -6,6 +6,7 @@
 
 #include <filesystem>
 #include <string>
+#include <vector>
 
 namespace dimkit::io {
 
@@ -30,26 +31,54 @@ class AtomicOutput {
   int slot_ = -1;  // entry in the interrupt-cleanup table
 };
 
-// A folder written whole or not at all: the command writes into Path(), a staging folder beside
-// `final_dir`; Commit() moves an earlier `final_dir` aside, the staging folder into its place, and
-// removes the earlier one. Destroyed uncommitted (an error), and on SIGINT / SIGTERM, the staging
-// folder is removed: `final_dir` then holds the earlier complete result, or nothing. An existing
-// `final_dir` is replaced only when empty or holding `marker` (an earlier output of the same
-// command): InputError otherwise, before any work.
-class StagedFolder {
+// Several outputs of one command committed as a unit: a failure, or SIGINT / SIGTERM before
+// Commit(), leaves every earlier output as it was and no new one; Commit() moves them all in
+// with the signals deferred, so an interrupt cannot leave some new and some old.
+//   io::OutputSet outs;
+//   io::WriteFloatRaster(outs.File(a.out), depth);
+//   io::WriteJsonFile(outs.File(sidecar), j);
+//   outs.Commit();
+class OutputSet {
  public:
-  StagedFolder(std::string final_dir, const std::string& marker);
-  ~StagedFolder();
-  StagedFolder(const StagedFolder&) = delete;
-  StagedFolder& operator=(const StagedFolder&) = delete;
-  const std::string& Path() const { return stage_string_; }
+  OutputSet() = default;
+  ~OutputSet();  // uncommitted: removes every temporary file and staging folder
+  OutputSet(const OutputSet&) = delete;
+  OutputSet& operator=(const OutputSet&) = delete;
+
+  // Where to write the file `final_path`: a temporary name in its folder that keeps its
+  // extension last (GDAL and PCL choose drivers by it). Creates the folder (InputError when it
+  // cannot). The same final path twice is an InputError.
+  std::string File(const std::string& final_path);
+  // A folder staged whole beside `final_dir`. An existing `final_dir` is replaced only when it
+  // holds no file, or holds `marker` (an earlier output of the same command; "" accepts none),
+  // or every file in it has an extension in `replaceable_extensions` (e.g. {".json"});
+  // InputError otherwise, at this call, before any work.
+  std::string Folder(const std::string& final_dir, const std::string& marker,
+                     const std::vector<std::string>& replaceable_extensions = {});
+  // Moves every earlier output aside, every new one into place, then removes the earlier ones;
+  // when a move fails, what was moved is put back and Error is thrown.
   void Commit();
 
  private:
-  std::filesystem::path final_, stage_, old_;
-  std::string stage_string_;
+  struct Entry {
+    std::filesystem::path final_path, temp, old;
+    bool folder = false;
+    int slot = -1;
+  };
+  std::vector<Entry> entries_;
   bool committed_ = false;
-  int slot_ = -1;
+};
+
+// One folder written whole or not at all (an OutputSet of one folder).
+class StagedFolder {
+ public:
+  StagedFolder(const std::string& final_dir, const std::string& marker) : path_(set_.Folder(final_dir, marker)) {}
+  const std::string& Path() const { return path_; }
+  void Commit() { set_.Commit(); }
+
+ private:
+  OutputSet set_;
+  std::string path_;
 };
 
 // A file name's extension, lower case, with its dot (".laz" for "TILE.LAZ"; "" without one).

@@ -1,0 +1,225 @@
+// Several outputs of one command land together or not at all (issue #25): io::OutputSet itself
+// (commit, clean-up, roll-back, signals), then the commands that write more than one file,
+// interrupted at many points: every output is either all of the earlier run or all of the new
+// one, never a mix, and no temporary file is left.
+#include <chrono>
+#include <csignal>
+#include <filesystem>
+#include <fstream>
+#include <thread>
+
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include "io/atomic_file.h"
+#include "tests/apps/cli_runner.h"
+#include "tests/test_util.h"
+
+namespace dimkit {
+namespace {
+namespace fs = std::filesystem;
+using testing::RunCli;
+
+void Put(const std::string& path, const std::string& text) {
+  fs::create_directories(fs::path(path).parent_path());
+  std::ofstream(path) << text;
+}
+
+// Names under `root` (recursively) that are temporaries of an output: .partial-*, *.staging-*,
+// *.old-*.
+std::vector<std::string> Temporaries(const std::string& root) {
+  std::vector<std::string> t;
+  std::error_code ec;
+  for (auto it = fs::recursive_directory_iterator(root, ec); !ec && it != fs::recursive_directory_iterator();
+       it.increment(ec)) {
+    const std::string n = it->path().filename().string();
+    if (n.rfind(".partial-", 0) == 0 || n.find(".staging-") != std::string::npos || n.find(".old-") != std::string::npos)
+      t.push_back(it->path().string());
+  }
+  return t;
+}
+
+TEST(OutputSet, CommitsEveryFileTogetherAndCleansUpWhenNotCommitted) {
+  testing::ScratchDir dir;
+  Put(dir.Path("a.txt"), "old a");
+  Put(dir.Path("sub/b.txt"), "old b");
+  {
+    io::OutputSet set;
+    Put(set.File(dir.Path("a.txt")), "new a");
+    Put(set.File(dir.Path("sub/b.txt")), "new b");
+    EXPECT_EQ(io::ReadTextFile(dir.Path("a.txt")), "old a");  // nothing moves before Commit()
+    // Destroyed uncommitted (an exception): the earlier files stay, the temporaries go.
+  }
+  EXPECT_EQ(io::ReadTextFile(dir.Path("a.txt")), "old a");
+  EXPECT_EQ(io::ReadTextFile(dir.Path("sub/b.txt")), "old b");
+  EXPECT_TRUE(Temporaries(dir.Root().string()).empty());
+  {
+    io::OutputSet set;
+    Put(set.File(dir.Path("a.txt")), "new a");
+    Put(set.File(dir.Path("sub/b.txt")), "new b");
+    const std::string staged = set.Folder(dir.Path("tree"), "marker.json");
+    Put(staged + "/marker.json", "{}");
+    set.Commit();
+  }
+  EXPECT_EQ(io::ReadTextFile(dir.Path("a.txt")), "new a");
+  EXPECT_EQ(io::ReadTextFile(dir.Path("sub/b.txt")), "new b");
+  EXPECT_TRUE(fs::exists(dir.Path("tree/marker.json")));
+  EXPECT_TRUE(Temporaries(dir.Root().string()).empty());
+  io::OutputSet twice;
+  twice.File(dir.Path("a.txt"));
+  EXPECT_INPUT_ERROR(twice.File(dir.Path("./a.txt")), "written twice");
+  EXPECT_INPUT_ERROR(twice.File(dir.Path("sub")), "is a folder");
+}
+
+TEST(OutputSet, AFailedMovePutsEveryEarlierOutputBack) {
+  testing::ScratchDir dir;
+  Put(dir.Path("a.txt"), "old a");
+  Put(dir.Path("c.txt"), "old c");
+  io::OutputSet set;
+  Put(set.File(dir.Path("a.txt")), "new a");
+  Put(set.File(dir.Path("b.txt")), "new b");
+  Put(set.File(dir.Path("c.txt")), "new c");
+  // c.txt becomes a folder holding a file before the commit: its move fails after a and b moved.
+  fs::remove(dir.Path("c.txt"));
+  Put(dir.Path("c.txt/inside"), "x");
+  EXPECT_THROW(set.Commit(), Error);
+  EXPECT_EQ(io::ReadTextFile(dir.Path("a.txt")), "old a");
+  EXPECT_FALSE(fs::exists(dir.Path("b.txt")));
+  EXPECT_TRUE(fs::is_directory(dir.Path("c.txt")));
+}
+
+TEST(OutputSet, AFolderHoldingOtherFilesIsNeverReplaced) {
+  testing::ScratchDir dir;
+  Put(dir.Path("cams/v00.json"), "{}");
+  Put(dir.Path("cams/notes.txt"), "mine");
+  io::OutputSet set;
+  EXPECT_INPUT_ERROR(set.Folder(dir.Path("cams"), "", {".json"}), "refusing to replace it");
+  fs::remove(dir.Path("cams/notes.txt"));
+  EXPECT_NO_THROW(set.Folder(dir.Path("cams"), "", {".json"}));  // camera files alone: replaceable
+}
+
+TEST(OutputSet, ASignalBeforeCommitRemovesTheTemporariesAndKeepsTheEarlierFiles) {
+  testing::ScratchDir dir;
+  Put(dir.Path("a.txt"), "old a");
+  for (int sig : {SIGINT, SIGTERM}) {
+    const pid_t pid = fork();
+    ASSERT_GE(pid, 0);
+    if (pid == 0) {
+      io::InstallInterruptCleanup();
+      io::OutputSet set;
+      Put(set.File(dir.Path("a.txt")), "new a");
+      Put(set.Folder(dir.Path("tree"), "") + "/x.txt", "new");
+      raise(sig);
+      _exit(0);  // not reached: the handler re-raises with the default action
+    }
+    int status = 0;
+    waitpid(pid, &status, 0);
+    EXPECT_TRUE(WIFSIGNALED(status) && WTERMSIG(status) == sig) << status;
+    EXPECT_EQ(io::ReadTextFile(dir.Path("a.txt")), "old a");
+    EXPECT_FALSE(fs::exists(dir.Path("tree")));
+    EXPECT_TRUE(Temporaries(dir.Root().string()).empty()) << Temporaries(dir.Root().string())[0];
+  }
+}
+
+// What an output file holds, or "" when absent.
+std::string Content(const std::string& path) { return fs::exists(path) ? io::ReadTextFile(path) : std::string(); }
+
+// Runs `args` as a child process and sends it SIGTERM after `delay`; true when it died of it.
+bool RunInterrupted(const std::vector<std::string>& args, std::chrono::milliseconds delay) {
+  const std::string binary = std::string(DIMKIT_BINARY_DIR) + "/apps/dimkit";
+  const pid_t pid = fork();
+  if (pid == 0) {
+    std::vector<char*> argv = {const_cast<char*>(binary.c_str())};
+    for (const std::string& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+    argv.push_back(nullptr);
+    execv(binary.c_str(), argv.data());
+    _exit(127);
+  }
+  std::this_thread::sleep_for(delay);
+  kill(pid, SIGTERM);
+  int status = 0;
+  waitpid(pid, &status, 0);
+  return WIFSIGNALED(status);
+}
+
+// match with depth, confidence and sidecar, interrupted at many points of a run whose options
+// differ from the earlier one: each time the three files are all the earlier run's or all the
+// new run's.
+TEST(Robustness, AnInterruptedMatchLeavesEveryOutputOldOrEveryOutputNew) {
+  const std::string binary = std::string(DIMKIT_BINARY_DIR) + "/apps/dimkit";
+  if (!fs::exists(binary)) GTEST_SKIP() << binary << " not built";
+  testing::ScratchDir dir;
+  ASSERT_EQ(RunCli({"synth", "--config", std::string(DIMKIT_SOURCE_DIR) + "/data-samples/tiny.json", "--out",
+                    dir.Path("s"), "-q"})
+                .code,
+            0);
+  const std::string scene = dir.Path("s/scene.json");
+  const std::string out = dir.Path("o/d.tif"), conf = dir.Path("o/c.tif"), side = dir.Path("o/d.json");
+  auto args = [&](const char* window) {
+    return std::vector<std::string>{"-q", "match", scene, "--ref", "v01", "--out", out, "--confidence", conf,
+                                    "--window", window};
+  };
+  // The new run's outputs, made once to compare with.
+  std::vector<std::string> a = args("7");
+  a.erase(a.begin());
+  ASSERT_EQ(RunCli(a).code, 0);
+  const std::string new_d = Content(out), new_c = Content(conf);
+  a = args("5");
+  a.erase(a.begin());
+  ASSERT_EQ(RunCli(a).code, 0);
+  const std::string old_d = Content(out), old_c = Content(conf);
+  ASSERT_NE(old_d, new_d);
+  int interrupted = 0;
+  for (int ms = 5; ms < 500; ms += 25) {
+    // Back to the earlier run's outputs, then a new run cut at `ms`.
+    if (Content(out) != old_d) {
+      a = args("5");
+      a.erase(a.begin());
+      ASSERT_EQ(RunCli(a).code, 0);
+    }
+    interrupted += RunInterrupted(args("7"), std::chrono::milliseconds(ms));
+    const std::string d = Content(out), c = Content(conf);
+    const nlohmann::json j = nlohmann::json::parse(Content(side));
+    const bool is_old = d == old_d && c == old_c && j["options"]["ncc"]["window"] == 5;
+    const bool is_new = d == new_d && c == new_c && j["options"]["ncc"]["window"] == 7;
+    EXPECT_TRUE(is_old || is_new) << "a mix after a signal at " << ms << " ms";
+    EXPECT_TRUE(Temporaries(dir.Path("o")).empty()) << ms << " ms: " << Temporaries(dir.Path("o"))[0];
+  }
+  EXPECT_GT(interrupted, 3) << "the runs finished before the signals: the test checks nothing";
+}
+
+// Late failures of commands with several outputs leave nothing of the failed run.
+TEST(Robustness, AFailingCommandWritesNoneOfItsOutputs) {
+  testing::ScratchDir dir;
+  ASSERT_EQ(RunCli({"synth", "--config", std::string(DIMKIT_SOURCE_DIR) + "/data-samples/tiny.json", "--out",
+                    dir.Path("s"), "-q"})
+                .code,
+            0);
+  const std::string scene = dir.Path("s/scene.json");
+  ASSERT_EQ(RunCli({"match", scene, "--ref", "v01", "--out", dir.Path("m.tif"), "-q"}).code, 0);
+  // eval: its JSON cannot be written (its folder is a file): no error map, no histogram.
+  Put(dir.Path("afile"), "x");
+  const auto e = RunCli({"eval", "--pred", dir.Path("m.tif"), "--gt", dir.Path("s/truth/depth/v01.tif"), "--gsd", "0.16",
+                         "--error-map", dir.Path("e/err.png"), "--histogram", dir.Path("e/h.csv"), "--json",
+                         dir.Path("afile/e.json")});
+  EXPECT_EQ(e.code, 2) << e.err;
+  EXPECT_FALSE(fs::exists(dir.Path("e/err.png")));
+  EXPECT_FALSE(fs::exists(dir.Path("e/h.csv")));
+  // coregister: its report folder is a file: no corrected scene, no cameras.
+  const auto c = RunCli({"coregister", scene, "--out", dir.Path("c/scene.json"), "--report", dir.Path("afile")});
+  EXPECT_EQ(c.code, 2) << c.err;
+  EXPECT_FALSE(fs::exists(dir.Path("c/scene.json")));
+  EXPECT_FALSE(fs::exists(dir.Path("c/scene_cameras")));
+  // Any output that is an existing folder: exit 2 before any work.
+  fs::create_directories(dir.Path("folder.tif"));
+  const auto m = RunCli({"match", scene, "--ref", "v01", "--out", dir.Path("folder.tif")});
+  EXPECT_EQ(m.code, 2);
+  EXPECT_NE(m.err.find("is a folder"), std::string::npos) << m.err;
+  EXPECT_TRUE(Temporaries(dir.Root().string()).empty());
+}
+
+}  // namespace
+}  // namespace dimkit
