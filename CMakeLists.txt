@@ -20,12 +20,19 @@ endif()
 option(DIMKIT_BUILD_TESTS "Build the GoogleTest suites" ON)
 option(DIMKIT_BUILD_BENCH "Build the benchmarks in bench/" ON)
 set(DIMKIT_SANITIZERS "" CACHE STRING "Semicolon list of sanitizers, e.g. address;undefined")
+option(DIMKIT_FUZZ "Build the libFuzzer targets of tests/fuzz (clang only; scripts/fuzz)" OFF)
+if(DIMKIT_FUZZ AND NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+  message(FATAL_ERROR "DIMKIT_FUZZ needs clang (libFuzzer): configure with -DCMAKE_CXX_COMPILER=clang++-14")
+endif()
 
 list(APPEND CMAKE_MODULE_PATH "${CMAKE_CURRENT_SOURCE_DIR}/cmake")
 include(DimkitHelpers)
 include(DimkitDependencies)
 
 enable_testing()
+# What the sanitizer build runs (scripts/test): the suites labelled "sanitized" and the fuzz
+# targets' regression inputs.
+add_custom_target(dimkit_sanitized)
 
 add_subdirectory(core)
 add_subdirectory(io)

@@ -16,8 +16,14 @@ function(dimkit_target_defaults target)
   target_include_directories(${target} PUBLIC "${PROJECT_SOURCE_DIR}")
   if(DIMKIT_SANITIZERS)
     string(REPLACE ";" "," _san "${DIMKIT_SANITIZERS}")
-    target_compile_options(${target} PRIVATE -fsanitize=${_san} -fno-omit-frame-pointer)
+    # Any undefined behaviour aborts (a report alone would let a test pass).
+    target_compile_options(${target} PRIVATE -fsanitize=${_san} -fno-sanitize-recover=all -fno-omit-frame-pointer)
     target_link_options(${target} PUBLIC -fsanitize=${_san})
+  endif()
+  if(DIMKIT_FUZZ)
+    # Coverage feedback for libFuzzer in everything a fuzz target calls (the targets themselves
+    # link -fsanitize=fuzzer, tests/fuzz/CMakeLists.txt).
+    target_compile_options(${target} PRIVATE -fsanitize=fuzzer-no-link)
   endif()
 endfunction()
 
@@ -39,6 +45,21 @@ function(dimkit_add_test name)
     DIMKIT_SOURCE_DIR="${PROJECT_SOURCE_DIR}" DIMKIT_BINARY_DIR="${PROJECT_BINARY_DIR}")
   add_test(NAME ${name} COMMAND ${name})
   set_tests_properties(${name} PROPERTIES TIMEOUT 600)
+  # The suites of the readers and core types also run in the sanitizer build (scripts/test):
+  # `ctest -L sanitized` there, built by the target dimkit_sanitized. Only those that link no
+  # algorithm module, so that the build stays a few minutes.
+  set(_light TRUE)
+  foreach(_dep IN LISTS ARG_DEPS)
+    if(_dep MATCHES "^dimkit_(apps|matching|gt|sim|eval)$")
+      set(_light FALSE)
+    endif()
+  endforeach()
+  if(name MATCHES "^(core|io)_" AND _light)
+    set_property(TEST ${name} APPEND PROPERTY LABELS sanitized)
+    if(TARGET dimkit_sanitized)
+      add_dependencies(dimkit_sanitized ${name})
+    endif()
+  endif()
 endfunction()
 
 # dimkit_add_bench(NAME SRCS ... DEPS ...)

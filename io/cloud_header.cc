@@ -1,5 +1,6 @@
 #include "io/cloud_header.h"
 
+#include <algorithm>
 #include <cstdint>
 #include <filesystem>
 #include <fstream>
@@ -104,22 +105,35 @@ void CheckPcdHeader(const std::string& path) {
   std::map<std::string, std::vector<std::string>> h;
   std::map<std::string, std::string> lines;
   std::string line;
+  // PCL takes a line as a key by its first letters ("COUNTxyz..." is COUNT) and trusts what follows
+  // (a garbled COUNT line crashed PCL's reader): every header line must be one known key spelt
+  // exactly, once, in printable ASCII.
+  static const char* const kKeys[] = {"VERSION", "FIELDS", "COLUMNS", "SIZE", "TYPE", "COUNT",
+                                      "WIDTH", "HEIGHT", "VIEWPOINT", "POINTS", "DATA"};
   for (int n = 0; n < 100 && std::getline(in, line); ++n) {
     if (!line.empty() && line.back() == '\r') line.pop_back();
     if (line.empty() || line[0] == '#') continue;
+    for (const char c : line)
+      DIMKIT_REQUIRE(c == ' ' || c == '\t' || (c > ' ' && c < 127), path, ": PCD header line ", n + 1,
+                     " holds a byte that is not printable text");
     std::istringstream s(line);
     std::string key, v;
     s >> key;
+    DIMKIT_REQUIRE(std::find(std::begin(kKeys), std::end(kKeys), key) != std::end(kKeys), path, ": PCD header line ",
+                   n + 1, ": unknown key '", key.substr(0, 40), "'");
+    if (key == "COLUMNS") key = "FIELDS";  // PCL's older name
+    DIMKIT_REQUIRE(!h.count(key), path, ": PCD header: ", key, " given twice");
     while (s >> v) h[key].push_back(v);
     lines[key] = line;
     if (key == "DATA") break;
   }
   DIMKIT_REQUIRE(h.count("DATA") && !h["DATA"].empty(), path, ": no DATA line in the PCD header");
-  for (const char* k : {"FIELDS", "SIZE", "WIDTH", "HEIGHT"})
+  for (const char* k : {"FIELDS", "SIZE", "TYPE", "WIDTH", "HEIGHT"})
     DIMKIT_REQUIRE(h.count(k) && !h[k].empty(), path, ": no ", k, " line in the PCD header");
   const size_t fields = h["FIELDS"].size();
-  DIMKIT_REQUIRE(h["SIZE"].size() == fields && (!h.count("COUNT") || h["COUNT"].size() == fields), path,
-                 ": header: FIELDS, SIZE and COUNT list different numbers of fields");
+  DIMKIT_REQUIRE(h["SIZE"].size() == fields && h["TYPE"].size() == fields &&
+                     (!h.count("COUNT") || h["COUNT"].size() == fields),
+                 path, ": header: FIELDS, SIZE, TYPE and COUNT list different numbers of fields");
   const uint64_t width = Count(h["WIDTH"][0], path, lines["WIDTH"]), height = Count(h["HEIGHT"][0], path, lines["HEIGHT"]);
   const uint64_t points = h.count("POINTS") ? Count(h["POINTS"][0], path, lines["POINTS"]) : width * height;
   DIMKIT_REQUIRE(static_cast<long double>(width) * height == points, path, ": header: POINTS ", points,
@@ -129,6 +143,9 @@ void CheckPcdHeader(const std::string& path) {
     const uint64_t s = Count(h["SIZE"][i], path, lines["SIZE"]);
     const uint64_t c = h.count("COUNT") ? Count(h["COUNT"][i], path, lines["COUNT"]) : 1;
     DIMKIT_REQUIRE(s == 1 || s == 2 || s == 4 || s == 8, path, ": header line '", lines["SIZE"], "': field sizes are 1, 2, 4 or 8");
+    const std::string& t = h["TYPE"][i];
+    DIMKIT_REQUIRE(t == "I" || t == "U" || (t == "F" && (s == 4 || s == 8)), path, ": header line '", lines["TYPE"],
+                   "': field ", i + 1, " of type '", t, "' and size ", s, " (expected I or U, or F of size 4 or 8)");
     DIMKIT_REQUIRE(c >= 1 && c <= 1000000, path, ": header line '", lines["COUNT"], "': counts must be 1 to 1e6");
     point_bytes += s * c;
     values += c;

@@ -87,7 +87,8 @@ TEST(GreyIo, SixteenBitAndFloatAndElevenBit) {
   testing::ScratchDir dir;
   for (auto [name, type, scale] : {std::tuple{"u16.tif", GDT_UInt16, 60000.0}, std::tuple{"f32.tif", GDT_Float32, 0.4},
                                    std::tuple{"u11.tif", GDT_UInt16, 2047.0}}) {
-    WriteTiff(dir.Path(name), 64, 64, 1, type, [&](int x, int y, int) { return scale * Texture(x, y); });
+    const double k = scale;  // clang 14 cannot capture a structured binding
+    WriteTiff(dir.Path(name), 64, 64, 1, type, [k](int x, int y, int) { return k * Texture(x, y); });
     const GreyRange r = GreyImages().Range(dir.Path(name));
     EXPECT_NEAR(r.max, scale, scale * 0.02) << name;
     EXPECT_NEAR(r.min, 0, scale * 0.02) << name;
