@@ -11,6 +11,7 @@
 #include <sstream>
 
 #include "apps/args.h"
+#include "apps/path_checks.h"
 #include "core/error.h"
 #include "core/progress.h"
 #include "core/version.h"
@@ -49,6 +50,7 @@ void RunExportPairs(const ExportPairsArgs& a, std::ostream& out, std::ostream& e
   const auto t0 = std::chrono::steady_clock::now();
   a.options.Check();
   const Scene scene = io::ReadScene(a.scene);
+  CheckOutputPaths(SceneInputs(scene, a.scene), {{"--out", (fs::path(a.out) / "export.json").string()}});
   std::vector<int> which;
   if (a.images.empty()) {
     for (size_t i = 0; i < scene.images.size(); ++i) which.push_back(int(i));

@@ -6,6 +6,7 @@
 #include <sstream>
 
 #include "apps/gt_command.h"
+#include "apps/path_checks.h"
 #include "core/error.h"
 #include "core/progress.h"
 #include "core/version.h"
@@ -56,6 +57,7 @@ GtQualityList MakeGt(const GtArgs& a, std::ostream& out, std::ostream& err) {
   a.options.Check();
   const Scene scene = io::ReadScene(a.scene);
   DIMKIT_REQUIRE(!scene.lidar.empty(), a.scene, ": the scene lists no 'lidar' file");
+  CheckOutputPaths(SceneInputs(scene, a.scene), {{"--out", (fs::path(a.out) / "gt.json").string()}});
   for (const auto& l : scene.lidar) DIMKIT_REQUIRE(fs::exists(l), l, ": no such file (listed in ", a.scene, ")");
   // Header bounds of every Lidar file, which checks every LAS/LAZ header before any work
   // (unknown for PLY/PCD/XYZ: such files are always read).

@@ -15,6 +15,7 @@
 #include <unistd.h>
 
 #include "apps/args.h"
+#include "apps/path_checks.h"
 #include "core/error.h"
 #include "io/atomic_file.h"
 #include "io/colmap.h"
@@ -328,6 +329,9 @@ void RunMetashape(const ImportArgs& a, std::ostream& out) {
 }  // namespace
 
 void RunImport(const ImportArgs& a, std::ostream& out, std::ostream& /*err*/) {
+  NamedPaths inputs = {{"the source", a.source}, {"--transform", a.transform}};
+  for (const std::string& l : a.lidar) inputs.emplace_back("--lidar", l);
+  CheckOutputPaths(inputs, {{"--out", a.out}});
   if (a.tool == "colmap") {
     RunColmap(a, out);
   } else if (a.tool == "metashape") {

@@ -2,6 +2,7 @@
 #include <filesystem>
 
 #include "apps/args.h"
+#include "apps/path_checks.h"
 #include "core/error.h"
 #include "eval/report.h"
 #include "io/atomic_file.h"
@@ -12,6 +13,13 @@ namespace dimkit::apps {
 namespace fs = std::filesystem;
 
 void RunReport(const ReportArgs& a, std::ostream& out, std::ostream& /*err*/) {
+    {
+      NamedPaths inputs;
+      for (const std::string& p : a.runs) inputs.emplace_back("run " + p, p);
+      CheckOutputPaths(inputs, {{"--out", (fs::path(a.out) / "report.html").string()},
+                                {"--out", (fs::path(a.out) / "report.md").string()},
+                                {"--out", (fs::path(a.out) / "results.csv").string()}});
+    }
     std::vector<eval::ReportRun> runs;
     for (const std::string& path : a.runs) {
       eval::ReportRun r{path, io::ReadJsonFile(path)};

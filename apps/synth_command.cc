@@ -9,6 +9,7 @@
 #include <unistd.h>
 
 #include "apps/args.h"
+#include "apps/path_checks.h"
 #include "core/error.h"
 #include "core/version.h"
 #include "core/progress.h"
@@ -133,6 +134,7 @@ void RunSynth(const SynthArgs& a, std::ostream& out, std::ostream& /*err*/) {
       throw InputError(StrCat(a.config.empty() ? "options" : a.config, ": ", e.what()));
     }
     const fs::path dir = fs::absolute(a.out).lexically_normal();
+    CheckOutputPaths({{"--config", a.config}}, {{"--out", (dir / "synth.json").string()}});
     // Staged whole beside --out and swapped in at the end; an existing folder that is not an
     // earlier synth output is refused here, before any work.
     io::StagedFolder stage(dir.string(), "synth.json");

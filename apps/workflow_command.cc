@@ -19,6 +19,7 @@
 #include <nlohmann/json.hpp>
 
 #include "apps/args.h"
+#include "apps/path_checks.h"
 #include "apps/flag_util.h"
 #include "apps/match_common.h"
 #include "apps/workflow_snakefile.h"
@@ -102,6 +103,8 @@ void CheckMatchArgs(const std::string& match_args, const Scene& scene, const std
     app.parse(argv);
   } catch (const CLI::ParseError& e) {
     throw InputError(StrCat("--match-args '", match_args, "': ", e.what()));
+  } catch (const InputError& e) {  // a flag's own check, run as it is parsed
+    throw InputError(StrCat("--match-args '", match_args, "': ", e.what()));
   }
   try {
     m.options.Check();
@@ -127,6 +130,8 @@ void CheckMatchArgs(const std::string& match_args, const Scene& scene, const std
 
 void RunWorkflow(const WorkflowArgs& a, std::ostream& out, std::ostream& /*err*/) {
     DIMKIT_REQUIRE(a.threads >= 1, "--job-threads: expected >= 1, got ", a.threads);
+    CheckOutputPaths({{"the scene", a.scene}}, {{"--out", (fs::path(a.out) / "Snakefile").string()},
+                                                {"--out", (fs::path(a.out) / "config.yaml").string()}});
     // The jobs' own commands would refuse these, job after job: refuse them here, once.
     DIMKIT_REQUIRE(!a.gsd || (std::isfinite(*a.gsd) && *a.gsd > 0), "--gsd: expected a positive GSD in metres, got ",
                    a.gsd.value_or(0));
@@ -247,7 +252,6 @@ void RunWorkflow(const WorkflowArgs& a, std::ostream& out, std::ostream& /*err*/
                              {"light", {{"mem_mb", 1000}, {"runtime", 5}}}}},
                    {"images", images}};
     const fs::path dir = fs::absolute(a.out);
-    fs::create_directories(dir);
     // YAML is a superset of JSON: the config is JSON under a comment, readable by both.
     // The two files together or not at all (the folder keeps what Snakemake wrote in it).
     io::OutputSet files;

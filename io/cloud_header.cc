@@ -48,9 +48,21 @@ void CheckPlyHeader(const std::string& path) {
   bool ended = false;
   for (int lines = 0; lines < 10000 && std::getline(in, line); ++lines) {
     if (!line.empty() && line.back() == '\r') line.pop_back();
+    // PCL's PLY parser splits a line one way to find its keyword and another to read it (a form
+    // feed before obj_info failed an assertion inside PCL): every line must be plain text that
+    // starts with a known keyword; comments may hold any text (UTF-8 names).
     std::istringstream s(line);
     std::string word;
     s >> word;
+    DIMKIT_REQUIRE(!line.empty() && line[0] != ' ' && line[0] != '\t', path, ": PLY header line ", lines + 2,
+                   line.empty() ? " is empty" : " starts with a blank");
+    DIMKIT_REQUIRE(word == "format" || word == "comment" || word == "obj_info" || word == "element" ||
+                       word == "property" || word == "end_header",
+                   path, ": PLY header line ", lines + 2, ": '", word.substr(0, 40), "' is not a header keyword "
+                   "(format, comment, obj_info, element, property, end_header): no 'end_header' before the data?");
+    for (const char c : line)
+      DIMKIT_REQUIRE(c == ' ' || c == '\t' || (c > ' ' && c < 127) || (word == "comment" && c < 0), path,
+                     ": PLY header line ", lines + 2, " holds a byte that is not printable text");
     if (word == "end_header") {
       ended = true;
       break;

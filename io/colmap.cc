@@ -65,6 +65,7 @@ void ReadCamerasText(const std::string& path, ColmapModel* m) {
   for (const auto& [n, text] : DataLines(path)) {
     std::istringstream s(text);
     ColmapCamera c;
+    c.source = StrCat(path, ":", n);
     c.id = Field<uint32_t>(s, path, n, "CAMERA_ID (an integer)");
     c.model = Field<std::string>(s, path, n, "MODEL");
     c.width = Field<int>(s, path, n, "WIDTH");
@@ -186,6 +187,7 @@ void ReadCamerasBinary(const std::string& path, ColmapModel* m) {
   for (uint64_t i = 0; i < n; ++i) {
     r.Record(StrCat("camera ", i));
     ColmapCamera c;
+    c.source = StrCat(path, ", camera record ", i + 1);
     c.id = r.Get<uint32_t>("camera_id");
     const int model = r.Get<int32_t>("model_id");
     const ModelDef* def = ModelById(model);
@@ -301,7 +303,7 @@ PinholeCamera ColmapToPinhole(const ColmapCamera& c, const ColmapImage& im, cons
                               const std::string& name) {
   const std::vector<double>& p = c.params;
   for (size_t i = 0; i < p.size(); ++i)
-    DIMKIT_REQUIRE(std::isfinite(p[i]), name, ": camera ", c.id, " (", c.model, "): parameter ", i + 1,
+    DIMKIT_REQUIRE(std::isfinite(p[i]), c.source.empty() ? name : c.source, ": camera ", c.id, " (", c.model, "): parameter ", i + 1,
                    " is not a finite number");
   double fx, fy, cx, cy;
   Lens lens;
@@ -342,15 +344,15 @@ PinholeCamera ColmapToPinhole(const ColmapCamera& c, const ColmapImage& im, cons
                             " is not supported (SIMPLE_PINHOLE, PINHOLE, SIMPLE_RADIAL, RADIAL, OPENCV, FULL_OPENCV, "
                             "OPENCV_FISHEYE, SIMPLE_RADIAL_FISHEYE, RADIAL_FISHEYE, FOV and THIN_PRISM_FISHEYE are)"));
   }
-  DIMKIT_REQUIRE(fx > 0 && fy > 0, name, ": camera ", c.id, " (", c.model, "): focal length must be positive, got ", fx,
-                 ", ", fy);
+  DIMKIT_REQUIRE(fx > 0 && fy > 0, c.source.empty() ? name : c.source, ": camera ", c.id, " (", c.model,
+                 "): focal length must be positive, got ", fx, ", ", fy);
   // x_cam = Rc X + tc: the centre is -Rc^T tc.
   const Eigen::Matrix3d rc = im.q.normalized().toRotationMatrix();
   const Eigen::Vector3d cc = -rc.transpose() * im.t;
   PinholeCamera cam = PinholeCamera::WithLens(c.width, c.height, fx, fy, cx - 0.5, cy - 0.5, lens,
                                               to_world.MoveRotation(rc), to_world.MoveCentre(cc));
   const std::string problem = cam.LensProblem();
-  DIMKIT_REQUIRE(problem.empty(), name, ": camera ", c.id, " (", c.model, "): ", problem);
+  DIMKIT_REQUIRE(problem.empty(), c.source.empty() ? name : c.source, ": camera ", c.id, " (", c.model, "): ", problem);
   return cam;
 }
 

@@ -26,6 +26,7 @@ struct ColmapCamera {
   std::string model;  // COLMAP's name: SIMPLE_PINHOLE, PINHOLE, SIMPLE_RADIAL, RADIAL, OPENCV, ...
   int width = 0, height = 0;
   std::vector<double> params;
+  std::string source;  // where it was read: "DIR/cameras.txt:LINE" or "DIR/cameras.bin, record N"
 };
 
 struct ColmapImage {

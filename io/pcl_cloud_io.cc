@@ -2,6 +2,8 @@
 // keeps each field's stored type: PCL's typed clouds (PointXYZ) are float and would lose
 // centimetres at projected coordinates.
 #include <cstring>
+#include <new>
+#include <stdexcept>
 
 #include <pcl/PCLPointCloud2.h>
 #include <pcl/console/print.h>
@@ -29,6 +31,16 @@ double ReadAs(const uint8_t* p, uint8_t datatype) {
   }
 }
 
+int DatatypeBytes(uint8_t datatype) {
+  switch (datatype) {
+    case pcl::PCLPointField::INT8: case pcl::PCLPointField::UINT8: return 1;
+    case pcl::PCLPointField::INT16: case pcl::PCLPointField::UINT16: return 2;
+    case pcl::PCLPointField::INT32: case pcl::PCLPointField::UINT32: case pcl::PCLPointField::FLOAT32: return 4;
+    case pcl::PCLPointField::FLOAT64: return 8;
+    default: return 0;
+  }
+}
+
 const pcl::PCLPointField* FindField(const pcl::PCLPointCloud2& c, const std::string& name) {
   for (const auto& f : c.fields)
     if (f.name == name) return &f;
@@ -41,14 +53,22 @@ PointCloud ReadWithPcl(const std::string& path, CloudFormat format) {
   Eigen::Vector4f origin;
   Eigen::Quaternionf orientation;
   int status = -1;
-  if (format == CloudFormat::kPly) {
-    pcl::PLYReader reader;
-    int version = 0;
-    status = reader.read(path, blob, origin, orientation, version, 0);
-  } else {
-    pcl::PCDReader reader;
-    int version = 0;
-    status = reader.read(path, blob, origin, orientation, version, 0);
+  try {
+    if (format == CloudFormat::kPly) {
+      pcl::PLYReader reader;
+      int version = 0;
+      status = reader.read(path, blob, origin, orientation, version, 0);
+    } else {
+      pcl::PCDReader reader;
+      int version = 0;
+      status = reader.read(path, blob, origin, orientation, version, 0);
+    }
+  } catch (const std::bad_alloc&) {
+    throw;  // the caller says "out of memory"
+  } catch (const std::exception& e) {
+    // PCL's parsers index their token lists unchecked-then-.at() on malformed headers (a second
+    // DATA line threw std::out_of_range): whatever it throws, the file is what is wrong.
+    throw InputError(StrCat(path, ": PCL cannot parse the file (", e.what(), ")"));
   }
   DIMKIT_REQUIRE(status >= 0, path, ": PCL could not read the file (status ", status, ")");
   const pcl::PCLPointField* fx = FindField(blob, "x");
@@ -57,6 +77,16 @@ PointCloud ReadWithPcl(const std::string& path, CloudFormat format) {
   DIMKIT_REQUIRE(fx && fy && fz, path, ": the cloud has no 'x', 'y', 'z' fields");
   const pcl::PCLPointField* fi = FindField(blob, "intensity");
   const size_t n = static_cast<size_t>(blob.width) * blob.height;
+  // What PCL parsed out of a malformed header is not to be trusted either: every field read
+  // must lie inside a point, every point inside the data.
+  for (const pcl::PCLPointField* f : {fx, fy, fz, fi}) {
+    if (!f) continue;
+    const int bytes = DatatypeBytes(f->datatype);
+    DIMKIT_REQUIRE(bytes > 0 && uint64_t(f->offset) + bytes <= blob.point_step, path, ": field '", f->name,
+                   "' does not lie inside a point of ", blob.point_step, " bytes (a malformed header)");
+  }
+  DIMKIT_REQUIRE(uint64_t(n) * blob.point_step <= blob.data.size(), path, ": ", n, " points of ", blob.point_step,
+                 " bytes, but PCL read ", blob.data.size(), " bytes (a malformed header)");
   PointCloud cloud;
   cloud.Reserve(n);
   for (size_t i = 0; i < n; ++i) {

@@ -49,8 +49,13 @@ DepthMap PairwiseDepth(const View& reference, const View& query, double zmin, do
     right = Mirror(right);
   }
   const double fb = rect.Focal() * rect.Baseline();
-  in.dmin = std::max(0, int(std::floor(fb / (zmax * 1.1))) - 2);
-  in.dmax = int(std::ceil(fb / (zmin * 0.9))) + 2;
+  // In double first: a depth range reaching near zero needs disparities no int holds.
+  const double lo = std::max(0.0, std::floor(fb / (zmax * 1.1)) - 2), hi = std::ceil(fb / (zmin * 0.9)) + 2;
+  DIMKIT_REQUIRE(std::isfinite(hi) && hi - lo + 1 <= options.hypotheses.max_hypotheses, "fuse: pair ", pair,
+                 ": depths ", zmin, "-", zmax, " m need disparities ", lo, "-", hi, ", more than the ",
+                 options.hypotheses.max_hypotheses, " a pair may have: narrow --depth-range");
+  in.dmin = int(lo);
+  in.dmax = int(hi);
   MatchResult r = MatchStereo(left, right, in.dmin, in.dmax, options, factory, nullptr, false, pair);
   RasterF disparity = in.mirrored ? Mirror(r.value) : std::move(r.value);
   // Back to native: each reference pixel's rectified position, its disparity (nearest: never a

@@ -273,7 +273,7 @@ MatchResult MatchStereo(const RasterF& left, const RasterF& right, int dmin, int
                         const MatchOptions& options, const SimilarityFactory& factory_in,
                         const LevelCallback& on_level, bool progress, const std::string& key) {
   options.Check();
-  DIMKIT_REQUIRE(dmin <= dmax, "--disparities: expected MIN <= MAX, got ", dmin, ",", dmax);
+  DIMKIT_REQUIRE(dmin <= dmax, "the disparity range ", dmin, "..", dmax, " is empty");
   DIMKIT_REQUIRE(SameSize(left, right), "left and right images differ in size: ", left.Width(),
                  "x", left.Height(), " and ", right.Width(), "x", right.Height());
   const SimilarityFactory factory = factory_in ? factory_in : NccFactory(options.ncc);

@@ -88,26 +88,30 @@ TEST(WorkflowCommand, SnakemakeRunEqualsTheStagesRunDirectly) {
   EXPECT_NE(dry.find("mosaic"), std::string::npos) << dry;
 }
 
-// Co-registration first: the later stages run on its corrected cameras.
+// Co-registration first: the later stages run on its corrected cameras. The scene, the
+// workflow folder and the dimkit binary all sit under folders with spaces (every path quoted).
 TEST(WorkflowCommand, CoregisterStageFeedsGt) {
   if (std::system("command -v snakemake > /dev/null 2>&1") != 0)
     GTEST_SKIP() << "snakemake is not installed (scripts/setup installs Debian's): workflow not run";
   testing::ScratchDir dir;
   ASSERT_EQ(RunCli({"synth", "--config", std::string(DIMKIT_SOURCE_DIR) + "/data-samples/tiny.json", "--out",
-                    dir.Path("s")})
+                    dir.Path("my scene")})
                 .code,
             0);
-  const std::string dimkit = std::string(DIMKIT_BINARY_DIR) + "/apps/dimkit";
-  ASSERT_EQ(RunCli({"workflow", dir.Path("s/scene.json"), "--out", dir.Path("wf"), "--stages", "coregister,gt",
+  fs::create_directories(dir.Path("the tools"));
+  const std::string dimkit = dir.Path("the tools/dimkit");
+  fs::create_symlink(std::string(DIMKIT_BINARY_DIR) + "/apps/dimkit", dimkit);
+  const std::string wf = dir.Path("a block");
+  ASSERT_EQ(RunCli({"workflow", dir.Path("my scene/scene.json"), "--out", wf, "--stages", "coregister,gt",
                     "--dimkit", dimkit})
                 .code,
             0);
-  Shell("cd " + dir.Path("wf") + " && snakemake -s Snakefile" + " --cores 2 -q");
-  ASSERT_TRUE(fs::exists(dir.Path("wf/coregister/scene.json")));
-  const nlohmann::json gt = io::ReadJsonFile(dir.Path("wf/gt/v00/gt.json"));
-  EXPECT_EQ(gt["scene"], fs::absolute(dir.Path("wf/coregister/scene.json")).string());
-  ASSERT_EQ(RunCli({"gt", dir.Path("wf/coregister/scene.json"), "--out", dir.Path("direct"), "--images", "v00", "-q"}).code, 0);
-  EXPECT_TRUE(SameRaster(dir.Path("direct/v00/depth.tif"), dir.Path("wf/gt/v00/v00/depth.tif")));
+  Shell("cd '" + wf + "' && snakemake -s Snakefile" + " --cores 2 -q");
+  ASSERT_TRUE(fs::exists(wf + "/coregister/scene.json"));
+  const nlohmann::json gt = io::ReadJsonFile(wf + "/gt/v00/gt.json");
+  EXPECT_EQ(gt["scene"], fs::absolute(wf + "/coregister/scene.json").string());
+  ASSERT_EQ(RunCli({"gt", wf + "/coregister/scene.json", "--out", dir.Path("direct"), "--images", "v00", "-q"}).code, 0);
+  EXPECT_TRUE(SameRaster(dir.Path("direct/v00/depth.tif"), wf + "/gt/v00/v00/depth.tif"));
 }
 
 TEST(WorkflowCommand, BadStagesAndMissingInputsExit2) {

@@ -33,3 +33,8 @@ dimkit_add_fuzzer(micmac_fuzz SRCS micmac_fuzz.cc DEPS dimkit_io)
 dimkit_add_fuzzer(metashape_fuzz SRCS metashape_fuzz.cc DEPS dimkit_io)
 dimkit_add_fuzzer(scene_fuzz SRCS scene_fuzz.cc DEPS dimkit_io DEFS DIMKIT_FUZZ_SCENE)
 dimkit_add_fuzzer(camera_fuzz SRCS scene_fuzz.cc DEPS dimkit_io)
+
+# A new folder of seeds or findings re-runs the configuration (a folder's time changes with its
+# entries), so that its ctest replays it.
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/seeds"
+             "${CMAKE_CURRENT_SOURCE_DIR}/corpus")

@@ -70,6 +70,18 @@ TEST(PairwiseDepth, RefusesWhatItCannotRectify) {
   EXPECT_INPUT_ERROR(PairwiseDepth({&ia, &a}, {&ib, &b}, 80, 120, MatchOptions(), nullptr, "v0-v1"), "v0-v1",
                      "differ in size");
   EXPECT_INPUT_ERROR(PairwiseDepth({&ia, &a}, {&ia, &a}, 120, 80, MatchOptions(), nullptr, "p"), "depth range");
+  // A range reaching near zero needs more disparities than an int holds: named as the pair's
+  // depth range, not as a --disparities that fuse never takes (issue #25).
+  const PinholeCamera c = sim::NadirPinhole(200, 150, 300, 5, 100, 0);
+  try {
+    PairwiseDepth({&ia, &a}, {&ia, &c}, 1e-9, 120, MatchOptions(), nullptr, "v0-v2");
+    ADD_FAILURE() << "expected an InputError";
+  } catch (const InputError& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find("pair v0-v2: depths 1e-09-120 m need disparities"), std::string::npos) << m;
+    EXPECT_NE(m.find("narrow --depth-range"), std::string::npos) << m;
+    EXPECT_EQ(m.find("--disparities"), std::string::npos) << m;
+  }
 }
 
 TEST(FuseDepths, MedianOfTheAgreeingDepths) {

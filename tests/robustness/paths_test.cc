@@ -102,6 +102,14 @@ TEST(Robustness, WorkflowArgumentsAreCheckedOnce) {
       {{"workflow", scene, "--out", dir.Path("w"), "--stages", ""}, "--stages: no stage given"},
       {{"workflow", scene, "--out", dir.Path("w"), "--stages", "gt,,match"}, "--stages: an empty stage"},
       {{"workflow", scene, "--out", dir.Path("w"), "--dimkit", "/nope"}, "--dimkit /nope: not an executable file"},
+      // --match-args parsed and checked as match does, before a Snakefile is written.
+      {{"workflow", scene, "--out", dir.Path("w"), "--match-args", "--no-such-flag 3"}, "--no-such-flag"},
+      {{"workflow", scene, "--out", dir.Path("w"), "--match-args", "--window 4"}, "--match-args '--window 4'"},
+      {{"workflow", scene, "--out", dir.Path("w"), "--match-args", "--step-px abc"}, "--step-px"},
+      {{"workflow", scene, "--out", dir.Path("w"), "--match-args", "--out x.tif"}, "--out is set for each job"},
+      {{"workflow", scene, "--out", dir.Path("w"), "--match-args", "--views v00,v99"}, "'v99' is not an image"},
+      {{"workflow", scene, "--out", dir.Path("w"), "--match-args", "--model 'no such.json'"}, "no such.json: no such file"},
+      {{"workflow", scene, "--out", dir.Path("w"), "--match-args", "--depth-range '1,2"}, "unterminated"},
   };
   for (const Probe& p : probes) {
     const auto r = RunCli(p.args);
