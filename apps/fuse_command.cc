@@ -43,10 +43,12 @@ void RunFuse(const FuseArgs& a, std::ostream& out, std::ostream& err) {
   // One factory for every pair: its caches know images by what they are (the pair's name).
   std::shared_ptr<const matching::LearnedStats> learned_stats;
   const matching::SimilarityFactory factory = MakeFactory(learned, &learned_stats);
-  const RasterF ref_img = files.Grey(plan.ref);
+  Mask ref_valid;
+  const RasterF ref_img = files.Grey(plan.ref, &ref_valid);
   // Outputs, written together or not at all (fused depth, sidecar, the pairs' depths).
   io::OutputSet outputs;
   std::vector<DepthMap> maps;
+  int64_t nodata_taken = 0;  // summed over the pairs
   json pairs = json::array();
   for (size_t k = 0; k < plan.queries.size(); ++k) {
     const std::string& id = plan.query_ids[k];
@@ -57,9 +59,13 @@ void RunFuse(const FuseArgs& a, std::ostream& out, std::ostream& err) {
     maps.push_back(matching::PairwiseDepth({&ref_img, &ref_cam}, {&q, plan.query_cameras[k]}, plan.range.min,
                                            plan.range.max, a.options, factory, pair, &info));
     const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - tp).count();
+    const int64_t taken = MaskNodata(ref_valid, &maps.back());  // no depth where the reference has no data
+    info.valid -= taken;
+    nodata_taken += taken;
     json pj = info.ToJson();
     pj["query"] = id;
     pj["seconds"] = s;
+    pj["reference_nodata_removed"] = taken;
     if (!a.pairs_dir.empty()) {
       const std::string f = (fs::path(a.pairs_dir) / (pair + ".tif")).string();
       io::WriteFloatRaster(outputs.File(f), maps.back());
@@ -87,7 +93,7 @@ void RunFuse(const FuseArgs& a, std::ostream& out, std::ostream& err) {
             {"fusion", {{"tolerance", a.fuse.tolerance}, {"min_agree", a.fuse.min_agree}, {"fused", st.fused},
                         {"disagreed", st.disagreed}, {"unseen", st.unseen}}},
             {"pairs", pairs}, {"options", a.options.ToJson()}, {"valid_pixels", st.fused},
-            {"pixels", int64_t(pixels)}, {"radiometry", files.RadiometryJson()}, {"seconds", seconds}, {"inputs", {{"scene", io::HashFile(a.scene)}}}};
+            {"pixels", int64_t(pixels)}, {"reference_nodata_removed", nodata_taken}, {"radiometry", files.RadiometryJson()}, {"seconds", seconds}, {"inputs", {{"scene", io::HashFile(a.scene)}}}};
   io::WriteJsonFile(outputs.File(SidecarPath(a.out, a.sidecar)), j);
   outputs.Commit();
   out << "fuse " << a.ref << ": " << plan.queries.size() << " pairs, " << std::fixed << std::setprecision(1)

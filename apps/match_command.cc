@@ -65,8 +65,10 @@ void RunMatch(const MatchArgs& a, std::ostream& out, std::ostream& err) {
 
   // The work.
   const std::string& ref_path = scene.images[size_t(plan.ref)].image_path;
-  const RasterF ref8 = plan.tile ? files.Grey(plan.ref, plan.tile->rx0, plan.tile->ry0, plan.tile->rw, plan.tile->rh)
-                                 : files.Grey(plan.ref);
+  Mask ref_valid;
+  const RasterF ref8 = plan.tile ? files.Grey(plan.ref, plan.tile->rx0, plan.tile->ry0, plan.tile->rw, plan.tile->rh,
+                                              &ref_valid)
+                                 : files.Grey(plan.ref, &ref_valid);
   std::vector<RasterF> queries;
   for (int i : plan.queries) queries.push_back(files.Grey(i));
   std::vector<DepthMap> query_values;
@@ -78,6 +80,8 @@ void RunMatch(const MatchArgs& a, std::ostream& out, std::ostream& err) {
   // Outputs, written together or not at all (depth, confidence, sidecar).
   io::OutputSet outputs;
   RasterF& value = r.match.value;
+  const int64_t nodata_taken = MaskNodata(ref_valid, &value, &r.match.confidence);
+  r.valid -= nodata_taken;
   std::optional<GeoReference> geo = io::ReadRasterInfo(ref_path).geo;
   if (geo && plan.tile) geo = geo->Shifted(plan.tile->rx0, plan.tile->ry0);  // the region's origin
   value.SetGeo(geo);
@@ -95,6 +99,7 @@ void RunMatch(const MatchArgs& a, std::ostream& out, std::ostream& err) {
                                 {"min_overlap", a.plan.selection.min_overlap}}},
             {"radiometry", files.RadiometryJson()}, {"seconds", seconds}, {"inputs", {{"scene", io::HashFile(a.scene)}}}});
   if (!a.confidence.empty()) j["confidence"] = fs::absolute(a.confidence).string();
+  j["reference_nodata_removed"] = nodata_taken;
   if (plan.tile) j["tile_margin"] = a.plan.tile_margin;
   if (!j["consistency"].is_null()) j["consistency"]["dir"] = fs::absolute(a.consistency_dir).string();
   io::WriteJsonFile(outputs.File(SidecarPath(a.out, a.sidecar)), j);

@@ -29,14 +29,14 @@ SceneFiles::SceneFiles(const std::string& manifest, const RadiometryOptions& rad
 
 Image8 SceneFiles::Grey8(int index) const { return ToImage8(Grey(index)); }
 
-RasterF SceneFiles::Grey(int index) const {
+RasterF SceneFiles::Grey(int index, Mask* valid) const {
   const SceneImage& im = scene_.images[size_t(index)];
-  return grey_.Read(im.image_path, im.id);
+  return grey_.Read(im.image_path, im.id, valid);
 }
 
-RasterF SceneFiles::Grey(int index, int x0, int y0, int width, int height) const {
+RasterF SceneFiles::Grey(int index, int x0, int y0, int width, int height, Mask* valid) const {
   const SceneImage& im = scene_.images[size_t(index)];
-  return grey_.Read(im.image_path, x0, y0, width, height, im.id);
+  return grey_.Read(im.image_path, x0, y0, width, height, im.id, valid);
 }
 
 std::unique_ptr<PointStream> SceneFiles::Lidar() const {
@@ -105,6 +105,20 @@ json LevelsJson(const matching::MatchResult& r) {
   json j = json::array();
   for (const auto& l : r.levels) j.push_back(l.ToJson());
   return j;
+}
+
+int64_t MaskNodata(const Mask& valid, RasterF* value, RasterF* confidence) {
+  DIMKIT_CHECK_MSG(valid.Width() == value->Width() && valid.Height() == value->Height(), "nodata mask of ",
+                   valid.Width(), "x", valid.Height(), " for a value of ", value->Width(), "x", value->Height());
+  const bool conf = confidence && confidence->Width() == value->Width() && confidence->Height() == value->Height();
+  int64_t taken = 0;
+  for (size_t i = 0; i < value->Size(); ++i) {
+    if (valid.Data()[i]) continue;
+    taken += IsValid(value->Data()[i]);
+    value->Data()[i] = kInvalidDepth;
+    if (conf) confidence->Data()[i] = 0;
+  }
+  return taken;
 }
 
 void CheckRasterOutput(const std::string& path) {

@@ -35,8 +35,9 @@ class SceneFiles : public matching::SceneData {
   const std::vector<std::shared_ptr<const Camera>>& cameras() const { return cameras_; }
   Image8 Grey8(int index) const override;
   // On the 0-255 scale in float; the window form reads [x0, x0 + w) x [y0, y0 + h) only.
-  RasterF Grey(int index) const;
-  RasterF Grey(int index, int x0, int y0, int width, int height) const;
+  // `valid` (optional): 1 where the image has data, 0 at its nodata.
+  RasterF Grey(int index, Mask* valid = nullptr) const;
+  RasterF Grey(int index, int x0, int y0, int width, int height, Mask* valid = nullptr) const;
   // The ranges read so far, keyed by image id (the sidecars' "radiometry").
   nlohmann::json RadiometryJson() const { return grey_.Json(); }
   std::unique_ptr<PointStream> Lidar() const override;
@@ -66,6 +67,10 @@ nlohmann::json LevelsJson(const matching::MatchResult& r);
 
 // --out of a depth / disparity raster: .tif, .tiff or .pfm; InputError otherwise.
 void CheckRasterOutput(const std::string& path);
+
+// Invalidates `value` (and zeroes `confidence`, when given and of its size) where `valid` is 0:
+// no match where the reference has no data. Returns how many valid pixels it took away.
+int64_t MaskNodata(const Mask& valid, RasterF* value, RasterF* confidence = nullptr);
 
 // The sidecar's path: --sidecar, else --out with .json.
 std::string SidecarPath(const std::string& out, const std::string& sidecar);

@@ -36,9 +36,11 @@ void RunStereo(const StereoArgs& a, std::ostream& out, std::ostream& err) {
                  ": a rectified pair has one size");
   a.memory.Check(matching::EstimateMatchBytes(li.width, li.height, 1, dmax - dmin + 1, a.options), "this pair");
   io::GreyImages grey(a.radiometry);
-  const RasterF left = grey.Read(a.left, "left"), right = grey.Read(a.right, "right");
-  const matching::MatchResult r = matching::MatchStereo(left, right, dmin, dmax, a.options, factory,
+  Mask left_valid;
+  const RasterF left = grey.Read(a.left, "left", &left_valid), right = grey.Read(a.right, "right");
+  matching::MatchResult r = matching::MatchStereo(left, right, dmin, dmax, a.options, factory,
                                                         LevelPrinter(&err, "stereo"), Progress::DefaultEnabled());
+  const int64_t nodata_taken = MaskNodata(left_valid, &r.value, &r.confidence);
   // Outputs, written together or not at all (disparity, confidence, sidecar).
   io::OutputSet outputs;
   io::WriteFloatRaster(outputs.File(a.out), r.value);
@@ -55,6 +57,7 @@ void RunStereo(const StereoArgs& a, std::ostream& out, std::ostream& err) {
             {"pixels", int64_t(left.Width()) * left.Height()}, {"radiometry", grey.Json()}, {"seconds", seconds},
             {"inputs", {{"left", io::HashFile(a.left)}, {"right", io::HashFile(a.right)}}}};
   if (!a.confidence.empty()) j["confidence"] = fs::absolute(a.confidence).string();
+  j["reference_nodata_removed"] = nodata_taken;
   io::WriteJsonFile(outputs.File(SidecarPath(a.out, a.sidecar)), j);
   outputs.Commit();
   out << "stereo: " << left.Width() << "x" << left.Height() << ", disparities " << dmin << ".." << dmax << ", "

@@ -262,16 +262,21 @@ void OutputSet::Commit() {
     }
   } else {
     committed_ = true;
-    for (Entry& e : entries_) {
+    for (size_t i = 0; i < entries_.size(); ++i) {
+      Entry& e = entries_[i];
       Unregister(e.slot);
-      e.slot = -1;
+      // The earlier outputs, moved aside, are now what an interrupt must clean up.
+      e.slot = had[i] ? Register(e.old.string(), /*folder=*/true) : -1;
     }
   }
   --g_defer;
   if (const int sig = g_pending.exchange(0)) OnSignal(sig);  // an interrupt came during the moves
   if (!failure.empty()) throw Error(failure);
-  for (size_t i = 0; i < entries_.size(); ++i)
+  for (size_t i = 0; i < entries_.size(); ++i) {
     if (had[i]) fs::remove_all(entries_[i].old, ec);
+    Unregister(entries_[i].slot);
+    entries_[i].slot = -1;
+  }
 }
 
 void WriteTextFile(const std::string& path, const std::string& content) {

@@ -121,7 +121,8 @@ GreyRange ReadGreyRange(const std::string& path, const RadiometryOptions& option
   return r;
 }
 
-RasterF ReadGrey(const std::string& path, const GreyRange& range, int x0, int y0, int width, int height) {
+RasterF ReadGrey(const std::string& path, const GreyRange& range, int x0, int y0, int width, int height,
+                 Mask* valid) {
   RasterF grey;
   if (IsPfm(path)) {
     const RasterF whole = ReadPfm(path);
@@ -144,11 +145,19 @@ RasterF ReadGrey(const std::string& path, const GreyRange& range, int x0, int y0
   // The map and nodata -> 0 in one pass over the pixels.
   const bool identity = range.IsIdentity();
   const float scale = float(255.0 / (range.max - range.min)), offset = float(range.min);
-  for (float& v : grey.Vector()) v = !std::isfinite(v) ? 0.f : identity ? v : (v - offset) * scale;
+  if (valid) *valid = Mask(grey.Width(), grey.Height());
+  for (size_t i = 0; i < grey.Size(); ++i) {
+    float& v = grey.Data()[i];
+    const bool ok = std::isfinite(v);
+    if (valid) valid->Data()[i] = ok ? 1 : 0;
+    v = !ok ? 0.f : identity ? v : (v - offset) * scale;
+  }
   return grey;
 }
 
-RasterF ReadGrey(const std::string& path, const GreyRange& range) { return ReadGrey(path, range, 0, 0, -1, -1); }
+RasterF ReadGrey(const std::string& path, const GreyRange& range, Mask* valid) {
+  return ReadGrey(path, range, 0, 0, -1, -1, valid);
+}
 
 nlohmann::json GreyRangeJson(const GreyRange& r) {
   return {{"min", r.min}, {"max", r.max}, {"band", r.band == 0 ? nlohmann::json("rgb luminance") : nlohmann::json(r.band)},
@@ -169,10 +178,13 @@ GreyRange GreyImages::Range(const std::string& path, const std::string& label) {
   return ranges_.emplace(path, r).first->second;
 }
 
-RasterF GreyImages::Read(const std::string& path, const std::string& label) { return ReadGrey(path, Range(path, label)); }
+RasterF GreyImages::Read(const std::string& path, const std::string& label, Mask* valid) {
+  return ReadGrey(path, Range(path, label), valid);
+}
 
-RasterF GreyImages::Read(const std::string& path, int x0, int y0, int width, int height, const std::string& label) {
-  return ReadGrey(path, Range(path, label), x0, y0, width, height);
+RasterF GreyImages::Read(const std::string& path, int x0, int y0, int width, int height, const std::string& label,
+                         Mask* valid) {
+  return ReadGrey(path, Range(path, label), x0, y0, width, height, valid);
 }
 
 Image8 GreyImages::Read8(const std::string& path, const std::string& label) { return ToImage8(Read(path, label)); }

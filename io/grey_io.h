@@ -21,10 +21,13 @@ namespace dimkit::io {
 // or all-nodata band, and files GDAL cannot read.
 GreyRange ReadGreyRange(const std::string& path, const RadiometryOptions& options);
 
-// The grey of `path` mapped by `range` (band or RGB luminance as range.band says); nodata -> 0.
-// The window form reads only [x0, x0 + width) x [y0, y0 + height).
-RasterF ReadGrey(const std::string& path, const GreyRange& range);
-RasterF ReadGrey(const std::string& path, const GreyRange& range, int x0, int y0, int width, int height);
+// The grey of `path` mapped by `range` (band or RGB luminance as range.band says); nodata (the
+// band's declared nodata, NaN, infinities) -> 0, and, when `valid` is given, 0 there and 1
+// elsewhere: a matcher's output is invalid where its reference had no data, not a match of the
+// grey 0 plateau. The window form reads only [x0, x0 + width) x [y0, y0 + height).
+RasterF ReadGrey(const std::string& path, const GreyRange& range, Mask* valid = nullptr);
+RasterF ReadGrey(const std::string& path, const GreyRange& range, int x0, int y0, int width, int height,
+                 Mask* valid = nullptr);
 
 nlohmann::json GreyRangeJson(const GreyRange& range);
 
@@ -34,8 +37,9 @@ class GreyImages {
   const RadiometryOptions& options() const { return options_; }
   // The range of `path`, chosen on first use; `label` (an image id) names it in Json().
   GreyRange Range(const std::string& path, const std::string& label = "");
-  RasterF Read(const std::string& path, const std::string& label = "");
-  RasterF Read(const std::string& path, int x0, int y0, int width, int height, const std::string& label = "");
+  RasterF Read(const std::string& path, const std::string& label = "", Mask* valid = nullptr);
+  RasterF Read(const std::string& path, int x0, int y0, int width, int height, const std::string& label = "",
+               Mask* valid = nullptr);
   Image8 Read8(const std::string& path, const std::string& label = "");
   // {"rule": "auto", "band": 0, "images": {label or path: {min, max, band, source}}}.
   nlohmann::json Json() const;

@@ -9,6 +9,8 @@
 #include <gtest/gtest.h>
 
 #include "io/atomic_file.h"
+#include "io/raster_io.h"
+#include "io/scene_io.h"
 #include "tests/apps/cli_runner.h"
 #include "tests/test_util.h"
 
@@ -112,6 +114,35 @@ TEST(Robustness, MessagesNameTheInputAtFault) {
   }
   EXPECT_FALSE(fs::exists(dir.Path("i")));
   EXPECT_FALSE(fs::exists(dir.Path("d.tif")));
+}
+
+// Silent nonsense: a float image with a block of NaN (a satellite product's nodata) was matched
+// as a grey-0 plateau and reported valid there.
+TEST(Robustness, NoMatchWhereTheReferenceHasNoData) {
+  testing::ScratchDir dir;
+  ASSERT_EQ(RunCli({"synth", "--config", std::string(DIMKIT_SOURCE_DIR) + "/data-samples/tiny.json", "--out",
+                    dir.Path("s"), "-q"})
+                .code,
+            0);
+  const std::string left = dir.Path("s/images/v01.tif"), right = dir.Path("s/images/v02.tif");
+  RasterF f = io::ReadFloatRaster(left);
+  for (int y = 40; y < 100; ++y)
+    for (int x = 60; x < 140; ++x) f.At(x, y) = std::nanf("");
+  io::WriteFloatGeoTiff(dir.Path("holed.tif"), f);
+  const auto r = RunCli({"stereo", "--left", dir.Path("holed.tif"), "--right", right, "--disparities", "0,12", "--out",
+                         dir.Path("d.tif"), "-q"});
+  ASSERT_EQ(r.code, 0) << r.err;
+  const RasterF d = io::ReadFloatRaster(dir.Path("d.tif"));
+  int64_t inside = 0, valid_outside = 0;
+  for (int y = 0; y < d.Height(); ++y)
+    for (int x = 0; x < d.Width(); ++x) {
+      const bool hole = y >= 40 && y < 100 && x >= 60 && x < 140;
+      if (hole) inside += IsValid(d.At(x, y));
+      else valid_outside += IsValid(d.At(x, y));
+    }
+  EXPECT_EQ(inside, 0) << "matches reported where the reference has no data ";
+  EXPECT_GT(valid_outside, d.Size() / 3) << "the rest is still matched";
+  EXPECT_GT(io::ReadJsonFile(dir.Path("d.json"))["reference_nodata_removed"].get<int64_t>(), 1000);
 }
 
 }  // namespace

@@ -2,6 +2,7 @@
 // (commit, clean-up, roll-back, signals), then the commands that write more than one file,
 // interrupted at many points: every output is either all of the earlier run or all of the new
 // one, never a mix, and no temporary file is left.
+#include <algorithm>
 #include <chrono>
 #include <csignal>
 #include <filesystem>
@@ -189,6 +190,72 @@ TEST(Robustness, AnInterruptedMatchLeavesEveryOutputOldOrEveryOutputNew) {
     EXPECT_TRUE(Temporaries(dir.Path("o")).empty()) << ms << " ms: " << Temporaries(dir.Path("o"))[0];
   }
   EXPECT_GT(interrupted, 3) << "the runs finished before the signals: the test checks nothing";
+}
+
+// The state of a command's outputs: each file's bytes (sidecars without their timings), and for
+// folders every file under them.
+std::string State(const std::vector<std::string>& paths) {
+  std::string st;
+  for (const std::string& p : paths) {
+    if (fs::is_directory(p)) {
+      std::vector<std::string> files;
+      for (const auto& e : fs::recursive_directory_iterator(p))
+        if (e.is_regular_file()) files.push_back(e.path().string());
+      std::sort(files.begin(), files.end());
+      for (const std::string& f : files) st += State({f});
+    } else if (fs::path(p).extension() == ".json" && fs::exists(p)) {
+      nlohmann::json j = nlohmann::json::parse(Content(p));
+      j.erase("seconds");
+      if (j.contains("pairs") && j["pairs"].is_array())
+        for (auto& x : j["pairs"]) x.erase("seconds");
+      st += p + "=" + j.dump() + "\n";
+    } else {
+      st += p + "=" + std::to_string(std::hash<std::string>()(Content(p))) + "\n";
+    }
+  }
+  return st;
+}
+
+// Runs `old_args` and `new_args` once each to learn both results, then `new_args` cut by
+// SIGTERM at many points, each time from the old result: the outputs must be all old or all new.
+void ExpectOldOrNew(const std::vector<std::string>& old_args, const std::vector<std::string>& new_args,
+                    const std::vector<std::string>& outputs, const std::string& root) {
+  ASSERT_EQ(RunCli(new_args).code, 0);
+  const std::string fresh = State(outputs);
+  ASSERT_EQ(RunCli(old_args).code, 0);
+  const std::string old = State(outputs);
+  ASSERT_NE(old, fresh);
+  std::vector<std::string> cut = new_args;
+  cut.insert(cut.begin(), "-q");
+  int interrupted = 0;
+  for (int ms = 5; ms < 600; ms += 40) {
+    if (State(outputs) != old) ASSERT_EQ(RunCli(old_args).code, 0);
+    interrupted += RunInterrupted(cut, std::chrono::milliseconds(ms));
+    const std::string now = State(outputs);
+    EXPECT_TRUE(now == old || now == fresh) << new_args[0] << ": a mix after a signal at " << ms << " ms";
+    EXPECT_TRUE(Temporaries(root).empty()) << ms << " ms: " << Temporaries(root)[0];
+  }
+  EXPECT_GT(interrupted, 3) << new_args[0] << ": the runs finished before the signals: the test checks nothing";
+}
+
+TEST(Robustness, InterruptedExportsAndFusionsLeaveEveryOutputOldOrEveryOutputNew) {
+  const std::string binary = std::string(DIMKIT_BINARY_DIR) + "/apps/dimkit";
+  if (!fs::exists(binary)) GTEST_SKIP() << binary << " not built";
+  testing::ScratchDir dir;
+  ASSERT_EQ(RunCli({"synth", "--config", std::string(DIMKIT_SOURCE_DIR) + "/data-samples/tiny.json", "--out",
+                    dir.Path("s"), "-q"})
+                .code,
+            0);
+  const std::string scene = dir.Path("s/scene.json");
+  fs::create_directories(dir.Path("o"));
+  ExpectOldOrNew({"export-pairs", scene, "--out", dir.Path("o/pairs"), "--tile", "96", "--tile-overlap", "16", "-q"},
+                 {"export-pairs", scene, "--out", dir.Path("o/pairs"), "--tile", "128", "--tile-overlap", "16", "-q"},
+                 {dir.Path("o/pairs")},
+                 dir.Path("o"));
+  ExpectOldOrNew({"fuse", scene, "--ref", "v01", "--out", dir.Path("o/f.tif"), "--pairs-dir", dir.Path("o/p"), "-q"},
+                 {"fuse", scene, "--ref", "v01", "--out", dir.Path("o/f.tif"), "--pairs-dir", dir.Path("o/p"),
+                  "--window", "7", "-q"},
+                 {dir.Path("o/f.tif"), dir.Path("o/f.json"), dir.Path("o/p")}, dir.Path("o"));
 }
 
 // Late failures of commands with several outputs leave nothing of the failed run.
