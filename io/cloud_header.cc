@@ -36,7 +36,11 @@ void CheckPlyHeader(const std::string& path) {
   DIMKIT_REQUIRE(in.good(), path, ": cannot open");
   const uint64_t size = std::filesystem::file_size(path);
   std::string line;
-  DIMKIT_REQUIRE(std::getline(in, line) && line.rfind("ply", 0) == 0, path, ": not a PLY file (no 'ply' first line)");
+  DIMKIT_REQUIRE(std::getline(in, line), path, ": not a PLY file (empty)");
+  if (!line.empty() && line.back() == '\r') line.pop_back();
+  // Exactly "ply": PCL splits lines at carriage returns too, so "ply\r...\robj_info..." read as
+  // one line here hid header lines from this check (and crashed PCL).
+  DIMKIT_REQUIRE(line == "ply", path, ": not a PLY file (its first line is not 'ply')");
   std::string format;
   struct Element {
     std::string line;
@@ -164,6 +168,18 @@ void CheckPcdHeader(const std::string& path) {
   }
   const uint64_t header = uint64_t(in.tellg());
   const uint64_t body = size > header ? size - header : 0;
+  {
+    // PCL reads the line after DATA as one more header line when it starts with FIELDS (or
+    // COLUMNS), and crashed on a garbled one (fuzzing, ASan): refuse such data.
+    char head[8] = {0};
+    in.read(head, 7);
+    const std::string start(head, size_t(in.gcount()));
+    DIMKIT_REQUIRE(start.rfind("FIELDS", 0) != 0 && start.rfind("COLUMNS", 0) != 0, path,
+                   ": the data after the DATA line begins with a ", start.substr(0, 6) == "FIELDS" ? "FIELDS" : "COLUMNS",
+                   " header line (a second header?)");
+    in.clear();
+    in.seekg(std::streamoff(header));
+  }
   const std::string data = h["DATA"][0];
   if (data == "ascii") {
     DIMKIT_REQUIRE(static_cast<long double>(points) * 2 * values <= static_cast<long double>(body) + 1, path,
