@@ -251,13 +251,16 @@ Eigen::Vector2d PinholeCamera::Undistort(const Eigen::Vector2d& target) const {
 std::string PinholeCamera::LensProblem() const {
   if (lens_.model == LensModel::kNone) return "";
   if (!(valid_radius_ > 0)) return "the lens does not map rays to pixels one-to-one even at the principal point";
-  // A 33 x 33 grid and every 8th pixel of the border, pixel centres and the image's outer corners.
+  // A 33 x 33 grid and every 8th pixel of the border (at most 512 a side: a camera file may claim
+  // a 500 000 px side, and fuzzing found the check taking seconds on one), pixel centres and the
+  // image's outer corners.
   std::vector<Eigen::Vector2d> pixels;
   const double w = width_ - 1, h = height_ - 1;
   for (int j = 0; j <= 32; ++j)
     for (int i = 0; i <= 32; ++i) pixels.emplace_back(w * i / 32.0, h * j / 32.0);
-  for (double x = 0; x < width_; x += 8) pixels.emplace_back(x, -0.5), pixels.emplace_back(x, h + 0.5);
-  for (double y = 0; y < height_; y += 8) pixels.emplace_back(-0.5, y), pixels.emplace_back(w + 0.5, y);
+  const double sx = std::max(8.0, width_ / 512.0), sy = std::max(8.0, height_ / 512.0);
+  for (double x = 0; x < width_; x += sx) pixels.emplace_back(x, -0.5), pixels.emplace_back(x, h + 0.5);
+  for (double y = 0; y < height_; y += sy) pixels.emplace_back(-0.5, y), pixels.emplace_back(w + 0.5, y);
   for (const Eigen::Vector2d& p : {Eigen::Vector2d(-0.5, -0.5), Eigen::Vector2d(w + 0.5, -0.5),
                                    Eigen::Vector2d(-0.5, h + 0.5), Eigen::Vector2d(w + 0.5, h + 0.5)})
     pixels.push_back(p);
