@@ -20,6 +20,7 @@ dimkit_add_library(dimkit_io
     laz/registry.cc
     laz/rgb12.cc
     laz/vlr.cc
+    pcd.cc
     pcl_module.cc
     grey_io.cc
     raster_io.cc

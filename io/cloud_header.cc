@@ -114,7 +114,7 @@ void CheckPlyHeader(const std::string& path) {
   }
 }
 
-void CheckPcdHeader(const std::string& path) {
+PcdHeader ReadPcdHeader(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   DIMKIT_REQUIRE(in.good(), path, ": cannot open");
   const uint64_t size = std::filesystem::file_size(path);
@@ -154,6 +154,8 @@ void CheckPcdHeader(const std::string& path) {
   const uint64_t points = h.count("POINTS") ? Count(h["POINTS"][0], path, lines["POINTS"]) : width * height;
   DIMKIT_REQUIRE(static_cast<long double>(width) * height == points, path, ": header: POINTS ", points,
                  " is not WIDTH x HEIGHT (", width, " x ", height, ")");
+  PcdHeader out;
+  out.points = points;
   uint64_t point_bytes = 0, values = 0;
   for (size_t i = 0; i < fields; ++i) {
     const uint64_t s = Count(h["SIZE"][i], path, lines["SIZE"]);
@@ -163,9 +165,12 @@ void CheckPcdHeader(const std::string& path) {
     DIMKIT_REQUIRE(t == "I" || t == "U" || (t == "F" && (s == 4 || s == 8)), path, ": header line '", lines["TYPE"],
                    "': field ", i + 1, " of type '", t, "' and size ", s, " (expected I or U, or F of size 4 or 8)");
     DIMKIT_REQUIRE(c >= 1 && c <= 1000000, path, ": header line '", lines["COUNT"], "': counts must be 1 to 1e6");
+    out.fields.push_back({h["FIELDS"][i], int(s), t[0], int(c), point_bytes});
     point_bytes += s * c;
     values += c;
   }
+  out.point_bytes = point_bytes;
+  out.values = values;
   const uint64_t header = uint64_t(in.tellg());
   const uint64_t body = size > header ? size - header : 0;
   {
@@ -181,6 +186,8 @@ void CheckPcdHeader(const std::string& path) {
     in.seekg(std::streamoff(header));
   }
   const std::string data = h["DATA"][0];
+  out.data = data;
+  out.data_offset = header;
   if (data == "ascii") {
     DIMKIT_REQUIRE(static_cast<long double>(points) * 2 * values <= static_cast<long double>(body) + 1, path,
                    ": header says ", points, " points of ", values, " values, more than the ", body,
@@ -200,6 +207,9 @@ void CheckPcdHeader(const std::string& path) {
   } else {
     throw InputError(StrCat(path, ": header line '", lines["DATA"], "': unknown DATA '", data, "'"));
   }
+  return out;
 }
+
+void CheckPcdHeader(const std::string& path) { (void)ReadPcdHeader(path); }
 
 }  // namespace dimkit::io

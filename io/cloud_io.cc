@@ -9,6 +9,7 @@
 
 #include "core/error.h"
 #include "io/atomic_file.h"
+#include "io/pcd.h"
 #include "io/las.h"
 
 namespace dimkit::io {
@@ -157,6 +158,7 @@ std::unique_ptr<PointStream> OpenPointStream(const std::string& path) {
   switch (format) {
     case CloudFormat::kLas: return std::make_unique<LasReader>(path);
     case CloudFormat::kXyz: return std::make_unique<XyzStream>(path);
+    case CloudFormat::kPcd: return std::make_unique<OwnedCloudStream>(ReadPcd(path), path);
     default: return std::make_unique<OwnedCloudStream>(ReadPclCloud(path, format), path);
   }
 }
