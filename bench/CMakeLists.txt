@@ -14,3 +14,4 @@ target_compile_definitions(satellite_stereo_bench PRIVATE DIMKIT_SOURCE_DIR="${P
 dimkit_add_bench(noise_probe SRCS noise_probe.cc DEPS dimkit_matching dimkit_io)
 dimkit_add_bench(radiometry_bench SRCS radiometry_bench.cc DEPS dimkit_io GDAL::GDAL)
 dimkit_add_bench(lens_bench SRCS lens_bench.cc DEPS dimkit_core opencv_core opencv_calib3d)
+dimkit_add_bench(similarity_bench SRCS similarity_bench.cc DEPS dimkit_matching dimkit_sim)
