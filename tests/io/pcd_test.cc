@@ -11,6 +11,7 @@
 #include <pcl/point_types.h>
 
 #include "io/atomic_file.h"
+#include "io/cloud_io.h"
 #include "tests/test_util.h"
 
 namespace dimkit::io {
@@ -57,6 +58,30 @@ TEST(Pcd, ReadsWhatPclWritesInEveryEncoding) {
   ASSERT_EQ(a.Size(), c.size() - 1);
   EXPECT_NEAR(a.x[10], c.points[11].x, 1e-3);  // point 3 was skipped
   EXPECT_EQ(a.intensity[10], uint16_t(c.points[11].intensity));
+}
+
+// A real Lidar tile (../shared/data/lidar/autzen_trim.las, 110 000 points of Autzen Stadium in
+// Oregon State Plane feet) through PCD: dimkit's writer (PCL, binary, double x y z), PCL's
+// binary_compressed writer on the same blob, and back through dimkit's reader: every coordinate
+// exactly as read from the LAS file (dimkit writes x y z only: no intensity comes back).
+TEST(Pcd, ARealLidarTileRoundTripsExactly) {
+  const std::string lidar = testing::SharedPath("data/lidar/autzen_trim.las");
+  DIMKIT_SKIP_WITHOUT(lidar, "data/lidar/autzen_trim.las");
+  testing::ScratchDir dir;
+  const PointCloud las = ReadPointCloud(lidar);
+  ASSERT_GT(las.Size(), 100000u);
+  WritePointCloud(dir.Path("b.pcd"), las);
+  pcl::PCLPointCloud2 blob;
+  ASSERT_EQ(pcl::io::loadPCDFile(dir.Path("b.pcd"), blob), 0);
+  ASSERT_EQ(pcl::PCDWriter().writeBinaryCompressed(dir.Path("c.pcd"), blob), 0);
+  for (const char* name : {"b.pcd", "c.pcd"}) {
+    const PointCloud p = ReadPcd(dir.Path(name));
+    ASSERT_EQ(p.Size(), las.Size()) << name;
+    size_t differ = 0;
+    for (size_t i = 0; i < p.Size(); ++i)
+      differ += p.x[i] != las.x[i] || p.y[i] != las.y[i] || p.z[i] != las.z[i] || p.intensity[i] != 0;
+    EXPECT_EQ(differ, 0u) << name;
+  }
 }
 
 TEST(Pcd, DamagedFilesAreInputErrors) {

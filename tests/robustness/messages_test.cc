@@ -11,38 +11,21 @@
 #include "io/atomic_file.h"
 #include "io/raster_io.h"
 #include "io/scene_io.h"
-#include "tests/apps/cli_runner.h"
-#include "tests/test_util.h"
+#include "tests/robustness/robustness_util.h"
 
 namespace dimkit {
 namespace {
 namespace fs = std::filesystem;
 using testing::RunCli;
 
-struct Probe {
-  std::vector<std::string> args;
-  std::string fragment;
-};
-
-std::string Joined(const std::vector<std::string>& v) {
-  std::string s;
-  for (const auto& a : v) s += a + " ";
-  return s;
-}
-
-int Lines(const std::string& s) {
-  int n = 0;
-  for (char c : s) n += c == '\n';
-  return n;
-}
+using testing::CommandLine;
+using testing::LineCount;
+using testing::Probe;
 
 TEST(Robustness, AnOutputThatCannotBeWrittenIsExit2InEveryCommand) {
   testing::ScratchDir dir;
-  ASSERT_EQ(RunCli({"synth", "--config", std::string(DIMKIT_SOURCE_DIR) + "/data-samples/tiny.json", "--out",
-                    dir.Path("s"), "-q"})
-                .code,
-            0);
-  const std::string scene = dir.Path("s/scene.json");
+  const std::string scene = testing::TinyScene(dir);
+  ASSERT_FALSE(scene.empty());
   ASSERT_EQ(RunCli({"match", scene, "--ref", "v01", "--out", dir.Path("m.tif"), "-q"}).code, 0);
   ASSERT_EQ(RunCli({"eval", "--pred", dir.Path("m.tif"), "--gt", dir.Path("s/truth/depth/v01.tif"), "--gsd", "0.16",
                     "--json", dir.Path("e.json"), "-q"})
@@ -70,19 +53,16 @@ TEST(Robustness, AnOutputThatCannotBeWrittenIsExit2InEveryCommand) {
   };
   for (const auto& c : commands) {
     const auto r = RunCli(c);
-    EXPECT_EQ(r.code, 2) << Joined(c) << "\n" << r.err;
-    EXPECT_NE(r.err.find(bad), std::string::npos) << Joined(c) << "\n" << r.err;
-    EXPECT_EQ(Lines(r.err), 1) << Joined(c) << "\n" << r.err;
+    EXPECT_EQ(r.code, 2) << CommandLine(c) << "\n" << r.err;
+    EXPECT_NE(r.err.find(bad), std::string::npos) << CommandLine(c) << "\n" << r.err;
+    EXPECT_EQ(LineCount(r.err), 1) << CommandLine(c) << "\n" << r.err;
   }
 }
 
 TEST(Robustness, MessagesNameTheInputAtFault) {
   testing::ScratchDir dir;
-  ASSERT_EQ(RunCli({"synth", "--config", std::string(DIMKIT_SOURCE_DIR) + "/data-samples/tiny.json", "--out",
-                    dir.Path("s"), "-q"})
-                .code,
-            0);
-  const std::string scene = dir.Path("s/scene.json");
+  const std::string scene = testing::TinyScene(dir);
+  ASSERT_FALSE(scene.empty());
   // A TIFF cut short.
   const std::string whole = io::ReadTextFile(dir.Path("s/images/v00.tif"));
   std::ofstream(dir.Path("cut.tif"), std::ios::binary) << whole.substr(0, 3000);
@@ -105,12 +85,12 @@ TEST(Robustness, MessagesNameTheInputAtFault) {
   };
   for (const Probe& p : probes) {
     const auto r = RunCli(p.args);
-    EXPECT_EQ(r.code, 2) << Joined(p.args) << "\n" << r.err;
-    EXPECT_NE(r.err.find(p.fragment), std::string::npos) << Joined(p.args) << "\n" << r.err;
+    EXPECT_EQ(r.code, 2) << CommandLine(p.args) << "\n" << r.err;
+    EXPECT_NE(r.err.find(p.fragment), std::string::npos) << CommandLine(p.args) << "\n" << r.err;
     EXPECT_EQ(r.err.find("--disparities", 0) != std::string::npos, p.fragment.find("--disparities") != std::string::npos)
         << r.err;
     EXPECT_EQ(r.err.find("ERROR 1"), std::string::npos) << "a raw GDAL line: " << r.err;
-    EXPECT_EQ(Lines(r.err), 1) << Joined(p.args) << "\n" << r.err;
+    EXPECT_EQ(LineCount(r.err), 1) << CommandLine(p.args) << "\n" << r.err;
   }
   EXPECT_FALSE(fs::exists(dir.Path("i")));
   EXPECT_FALSE(fs::exists(dir.Path("d.tif")));
@@ -120,10 +100,7 @@ TEST(Robustness, MessagesNameTheInputAtFault) {
 // as a grey-0 plateau and reported valid there.
 TEST(Robustness, NoMatchWhereTheReferenceHasNoData) {
   testing::ScratchDir dir;
-  ASSERT_EQ(RunCli({"synth", "--config", std::string(DIMKIT_SOURCE_DIR) + "/data-samples/tiny.json", "--out",
-                    dir.Path("s"), "-q"})
-                .code,
-            0);
+  ASSERT_FALSE(testing::TinyScene(dir).empty());
   const std::string left = dir.Path("s/images/v01.tif"), right = dir.Path("s/images/v02.tif");
   RasterF f = io::ReadFloatRaster(left);
   for (int y = 40; y < 100; ++y)

@@ -16,31 +16,18 @@
 #include <nlohmann/json.hpp>
 
 #include "io/atomic_file.h"
-#include "tests/apps/cli_runner.h"
-#include "tests/test_util.h"
+#include "tests/robustness/robustness_util.h"
 
 namespace dimkit {
 namespace {
 namespace fs = std::filesystem;
 using testing::RunCli;
+using testing::RunInterrupted;
+using testing::Temporaries;
 
 void Put(const std::string& path, const std::string& text) {
   fs::create_directories(fs::path(path).parent_path());
   std::ofstream(path) << text;
-}
-
-// Names under `root` (recursively) that are temporaries of an output: .partial-*, *.staging-*,
-// *.old-*.
-std::vector<std::string> Temporaries(const std::string& root) {
-  std::vector<std::string> t;
-  std::error_code ec;
-  for (auto it = fs::recursive_directory_iterator(root, ec); !ec && it != fs::recursive_directory_iterator();
-       it.increment(ec)) {
-    const std::string n = it->path().filename().string();
-    if (n.rfind(".partial-", 0) == 0 || n.find(".staging-") != std::string::npos || n.find(".old-") != std::string::npos)
-      t.push_back(it->path().string());
-  }
-  return t;
 }
 
 TEST(OutputSet, CommitsEveryFileTogetherAndCleansUpWhenNotCommitted) {
@@ -128,68 +115,21 @@ TEST(OutputSet, ASignalBeforeCommitRemovesTheTemporariesAndKeepsTheEarlierFiles)
 // What an output file holds, or "" when absent.
 std::string Content(const std::string& path) { return fs::exists(path) ? io::ReadTextFile(path) : std::string(); }
 
-// Runs `args` as a child process and sends it SIGTERM after `delay`; true when it died of it.
-bool RunInterrupted(const std::vector<std::string>& args, std::chrono::milliseconds delay) {
-  const std::string binary = std::string(DIMKIT_BINARY_DIR) + "/apps/dimkit";
-  const pid_t pid = fork();
-  if (pid == 0) {
-    std::vector<char*> argv = {const_cast<char*>(binary.c_str())};
-    for (const std::string& a : args) argv.push_back(const_cast<char*>(a.c_str()));
-    argv.push_back(nullptr);
-    execv(binary.c_str(), argv.data());
-    _exit(127);
-  }
-  std::this_thread::sleep_for(delay);
-  kill(pid, SIGTERM);
-  int status = 0;
-  waitpid(pid, &status, 0);
-  return WIFSIGNALED(status);
-}
-
-// match with depth, confidence and sidecar, interrupted at many points of a run whose options
-// differ from the earlier one: each time the three files are all the earlier run's or all the
-// new run's.
-TEST(Robustness, AnInterruptedMatchLeavesEveryOutputOldOrEveryOutputNew) {
-  const std::string binary = std::string(DIMKIT_BINARY_DIR) + "/apps/dimkit";
-  if (!fs::exists(binary)) GTEST_SKIP() << binary << " not built";
-  testing::ScratchDir dir;
-  ASSERT_EQ(RunCli({"synth", "--config", std::string(DIMKIT_SOURCE_DIR) + "/data-samples/tiny.json", "--out",
-                    dir.Path("s"), "-q"})
-                .code,
-            0);
-  const std::string scene = dir.Path("s/scene.json");
-  const std::string out = dir.Path("o/d.tif"), conf = dir.Path("o/c.tif"), side = dir.Path("o/d.json");
-  auto args = [&](const char* window) {
-    return std::vector<std::string>{"-q", "match", scene, "--ref", "v01", "--out", out, "--confidence", conf,
-                                    "--window", window};
-  };
-  // The new run's outputs, made once to compare with.
-  std::vector<std::string> a = args("7");
-  a.erase(a.begin());
-  ASSERT_EQ(RunCli(a).code, 0);
-  const std::string new_d = Content(out), new_c = Content(conf);
-  a = args("5");
-  a.erase(a.begin());
-  ASSERT_EQ(RunCli(a).code, 0);
-  const std::string old_d = Content(out), old_c = Content(conf);
-  ASSERT_NE(old_d, new_d);
-  int interrupted = 0;
-  for (int ms = 5; ms < 500; ms += 25) {
-    // Back to the earlier run's outputs, then a new run cut at `ms`.
-    if (Content(out) != old_d) {
-      a = args("5");
-      a.erase(a.begin());
-      ASSERT_EQ(RunCli(a).code, 0);
+// A sidecar without what changes from run to run: every "...seconds" field, at any depth.
+void WithoutTimings(nlohmann::json* j) {
+  if (j->is_object()) {
+    for (auto it = j->begin(); it != j->end();) {
+      const std::string& k = it.key();
+      if (k.size() >= 7 && k.compare(k.size() - 7, 7, "seconds") == 0) {
+        it = j->erase(it);
+      } else {
+        WithoutTimings(&it.value());
+        ++it;
+      }
     }
-    interrupted += RunInterrupted(args("7"), std::chrono::milliseconds(ms));
-    const std::string d = Content(out), c = Content(conf);
-    const nlohmann::json j = nlohmann::json::parse(Content(side));
-    const bool is_old = d == old_d && c == old_c && j["options"]["ncc"]["window"] == 5;
-    const bool is_new = d == new_d && c == new_c && j["options"]["ncc"]["window"] == 7;
-    EXPECT_TRUE(is_old || is_new) << "a mix after a signal at " << ms << " ms";
-    EXPECT_TRUE(Temporaries(dir.Path("o")).empty()) << ms << " ms: " << Temporaries(dir.Path("o"))[0];
+  } else if (j->is_array()) {
+    for (auto& x : *j) WithoutTimings(&x);
   }
-  EXPECT_GT(interrupted, 3) << "the runs finished before the signals: the test checks nothing";
 }
 
 // The state of a command's outputs: each file's bytes (sidecars without their timings), and for
@@ -205,9 +145,7 @@ std::string State(const std::vector<std::string>& paths) {
       for (const std::string& f : files) st += State({f});
     } else if (fs::path(p).extension() == ".json" && fs::exists(p)) {
       nlohmann::json j = nlohmann::json::parse(Content(p));
-      j.erase("seconds");
-      if (j.contains("pairs") && j["pairs"].is_array())
-        for (auto& x : j["pairs"]) x.erase("seconds");
+      WithoutTimings(&j);
       st += p + "=" + j.dump() + "\n";
     } else {
       st += p + "=" + std::to_string(std::hash<std::string>()(Content(p))) + "\n";
@@ -238,20 +176,21 @@ void ExpectOldOrNew(const std::vector<std::string>& old_args, const std::vector<
   EXPECT_GT(interrupted, 3) << new_args[0] << ": the runs finished before the signals: the test checks nothing";
 }
 
-TEST(Robustness, InterruptedExportsAndFusionsLeaveEveryOutputOldOrEveryOutputNew) {
-  const std::string binary = std::string(DIMKIT_BINARY_DIR) + "/apps/dimkit";
-  if (!fs::exists(binary)) GTEST_SKIP() << binary << " not built";
+// match (depth, confidence, sidecar), export-pairs (a staged folder) and fuse with --pairs-dir,
+// each interrupted at many points of a run whose options differ from the earlier one.
+TEST(Robustness, InterruptedCommandsLeaveEveryOutputOldOrEveryOutputNew) {
+  if (!fs::exists(testing::DimkitBinary())) GTEST_SKIP() << testing::DimkitBinary() << " not built";
   testing::ScratchDir dir;
-  ASSERT_EQ(RunCli({"synth", "--config", std::string(DIMKIT_SOURCE_DIR) + "/data-samples/tiny.json", "--out",
-                    dir.Path("s"), "-q"})
-                .code,
-            0);
-  const std::string scene = dir.Path("s/scene.json");
+  const std::string scene = testing::TinyScene(dir);
+  ASSERT_FALSE(scene.empty());
   fs::create_directories(dir.Path("o"));
+  const std::string out = dir.Path("o/d.tif"), conf = dir.Path("o/c.tif");
+  ExpectOldOrNew({"match", scene, "--ref", "v01", "--out", out, "--confidence", conf, "--window", "5", "-q"},
+                 {"match", scene, "--ref", "v01", "--out", out, "--confidence", conf, "--window", "7", "-q"},
+                 {out, conf, dir.Path("o/d.json")}, dir.Path("o"));
   ExpectOldOrNew({"export-pairs", scene, "--out", dir.Path("o/pairs"), "--tile", "96", "--tile-overlap", "16", "-q"},
                  {"export-pairs", scene, "--out", dir.Path("o/pairs"), "--tile", "128", "--tile-overlap", "16", "-q"},
-                 {dir.Path("o/pairs")},
-                 dir.Path("o"));
+                 {dir.Path("o/pairs")}, dir.Path("o"));
   ExpectOldOrNew({"fuse", scene, "--ref", "v01", "--out", dir.Path("o/f.tif"), "--pairs-dir", dir.Path("o/p"), "-q"},
                  {"fuse", scene, "--ref", "v01", "--out", dir.Path("o/f.tif"), "--pairs-dir", dir.Path("o/p"),
                   "--window", "7", "-q"},
@@ -261,11 +200,8 @@ TEST(Robustness, InterruptedExportsAndFusionsLeaveEveryOutputOldOrEveryOutputNew
 // Late failures of commands with several outputs leave nothing of the failed run.
 TEST(Robustness, AFailingCommandWritesNoneOfItsOutputs) {
   testing::ScratchDir dir;
-  ASSERT_EQ(RunCli({"synth", "--config", std::string(DIMKIT_SOURCE_DIR) + "/data-samples/tiny.json", "--out",
-                    dir.Path("s"), "-q"})
-                .code,
-            0);
-  const std::string scene = dir.Path("s/scene.json");
+  const std::string scene = testing::TinyScene(dir);
+  ASSERT_FALSE(scene.empty());
   ASSERT_EQ(RunCli({"match", scene, "--ref", "v01", "--out", dir.Path("m.tif"), "-q"}).code, 0);
   // eval: its JSON cannot be written (its folder is a file): no error map, no histogram.
   Put(dir.Path("afile"), "x");

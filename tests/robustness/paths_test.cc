@@ -6,26 +6,20 @@
 #include <gtest/gtest.h>
 
 #include "io/atomic_file.h"
-#include "tests/apps/cli_runner.h"
-#include "tests/test_util.h"
+#include "tests/robustness/robustness_util.h"
 
 namespace dimkit {
 namespace {
 namespace fs = std::filesystem;
 using testing::RunCli;
 
-struct Probe {
-  std::vector<std::string> args;
-  std::string fragment;
-};
+using testing::CommandLine;
+using testing::Probe;
 
 TEST(Robustness, OutputsThatAreInputsOrEachOtherAreRefusedBeforeAnyWork) {
   testing::ScratchDir dir;
-  ASSERT_EQ(RunCli({"synth", "--config", std::string(DIMKIT_SOURCE_DIR) + "/data-samples/tiny.json", "--out",
-                    dir.Path("s"), "-q"})
-                .code,
-            0);
-  const std::string scene = dir.Path("s/scene.json"), ref = dir.Path("s/images/v01.tif");
+  const std::string scene = testing::TinyScene(dir), ref = dir.Path("s/images/v01.tif");
+  ASSERT_FALSE(scene.empty());
   const std::string cam = dir.Path("s/cameras/v01.json");
   ASSERT_EQ(RunCli({"match", scene, "--ref", "v01", "--out", dir.Path("m.tif"), "-q"}).code, 0);
   const std::string pred = dir.Path("m.tif");
@@ -54,8 +48,7 @@ TEST(Robustness, OutputsThatAreInputsOrEachOtherAreRefusedBeforeAnyWork) {
   const std::string before_ref = io::ReadTextFile(ref), before_scene = io::ReadTextFile(scene), before_pred = io::ReadTextFile(pred), before_cam = io::ReadTextFile(cam);
   for (const Probe& p : probes) {
     const auto r = RunCli(p.args);
-    std::string cmd;
-    for (const auto& a : p.args) cmd += a + " ";
+    const std::string cmd = CommandLine(p.args);
     EXPECT_EQ(r.code, 2) << cmd << "\n" << r.err;
     EXPECT_NE(r.err.find(p.fragment), std::string::npos) << cmd << "\n" << r.err;
     EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << cmd << "\n" << r.err;

@@ -12,8 +12,7 @@
 #include <gtest/gtest.h>
 
 #include "io/atomic_file.h"
-#include "tests/apps/cli_runner.h"
-#include "tests/test_util.h"
+#include "tests/robustness/robustness_util.h"
 
 namespace dimkit {
 namespace {
@@ -21,19 +20,11 @@ namespace fs = std::filesystem;
 using testing::RunCli;
 
 // Nothing but the final folder next to it: no .gt.staging-* / .gt.old-*.
-int Leftovers(const std::string& parent) {
-  int n = 0;
-  for (const auto& e : fs::directory_iterator(parent))
-    if (e.path().filename().string().rfind(".gt.", 0) == 0) ++n;
-  return n;
-}
+int Leftovers(const std::string& parent) { return int(testing::Temporaries(parent).size()); }
 
 TEST(Robustness, GtFolderIsOldOrNewNeverAMix) {
   testing::ScratchDir dir;
-  ASSERT_EQ(RunCli({"synth", "--config", std::string(DIMKIT_SOURCE_DIR) + "/data-samples/tiny.json", "--out",
-                    dir.Path("s"), "-q"})
-                .code,
-            0);
+  ASSERT_FALSE(testing::TinyScene(dir).empty());
   const std::string scene = dir.Path("s/scene.json"), gt = dir.Path("out/gt");
   ASSERT_EQ(RunCli({"gt", scene, "--out", gt, "--images", "v00", "-q"}).code, 0);
   const std::string before = io::ReadTextFile(gt + "/gt.json"), depth = io::ReadTextFile(gt + "/v00/depth.tif");
@@ -61,20 +52,15 @@ TEST(Robustness, GtFolderIsOldOrNewNeverAMix) {
 }
 
 TEST(Robustness, AnInterruptedGtLeavesTheEarlierResultAndNoStaging) {
-  const std::string binary = std::string(DIMKIT_BINARY_DIR) + "/apps/dimkit";
-  if (!fs::exists(binary)) GTEST_SKIP() << binary << " not built";
+  if (!fs::exists(testing::DimkitBinary())) GTEST_SKIP() << testing::DimkitBinary() << " not built";
   testing::ScratchDir dir;
   ASSERT_EQ(RunCli({"synth", "--out", dir.Path("s"), "-q"}).code, 0);  // the default scene: gt takes seconds
   const std::string scene = dir.Path("s/scene.json"), gt = dir.Path("out/gt");
   ASSERT_EQ(RunCli({"gt", scene, "--out", gt, "--images", "v00", "-q"}).code, 0);
   const std::string before = io::ReadTextFile(gt + "/gt.json");
   for (int sig : {SIGINT, SIGTERM}) {
-    const pid_t pid = fork();
+    const pid_t pid = testing::StartDimkit({"-q", "gt", scene, "--out", gt});
     ASSERT_GE(pid, 0);
-    if (pid == 0) {
-      execl(binary.c_str(), binary.c_str(), "-q", "gt", scene.c_str(), "--out", gt.c_str(), static_cast<char*>(nullptr));
-      _exit(127);
-    }
     // Signal as soon as a view of the new run has landed in the staging folder.
     bool staged = false;
     for (int i = 0; i < 4000 && !staged; ++i) {
@@ -85,10 +71,7 @@ TEST(Robustness, AnInterruptedGtLeavesTheEarlierResultAndNoStaging) {
           staged = true;
     }
     EXPECT_TRUE(staged) << "no view was staged";
-    kill(pid, sig);
-    int status = 0;
-    waitpid(pid, &status, 0);
-    ASSERT_TRUE(WIFSIGNALED(status)) << "gt finished before the signal: make the scene bigger";
+    ASSERT_TRUE(testing::Interrupt(pid, sig)) << "gt finished before the signal: make the scene bigger";
     EXPECT_EQ(io::ReadTextFile(gt + "/gt.json"), before) << sig;
     EXPECT_FALSE(fs::exists(gt + "/v01")) << sig;
     EXPECT_EQ(Leftovers(dir.Path("out")), 0) << sig;
