@@ -3,8 +3,9 @@
 // the finest level), matched by MatchMultiView with NCC, with the cosine of unit C-d features
 // and with a decision MLP of the shape of dimkit-small's (2C -> 128 -> 128 -> 1). The features are
 // deterministic pseudo-random vectors (throughput does not depend on their values). Prints, per
-// similarity, the finest level's sweep cost cells/s (median of `runs`) and its ratio to NCC
-// measured in the same run, and the whole match's seconds.
+// similarity and path (plain: sampled planes; fast: ComputeWarped), the finest level's sweep
+// cells/s (median of `runs`) and its ratio to NCC measured in the same run, and the whole
+// match's seconds (features excluded: they are made once and cached).
 //
 //   build/bench/similarity_bench [runs=3] [channels=64] [width=768 height=576]
 #include <sys/resource.h>
@@ -112,26 +113,39 @@ int main(int argc, char** argv) {
   const matching::Hypotheses finest = matching::MakeHypotheses(ref, qp, zmin, zmax, o.hypotheses);
   std::printf("scene: %dx%d reference, %zu queries, %d hypotheses at the finest level, features %d-d\n", W, H,
               qc.size(), finest.count, channels);
+  // Each learned similarity on its plain path (sampled planes, fast_paths off) and its fast
+  // one (ComputeWarped), NCC beside them in the same run.
   struct Kind {
     const char* name;
     matching::SimilarityFactory factory;
+    bool fast;
   };
-  const std::vector<Kind> kinds = {{"ncc", nullptr},
-                                   {"cosine", LearnedFactory(channels, nullptr)},
-                                   {"mlp", LearnedFactory(channels, RandomMlp(channels))}};
-  std::map<std::string, std::vector<double>> rate, total;
+  const auto mlp = RandomMlp(channels);
+  const std::vector<Kind> kinds = {{"ncc", nullptr, true},
+                                   {"cosine-plain", LearnedFactory(channels, nullptr), false},
+                                   {"cosine-fast", LearnedFactory(channels, nullptr), true},
+                                   {"mlp-plain", LearnedFactory(channels, mlp), false},
+                                   {"mlp-fast", LearnedFactory(channels, mlp), true}};
+  // Cells: evaluated = pixels x the tile's hypothesis range x queries (what LevelReport counts);
+  // stored = the envelope's cells x queries (the learned paths skip the others).
+  std::map<std::string, std::vector<double>> rate, stored, total;
   for (int run = 0; run < runs; ++run)
     for (const Kind& k : kinds) {
+      matching::MatchOptions ok = o;
+      ok.sweep.fast_paths = k.fast;
       const auto t0 = std::chrono::steady_clock::now();
-      const matching::MatchResult r = matching::MatchMultiView({&ir, &ref}, qs, zmin, zmax, o, k.factory);
+      const matching::MatchResult r = matching::MatchMultiView({&ir, &ref}, qs, zmin, zmax, ok, k.factory);
       total[k.name].push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
       const auto& l = r.levels.back();
       rate[k.name].push_back(l.cost_cells / l.sweep_seconds);
+      stored[k.name].push_back(double(l.volume_cells) * qs.size() / l.sweep_seconds);
     }
-  const double ncc = Median(rate["ncc"]);
-  std::printf("%-8s %18s %10s %16s\n", "sim", "finest M cells/s", "vs NCC", "match s (median)");
+  const double ncc = Median(rate["ncc"]), ncc_stored = Median(stored["ncc"]);
+  std::printf("%-13s %14s %8s %14s %8s %10s\n", "similarity", "eval. Mcell/s", "vs NCC", "stored Mcell/s", "vs NCC",
+              "match s");
   for (const Kind& k : kinds)
-    std::printf("%-8s %18.2f %10.4f %16.2f\n", k.name, Median(rate[k.name]) / 1e6, Median(rate[k.name]) / ncc,
+    std::printf("%-13s %14.2f %8.4f %14.2f %8.4f %10.2f\n", k.name, Median(rate[k.name]) / 1e6,
+                Median(rate[k.name]) / ncc, Median(stored[k.name]) / 1e6, Median(stored[k.name]) / ncc_stored,
                 Median(total[k.name]));
   rusage ru{};
   getrusage(RUSAGE_SELF, &ru);

@@ -5,6 +5,7 @@ dimkit_add_library(dimkit_matching
     fusion.cc
     geometry.cc
     learned.cc
+    learned_kernels.cc
     mosaic.cc
     noise.cc
     options.cc
@@ -29,3 +30,6 @@ dimkit_add_library(dimkit_matching
 # sqrt without errno: otherwise every std::sqrt in the NCC kernel carries a branch for negative
 # input, and the loop stays scalar.
 target_compile_options(dimkit_matching PRIVATE -fno-math-errno)
+# No contraction of a * b + c into FMAs in the kernels' scalar parts: the AVX2 functions and
+# their scalar twins then round alike (the tests hold the cosine twins to equality).
+set_source_files_properties(learned_kernels.cc PROPERTIES COMPILE_OPTIONS -ffp-contract=off)

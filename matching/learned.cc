@@ -171,11 +171,96 @@ DecisionMlp::DecisionMlp(const std::string& onnx, int feature_dim, const std::st
     layers_.push_back(std::move(layer));
   }
   CheckLayers(where);
+  MakeFastLayers();
 }
 
 DecisionMlp::DecisionMlp(std::vector<Layer> layers, int feature_dim)
     : layers_(std::move(layers)), feature_dim_(feature_dim) {
   CheckLayers("the MLP");
+  MakeFastLayers();
+}
+
+void DecisionMlp::MakeFastLayers() {
+  // W^T of columns [c0, c0 + in) of a layer, outputs padded to a multiple of 16.
+  auto transposed = [](const Layer& l, int c0, int in, bool bias) {
+    DenseLayerT t;
+    t.in = in;
+    t.out = l.out;
+    t.out_stride = (l.out + 15) / 16 * 16;
+    t.wt.assign(size_t(in) * t.out_stride, 0.f);
+    t.b.assign(t.out_stride, 0.f);
+    for (int m = 0; m < l.out; ++m) {
+      for (int k = 0; k < in; ++k) t.wt[size_t(k) * t.out_stride + m] = l.w[size_t(m) * l.in + c0 + k];
+      if (bias) t.b[m] = l.b[m];
+    }
+    return t;
+  };
+  fast_.clear();
+  fast_.push_back(transposed(layers_.front(), 0, feature_dim_, true));
+  fast_.push_back(transposed(layers_.front(), feature_dim_, feature_dim_, false));
+  for (size_t i = 1; i < layers_.size(); ++i) {
+    DenseLayerT t = transposed(layers_[i], 0, layers_[i].in, true);
+    // Inputs are the previous layer's padded outputs: zero rows for the padding.
+    t.wt.resize(size_t(fast_.back().out_stride) * t.out_stride, 0.f);
+    fast_.push_back(std::move(t));
+  }
+}
+
+ProjectedFeatures DecisionMlp::ProjectQuery(const PlanarImage& f) const {
+  DIMKIT_CHECK(f.channels == feature_dim_);
+  const DenseLayerT& l = fast_[1];
+  ProjectedFeatures p;
+  p.width = f.width;
+  p.height = f.height;
+  p.hidden = l.out;
+  p.stride = l.out_stride;
+  const size_t plane = size_t(f.width) * f.height;
+  p.h.assign(plane * p.stride, 0);
+  p.ok.assign(plane, 1);
+  constexpr size_t kBlock = 256;
+  std::vector<float> in(kBlock * feature_dim_), out(kBlock * p.stride);
+  for (size_t i0 = 0; i0 < plane; i0 += kBlock) {
+    const int n = int(std::min(kBlock, plane - i0));
+    for (int c = 0; c < feature_dim_; ++c) {
+      const float* src = f.Channel(c) + i0;
+      for (int j = 0; j < n; ++j) in[size_t(j) * feature_dim_ + c] = src[j];
+    }
+    DenseForward(l, in.data(), feature_dim_, n, false, out.data());
+    for (int j = 0; j < n; ++j) {
+      const float* o = out.data() + size_t(j) * p.stride;
+      uint16_t* h = p.h.data() + (i0 + j) * p.stride;
+      for (int k = 0; k < p.hidden; ++k) {
+        if (!std::isfinite(o[k])) {
+          p.ok[i0 + j] = 0;
+          break;
+        }
+        if (std::abs(o[k]) > 65000.f) p.fits = false;
+        h[k] = FloatToHalf(o[k]);
+      }
+      if (!p.ok[i0 + j]) std::fill_n(h, p.stride, 0);
+    }
+  }
+  return p;
+}
+
+void DecisionMlp::ReferenceHalfRows(const float* f, int n, int ld, float* out) const {
+  DenseForward(fast_[0], f, ld, n, false, out);
+}
+
+void DecisionMlp::FromFirstLayerRows(float* h, int n, float* out) const {
+  const int S = fast_.front().out_stride;
+  for (size_t i = 0; i < size_t(n) * S; ++i) h[i] = std::max(h[i], 0.f);
+  thread_local std::vector<float> a, b;
+  const float* in = h;
+  int in_stride = S;
+  for (size_t i = 2; i < fast_.size(); ++i) {
+    std::vector<float>& dst = i % 2 ? b : a;
+    dst.resize(size_t(n) * fast_[i].out_stride);
+    DenseForward(fast_[i], in, in_stride, n, i + 1 < fast_.size(), dst.data());
+    in = dst.data();
+    in_stride = fast_[i].out_stride;
+  }
+  for (int j = 0; j < n; ++j) out[j] = 1.f / (1.f + std::exp(-in[size_t(j) * in_stride]));
 }
 
 void DecisionMlp::CheckLayers(const std::string& where) const {
@@ -236,9 +321,41 @@ void DecisionMlp::Evaluate(const float* pairs, int n, float* out) const {
 }
 
 CosineSimilarity::CosineSimilarity(std::shared_ptr<const PlanarImage> reference,
-                                   std::shared_ptr<const PlanarImage> query)
-    : reference_(std::move(reference)), query_(std::move(query)) {
+                                   std::shared_ptr<const PlanarImage> query,
+                                   std::shared_ptr<const QuantizedFeatures> quantized_reference,
+                                   std::shared_ptr<const QuantizedFeatures> quantized_query)
+    : reference_(std::move(reference)), query_(std::move(query)),
+      qref_(std::move(quantized_reference)), qquery_(std::move(quantized_query)) {
   DIMKIT_CHECK(reference_->channels == query_->channels);
+  if (!qref_) qref_ = std::make_shared<QuantizedFeatures>(QuantizedFeatures::FromPlanar(*reference_));
+  if (!qquery_) qquery_ = std::make_shared<QuantizedFeatures>(QuantizedFeatures::FromPlanar(*query_));
+  DIMKIT_CHECK(qref_->width == reference_->width && qquery_->width == query_->width &&
+               qref_->channels == reference_->channels && qquery_->channels == query_->channels);
+}
+
+bool CosineSimilarity::ComputeWarped(const TileRegion& t, const float* mu, const float* mv, float* out) const {
+  const int ox = t.x0 - t.rx0, oy = t.y0 - t.ry0;
+  for (int y = 0; y < t.h; ++y) {
+    const size_t o = size_t(y + oy) * t.rw + ox;
+    float* row = out + size_t(y) * t.w;
+    if (!t.needed) {
+      CosineWarpedRow(*qref_, t.x0, t.y0 + y, t.w, *qquery_, mu + o, mv + o, row);
+      continue;
+    }
+    // Runs of cells inside the envelope; the others are not stored.
+    const uint8_t* need = t.needed + size_t(y) * t.w;
+    for (int x = 0; x < t.w;) {
+      if (!need[x]) {
+        row[x++] = std::numeric_limits<float>::quiet_NaN();
+        continue;
+      }
+      int e = x;
+      while (e < t.w && need[e]) ++e;
+      CosineWarpedRow(*qref_, t.x0 + x, t.y0 + y, e - x, *qquery_, mu + o + x, mv + o + x, row + x);
+      x = e;
+    }
+  }
+  return true;
 }
 
 void CosineSimilarity::Compute(const TileRegion& t, const float* s, const uint8_t* valid,
@@ -267,11 +384,89 @@ void CosineSimilarity::Compute(const TileRegion& t, const float* s, const uint8_
 
 MlpSimilarity::MlpSimilarity(std::shared_ptr<const DecisionMlp> mlp,
                              std::shared_ptr<const PlanarImage> reference_features,
-                             std::shared_ptr<const PlanarImage> query_features)
-    : mlp_(std::move(mlp)), reference_(std::move(reference_features)), query_(std::move(query_features)) {
+                             std::shared_ptr<const PlanarImage> query_features,
+                             std::shared_ptr<const ProjectedFeatures> projected_query)
+    : mlp_(std::move(mlp)), reference_(std::move(reference_features)), query_(std::move(query_features)),
+      projected_(std::move(projected_query)) {
   static std::atomic<uint64_t> next_id{1};
   id_ = next_id++;
   DIMKIT_CHECK(reference_->channels == mlp_->FeatureDim() && query_->channels == mlp_->FeatureDim());
+  if (!projected_) projected_ = std::make_shared<ProjectedFeatures>(mlp_->ProjectQuery(*query_));
+  DIMKIT_CHECK(projected_->width == query_->width && projected_->stride == mlp_->HiddenStride());
+}
+
+bool MlpSimilarity::ComputeWarped(const TileRegion& t, const float* mu, const float* mv, float* out) const {
+  if (!projected_->fits) return false;
+  const int C = mlp_->FeatureDim(), S = mlp_->HiddenStride(), W = reference_->width;
+  const size_t plane = size_t(W) * reference_->height, tn = size_t(t.w) * t.h;
+  const int ox = t.x0 - t.rx0, oy = t.y0 - t.ry0;
+  // The reference half of the tile in cell-major rows, once per (pair, tile) on this thread.
+  struct TileRows {
+    uint64_t id = 0;
+    int x0 = -1, y0 = -1, w = 0, h = 0;
+    std::vector<float> p;   // tn x S
+    std::vector<uint8_t> ok;  // finite reference features
+  };
+  thread_local std::vector<TileRows> cache;
+  TileRows* half = nullptr;
+  for (TileRows& c : cache)
+    if (c.id == id_ && c.x0 == t.x0 && c.y0 == t.y0 && c.w == t.w && c.h == t.h) half = &c;
+  if (!half) {
+    for (TileRows& c : cache)
+      if (c.x0 != t.x0 || c.y0 != t.y0 || c.id == id_) { half = &c; break; }
+    if (!half) half = &cache.emplace_back();
+    half->id = id_, half->x0 = t.x0, half->y0 = t.y0, half->w = t.w, half->h = t.h;
+    thread_local std::vector<float> fr;
+    fr.resize(tn * C);
+    half->ok.assign(tn, 1);
+    for (int c = 0; c < C; ++c)
+      for (int y = 0; y < t.h; ++y) {
+        const float* src = reference_->data.data() + c * plane + size_t(t.y0 + y) * W + t.x0;
+        for (int x = 0; x < t.w; ++x) {
+          const size_t i = size_t(y) * t.w + x;
+          fr[i * C + c] = src[x];
+          if (!std::isfinite(src[x])) half->ok[i] = 0;
+        }
+      }
+    half->p.resize(tn * S);
+    mlp_->ReferenceHalfRows(fr.data(), int(tn), C, half->p.data());
+  }
+  thread_local std::vector<int> cells;
+  thread_local std::vector<float> cu, cv, rows, sim;
+  thread_local std::vector<uint8_t> ok;
+  cells.clear();
+  cu.clear();
+  cv.clear();
+  for (int y = 0; y < t.h; ++y)
+    for (int x = 0; x < t.w; ++x) {
+      const size_t i = size_t(y) * t.w + x;
+      out[i] = std::numeric_limits<float>::quiet_NaN();
+      if ((t.needed && !t.needed[i]) || !half->ok[i]) continue;
+      cells.push_back(int(i));
+      cu.push_back(mu[size_t(y + oy) * t.rw + ox + x]);
+      cv.push_back(mv[size_t(y + oy) * t.rw + ox + x]);
+    }
+  int n = int(cells.size());
+  if (n == 0) return true;
+  rows.resize(size_t(n) * S);
+  for (int j = 0; j < n; ++j) std::copy_n(half->p.data() + size_t(cells[j]) * S, S, rows.data() + size_t(j) * S);
+  ok.resize(n);
+  AddProjectedSamples(*projected_, cu.data(), cv.data(), n, rows.data(), ok.data());
+  // Keep the cells with a sample.
+  int m = 0;
+  for (int j = 0; j < n; ++j) {
+    if (!ok[j]) continue;
+    if (m != j) {
+      std::copy_n(rows.data() + size_t(j) * S, S, rows.data() + size_t(m) * S);
+      cells[m] = cells[j];
+    }
+    ++m;
+  }
+  n = m;
+  sim.resize(n);
+  mlp_->FromFirstLayerRows(rows.data(), n, sim.data());
+  for (int j = 0; j < n; ++j) out[cells[j]] = sim[j];
+  return true;
 }
 
 void MlpSimilarity::Compute(const TileRegion& t, const float* s, const uint8_t* valid, float* out) const {
@@ -356,6 +551,9 @@ LearnedFactory MakeLearnedFactory(const LearnedSetup& setup) {
   struct Cache {
     int scale = 0;
     std::map<std::pair<std::string, int>, std::shared_ptr<const PlanarImage>> features;
+    // The fast paths' copies, by the same keys: int8 vectors (cosine), projected query halves (MLP).
+    std::map<std::pair<std::string, int>, std::shared_ptr<const QuantizedFeatures>> quantized;
+    std::map<std::pair<std::string, int>, std::shared_ptr<const ProjectedFeatures>> projected;
     std::string ncc_key;
     std::shared_ptr<const NccReference> ncc_stats;
   };
@@ -372,6 +570,8 @@ LearnedFactory MakeLearnedFactory(const LearnedSetup& setup) {
     }
     if (cache->scale != scale) {
       cache->features.clear();
+      cache->quantized.clear();
+      cache->projected.clear();
       cache->scale = scale;
     }
     // Features of an image, native (prior key -1) or through pair q's prior.
@@ -401,9 +601,19 @@ LearnedFactory MakeLearnedFactory(const LearnedSetup& setup) {
       cache->features[key] = shared;
       return shared;
     };
-    if (setup.kind == LearnedKind::kCosine)
-      return std::make_unique<CosineSimilarity>(features(ref, true), features(query, false));
-    return std::make_unique<MlpSimilarity>(setup.mlp, features(ref, true), features(query, false));
+    const std::pair<std::string, int> rkey{ref.key, prior ? q : -1}, qkey{query.key, prior ? q : -1};
+    const auto fr = features(ref, true), fq = features(query, false);
+    if (setup.kind == LearnedKind::kCosine) {
+      auto quantized = [&](const std::pair<std::string, int>& key, const PlanarImage& f) {
+        auto& slot = cache->quantized[key];
+        if (!slot) slot = std::make_shared<const QuantizedFeatures>(QuantizedFeatures::FromPlanar(f));
+        return slot;
+      };
+      return std::make_unique<CosineSimilarity>(fr, fq, quantized(rkey, *fr), quantized(qkey, *fq));
+    }
+    auto& projected = cache->projected[qkey];
+    if (!projected) projected = std::make_shared<const ProjectedFeatures>(setup.mlp->ProjectQuery(*fq));
+    return std::make_unique<MlpSimilarity>(setup.mlp, fr, fq, projected);
   };
   return {std::move(factory), stats};
 }

@@ -14,6 +14,7 @@
 
 #include "core/progress.h"
 #include "core/raster.h"
+#include "matching/learned_kernels.h"
 #include "matching/options.h"
 #include "matching/priors.h"
 #include "matching/pyramid.h"
@@ -73,8 +74,15 @@ class DecisionMlp {
   int Hidden() const { return static_cast<int>(layers_.front().b.size()); }
   int FeatureDim() const { return feature_dim_; }
   // First layer split: [W_R | W_Q] [f_R; f_Q] + b = (W_R f_R + b) + W_Q f_Q.
-  PlanarImage ProjectReference(const PlanarImage& features) const;
-  PlanarImage ProjectQuery(const PlanarImage& features) const;
+  // The query half of every pixel of an image, for the fast path (fp16, pixel-interleaved).
+  ProjectedFeatures ProjectQuery(const PlanarImage& features) const;
+  // Fast path, cell-major: the reference half (W_R f + b) of n cells whose features are rows of
+  // f (n x ld), into out (n x HiddenStride()).
+  void ReferenceHalfRows(const float* f, int n, int ld, float* out) const;
+  // From first-layer sums (n x HiddenStride(), cell-major, before the ReLU) to similarities;
+  // h is overwritten.
+  void FromFirstLayerRows(float* h, int n, float* out) const;
+  int HiddenStride() const { return fast_.front().out_stride; }
   // Similarities of n cells from their first-layer sums (Hidden() x n, column = cell, already
   // including b): ReLU, then the remaining layers as batched matrix products.
   void FromFirstLayer(const float* h1, int n, float* out) const;
@@ -87,22 +95,32 @@ class DecisionMlp {
 
  private:
   void CheckLayers(const std::string& where) const;
+  void MakeFastLayers();
   std::vector<Layer> layers_;
   int feature_dim_;
+  // W^T padded for DenseForward: [0] the reference half with b, [1] the query half without,
+  // then layers 1.. of layers_.
+  std::vector<DenseLayerT> fast_;
 };
 
 // Cosine of L2-normalised features; a query sample is renormalised after interpolation.
+// ComputeWarped is the fast path on int8 pixel-interleaved copies (learned_kernels.h), made
+// here when not given (the factory shares them between pairs).
 class CosineSimilarity : public PairSimilarity {
  public:
-  CosineSimilarity(std::shared_ptr<const PlanarImage> reference, std::shared_ptr<const PlanarImage> query);
+  CosineSimilarity(std::shared_ptr<const PlanarImage> reference, std::shared_ptr<const PlanarImage> query,
+                   std::shared_ptr<const QuantizedFeatures> quantized_reference = nullptr,
+                   std::shared_ptr<const QuantizedFeatures> quantized_query = nullptr);
   Range SimilarityRange() const override { return Range::kSigned; }
   int Margin() const override { return 0; }
   const PlanarImage& QuerySource() const override { return *query_; }
   void Compute(const TileRegion& r, const float* sampled, const uint8_t* valid,
                float* out) const override;
+  bool ComputeWarped(const TileRegion& r, const float* mu, const float* mv, float* out) const override;
 
  private:
   std::shared_ptr<const PlanarImage> reference_, query_;
+  std::shared_ptr<const QuantizedFeatures> qref_, qquery_;
 };
 
 // The MLP on (reference, query) features, with the first layer split: the reference half
@@ -110,19 +128,26 @@ class CosineSimilarity : public PairSimilarity {
 // every hypothesis; the query half W_Q f_Q is applied to the sampled features of the cells
 // (it is linear, so this equals sampling a projected image, at a sixth of the memory and of
 // the sampling). Only the cells inside the envelope (TileRegion::needed) are evaluated.
+//
+// ComputeWarped, the fast path: the query half sampled from the projected query (fp16,
+// DecisionMlp::ProjectQuery, made here when not given), the reference half per tile in
+// cell-major rows, and the layers after as blocked matrix products (DenseForward).
 class MlpSimilarity : public PairSimilarity {
  public:
   MlpSimilarity(std::shared_ptr<const DecisionMlp> mlp, std::shared_ptr<const PlanarImage> reference_features,
-                std::shared_ptr<const PlanarImage> query_features);
+                std::shared_ptr<const PlanarImage> query_features,
+                std::shared_ptr<const ProjectedFeatures> projected_query = nullptr);
   Range SimilarityRange() const override { return Range::kUnit; }
   int Margin() const override { return 0; }
   const PlanarImage& QuerySource() const override { return *query_; }
   void Compute(const TileRegion& r, const float* sampled, const uint8_t* valid,
                float* out) const override;
+  bool ComputeWarped(const TileRegion& r, const float* mu, const float* mv, float* out) const override;
 
  private:
   std::shared_ptr<const DecisionMlp> mlp_;
   std::shared_ptr<const PlanarImage> reference_, query_;
+  std::shared_ptr<const ProjectedFeatures> projected_;
   uint64_t id_;  // tells the tile cache apart from objects that once had this address
 };
 

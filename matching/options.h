@@ -64,6 +64,9 @@ struct SweepOptions {
   int best_k = 2;            // k of best-k (fewer valid queries: their mean)
   int tile = 64;             // tile side, pixels: a tile's cost slice stays in cache
   int grid_step = 16;        // node spacing of the interpolated warp grids (non-homography warps)
+  // The similarities' fast paths (PairSimilarity::ComputeWarped); off = the plain sampled-plane
+  // path everywhere (the reference the fast paths are tested against).
+  bool fast_paths = true;
   void Check() const;
 };
 

@@ -48,6 +48,16 @@ class PairSimilarity {
   // of the tile, NaN = no similarity. Called concurrently from several threads.
   virtual void Compute(const TileRegion& r, const float* sampled, const uint8_t* valid,
                        float* out) const = 0;
+  // The fast path, when the similarity has one: the tile's similarities straight from the
+  // warped positions (mu, mv: rw x rh of the region, PairWarp::Map's output; NaN = none),
+  // reading its own layout of the query instead of sampled planes. Must equal Compute on
+  // SampleBilinear's planes within the tolerance its tests state. Returns false, doing
+  // nothing, when there is none: the sweep then samples and calls Compute.
+  virtual bool ComputeWarped(const TileRegion& r, const float* mu, const float* mv,
+                             float* out) const {
+    (void)r, (void)mu, (void)mv, (void)out;
+    return false;
+  }
 };
 
 // Normalised cross-correlation over a (2 r + 1)^2 window, computed with running box sums (cost

@@ -220,8 +220,9 @@ CostVolume PlaneSweep(int width, int height, const std::vector<SweepQuery>& quer
     thread_local std::vector<float> sum;
     thread_local std::vector<uint8_t> count;
     const bool mean = options.aggregation == Aggregation::kMean || nq == 1;
-    thread_local std::vector<uint8_t> needed;
+    thread_local std::vector<uint8_t> needed, fast;
     needed.resize(tn);
+    fast.assign(nq, options.fast_paths ? 1 : 0);
     r.needed = needed.data();
     for (int d = dlo; d <= dhi; ++d) {
       const double value = hypotheses.Value(d);
@@ -235,15 +236,26 @@ CostVolume PlaneSweep(int width, int height, const std::vector<SweepQuery>& quer
         count.assign(tn, 0);
       }
       for (int q = 0; q < nq; ++q) {
-        const PlanarImage& src = queries[q].similarity->QuerySource();
-        samples.resize(rn * src.channels);
-        if (!queries[q].warp->SampleIntegerShift(src, value, r.rx0, r.ry0, r.rw, r.rh,
-                                                 samples.data(), valid.data())) {
-          queries[q].warp->Map(value, r.rx0, r.ry0, r.rw, r.rh, mu.data(), mv.data());
-          SampleBilinear(src, mu.data(), mv.data(), rn, samples.data(), valid.data());
-        }
         float* sq = sims.data() + (mean ? 0 : q * tn);
-        queries[q].similarity->Compute(r, samples.data(), valid.data(), sq);
+        // The fast path first (a similarity without one says so once per tile, so NCC's
+        // integer-shift path does not pay for positions it never reads).
+        bool done = false, mapped = false;
+        if (fast[q]) {
+          queries[q].warp->Map(value, r.rx0, r.ry0, r.rw, r.rh, mu.data(), mv.data());
+          mapped = true;
+          done = queries[q].similarity->ComputeWarped(r, mu.data(), mv.data(), sq);
+          fast[q] = done;
+        }
+        if (!done) {
+          const PlanarImage& src = queries[q].similarity->QuerySource();
+          samples.resize(rn * src.channels);
+          if (!queries[q].warp->SampleIntegerShift(src, value, r.rx0, r.ry0, r.rw, r.rh,
+                                                   samples.data(), valid.data())) {
+            if (!mapped) queries[q].warp->Map(value, r.rx0, r.ry0, r.rw, r.rh, mu.data(), mv.data());
+            SampleBilinear(src, mu.data(), mv.data(), rn, samples.data(), valid.data());
+          }
+          queries[q].similarity->Compute(r, samples.data(), valid.data(), sq);
+        }
         // The mean as a running sum (vectorises); best-k keeps every query's similarities.
         if (mean) AccumulateValid(sq, tn, sum.data(), count.data());
       }

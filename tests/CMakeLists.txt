@@ -56,6 +56,7 @@ dimkit_add_test(apps_fuse_command_test SRCS apps/fuse_command_test.cc DEPS dimki
 dimkit_add_test(apps_demo_command_test SRCS apps/demo_command_test.cc DEPS dimkit_apps)
 dimkit_add_test(matching_consistency_test SRCS matching/consistency_test.cc DEPS dimkit_matching dimkit_sim)
 dimkit_add_test(matching_fusion_test SRCS matching/fusion_test.cc DEPS dimkit_matching dimkit_sim)
+dimkit_add_test(matching_learned_kernels_test SRCS matching/learned_kernels_test.cc DEPS dimkit_matching)
 dimkit_add_test(matching_learned_test SRCS matching/learned_test.cc DEPS dimkit_matching dimkit_io)
 dimkit_add_test(matching_mosaic_test SRCS matching/mosaic_test.cc DEPS dimkit_matching)
 dimkit_add_test(matching_plan_test SRCS matching/plan_test.cc DEPS dimkit_matching dimkit_sim)
