@@ -66,11 +66,13 @@ std::optional<double> Value(const ReportRun& r, const std::string& key) {
   return m[key].get<double>();
 }
 
-// Polyline SVG plot; series = (label, colour, points).
+using Series = std::vector<std::tuple<std::string, std::string, std::vector<std::pair<double, double>>>>;
+
+// Polyline SVG plot; series = (label, colour, points). legend = false for the panels of small
+// multiples (their legend is drawn once, above them).
 std::string SvgPlot(const std::string& title, const std::string& xlabel, const std::string& ylabel,
-                    double xmax, double ymax,
-                    const std::vector<std::tuple<std::string, std::string, std::vector<std::pair<double, double>>>>& series) {
-  const int W = 720, H = 360, L = 60, R = 230, T = 30, B = 45;
+                    double xmax, double ymax, const Series& series, bool legend = true) {
+  const int W = legend ? 720 : 400, H = legend ? 360 : 260, L = 55, R = legend ? 230 : 12, T = 30, B = 40;
   const double pw = W - L - R, ph = H - T - B;
   std::ostringstream s;
   s << "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"" << W << "\" height=\"" << H
@@ -98,6 +100,7 @@ std::string SvgPlot(const std::string& title, const std::string& xlabel, const s
     for (const auto& [x, y] : pts)
       s << Num(L + pw * std::min(x / xmax, 1.0), 1) << "," << Num(T + ph - ph * std::min(y / ymax, 1.0), 1) << " ";
     s << "\"/>\n";
+    if (!legend) continue;
     const double ly = T + 12 + 15 * row++;
     s << "<line x1=\"" << L + pw + 10 << "\" y1=\"" << ly << "\" x2=\"" << L + pw + 28 << "\" y2=\"" << ly
       << "\" stroke=\"" << colour << "\" stroke-width=\"2\"/>\n";
@@ -270,7 +273,9 @@ ReportFiles BuildReport(const std::vector<ReportRun>& runs, const ReportOptions&
        "table{border-collapse:collapse;margin:1em 0}td,th{border:1px solid #bbb;padding:4px 8px}"
        "td.n{text-align:right;font-variant-numeric:tabular-nums}tr.g td{background:#eef}"
        ".thumbs{display:flex;flex-wrap:wrap;gap:12px}.thumbs figure{margin:0}"
-       "figcaption{font-size:12px;color:#555}</style></head><body>\n";
+       "figcaption{font-size:12px;color:#555}.panels{display:flex;flex-wrap:wrap;gap:8px}"
+       ".legend span{margin-right:16px;white-space:nowrap}table.grid td{vertical-align:top}"
+       "table.grid img{max-width:100%}</style></head><body>\n";
   h << "<h1>" << Escape(o.title) << "</h1>\n<table>\n<tr><th>run</th>";
   if (!group.empty()) h << "<th>" << Escape(group) << "</th>";
   for (const Column& c : cols) h << "<th>" << c.title << "</th>";
@@ -307,11 +312,23 @@ ReportFiles BuildReport(const std::vector<ReportRun>& runs, const ReportOptions&
     h << "</table>\n";
   }
 
-  // Cumulative curves, x in multiples of GSD.
-  std::vector<std::tuple<std::string, std::string, std::vector<std::pair<double, double>>>> cum, hist;
+  // Cumulative curves and histograms, x in multiples of GSD. With groups (view counts), small
+  // multiples: one panel per group on the same axes, one colour per method (run label) in every
+  // panel, one legend above them; 19 runs on one plot could not be told apart.
+  std::vector<std::string> methods, groups;  // first-appearance order
+  for (size_t i : order) {
+    if (std::find(methods.begin(), methods.end(), Label(runs[i])) == methods.end()) methods.push_back(Label(runs[i]));
+    const std::string g = group.empty() ? "" : Tag(runs[i], group);
+    if (std::find(groups.begin(), groups.end(), g) == groups.end()) groups.push_back(g);
+  }
+  auto colour_of = [&](const std::string& label) {
+    const size_t k = std::find(methods.begin(), methods.end(), label) - methods.begin();
+    return std::string(kColors[k % (sizeof(kColors) / sizeof(kColors[0]))]);
+  };
+  std::map<std::string, Series> cum, hist;  // by group
   double xmax = 0, hmax = 0;
-  for (size_t k = 0; k < order.size(); ++k) {
-    const ReportRun& r = runs[order[k]];
+  for (size_t i : order) {
+    const ReportRun& r = runs[i];
     const double gsd = r.eval["gsd"].get<double>();
     const json& hj = r.eval["histogram"];
     const double bw = hj.value("bin_width", gsd / 4);
@@ -329,45 +346,98 @@ ReportFiles BuildReport(const std::vector<ReportRun>& runs, const ReportOptions&
       }
     }
     xmax = std::max(xmax, cv.size() * bw / gsd);
-    const std::string colour = kColors[k % (sizeof(kColors) / sizeof(kColors[0]))];
-    // Runs of different groups often share a label: the legend names the group too.
-    const std::string legend = group.empty() ? Label(r) : Label(r) + " / " + Tag(r, group);
-    cum.emplace_back(legend, colour, c);
-    hist.emplace_back(legend, colour, hh);
+    const std::string g = group.empty() ? "" : Tag(r, group);
+    cum[g].emplace_back(Label(r), colour_of(Label(r)), c);
+    hist[g].emplace_back(Label(r), colour_of(Label(r)), hh);
   }
   // The curves are flat beyond a few GSD: show up to twice the largest D_x multiplier.
   double max_multiplier = 0;
   for (const auto& [x, key] : dkeys) max_multiplier = std::max(max_multiplier, x);
   if (max_multiplier > 0) xmax = std::min(xmax, 2 * max_multiplier);
-  h << "<h2>Cumulative error</h2>\n"
-    << SvgPlot("share of evaluated pixels with |e| below x", "|e| in multiples of GSD",
-               "% of evaluated pixels", std::max(xmax, 1e-9), 100, cum);
-  h << "<h2>Error histograms</h2>\n"
-    << SvgPlot("|e| over the inliers, bins of GSD/4", "|e| in multiples of GSD",
-               "% of evaluated pixels per bin", std::max(xmax, 1e-9), std::max(hmax * 1.05, 1e-9), hist);
-
-  // Thumbnails of the pictures eval wrote.
-  std::ostringstream thumbs;
-  for (size_t i : order) {
-    for (const char* key : {"error_map", "hillshade"}) {
-      if (!runs[i].eval.contains("outputs") || !runs[i].eval["outputs"].contains(key)) continue;
-      const std::string path = runs[i].eval["outputs"][key].get<std::string>();
-      std::string png;
-      try {
-        png = load_png(path);
-      } catch (const std::exception&) {
-        continue;  // moved or deleted since: the report still stands without it
-      }
-      thumbs << "<figure><img alt=\"" << key << "\" src=\"data:image/png;base64," << Base64(png)
-             << "\"><figcaption>" << Escape(Label(runs[i]))
-             << (Tag(runs[i], "image").empty() ? "" : ", image " + Escape(Tag(runs[i], "image"))) << ": "
-             << (std::string(key) == "error_map" ? "error map" : "hillshade") << "</figcaption></figure>\n";
+  const bool multiples = groups.size() > 1;
+  auto legend_html = [&] {
+    std::ostringstream l;
+    l << "<p class=\"legend\">";
+    for (const std::string& m : methods)
+      l << "<span><svg width=\"22\" height=\"10\"><line x1=\"0\" y1=\"5\" x2=\"22\" y2=\"5\" stroke=\"" << colour_of(m)
+        << "\" stroke-width=\"3\"/></svg> " << Escape(m) << "</span>";
+    l << "</p>\n";
+    return l.str();
+  };
+  auto plots = [&](const std::string& heading, const std::string& title, const std::string& ylabel, double ymax,
+                   std::map<std::string, Series>& by_group) {
+    h << "<h2>" << heading << "</h2>\n";
+    if (!multiples) {
+      h << SvgPlot(title, "|e| in multiples of GSD", ylabel, std::max(xmax, 1e-9), ymax, by_group[groups.front()]);
+      return;
     }
+    h << legend_html() << "<div class=\"panels\">\n";
+    for (const std::string& g : groups)
+      h << SvgPlot(group + " = " + g, "|e| in multiples of GSD", ylabel, std::max(xmax, 1e-9), ymax, by_group[g], false);
+    h << "</div>\n";
+  };
+  plots("Cumulative error", "share of evaluated pixels with |e| below x", "% of evaluated pixels", 100, cum);
+  plots("Error histograms", "|e| over the inliers, bins of GSD/4", "% of evaluated pixels per bin",
+        std::max(hmax * 1.05, 1e-9), hist);
+
+  // The pictures eval wrote: with groups, a grid per kind, one row per group and one column per
+  // method; each caption names the run, its group and its image.
+  auto picture = [&](size_t i, const char* key) -> std::string {
+    if (!runs[i].eval.contains("outputs") || !runs[i].eval["outputs"].contains(key)) return "";
+    std::string png;
+    try {
+      png = load_png(runs[i].eval["outputs"][key].get<std::string>());
+    } catch (const std::exception&) {
+      return "";  // moved or deleted since: the report still stands without it
+    }
+    std::string caption = Label(runs[i]);
+    if (!group.empty()) caption += ", " + group + " " + Tag(runs[i], group);
+    if (!Tag(runs[i], "image").empty()) caption += ", image " + Tag(runs[i], "image");
+    caption += std::string(": ") + (std::string(key) == "error_map" ? "error map" : "hillshade");
+    return "<figure><img alt=\"" + std::string(key) + "\" src=\"data:image/png;base64," + Base64(png) +
+           "\"><figcaption>" + Escape(caption) + "</figcaption></figure>";
+  };
+  std::ostringstream pics;
+  for (const char* key : {"error_map", "hillshade"}) {
+    std::map<std::pair<std::string, std::string>, std::string> cells;  // (group, method) -> figure
+    for (size_t i : order) {
+      const std::string fig = picture(i, key);
+      if (fig.empty()) continue;
+      std::string& c = cells[{group.empty() ? "" : Tag(runs[i], group), Label(runs[i])}];
+      c += fig;
+    }
+    if (cells.empty()) continue;
+    pics << "<h3>" << (std::string(key) == "error_map" ? "Error maps" : "Hillshades") << "</h3>\n";
+    if (!multiples) {
+      pics << "<div class=\"thumbs\">\n";
+      for (const auto& [k, fig] : cells) pics << fig << "\n";
+      pics << "</div>\n";
+      continue;
+    }
+    std::vector<std::string> cols_used;
+    for (const std::string& m : methods)
+      for (const std::string& g : groups)
+        if (cells.count({g, m})) {
+          cols_used.push_back(m);
+          break;
+        }
+    pics << "<table class=\"grid\">\n<tr><th>" << Escape(group) << "</th>";
+    for (const std::string& m : cols_used) pics << "<th>" << Escape(m) << "</th>";
+    pics << "</tr>\n";
+    for (const std::string& g : groups) {
+      pics << "<tr><th>" << Escape(g) << "</th>";
+      for (const std::string& m : cols_used) {
+        auto it = cells.find({g, m});
+        pics << "<td>" << (it == cells.end() ? "" : it->second) << "</td>";
+      }
+      pics << "</tr>\n";
+    }
+    pics << "</table>\n";
   }
-  if (!thumbs.str().empty())
+  if (!pics.str().empty())
     h << "<h2>Error maps and hillshades</h2>\n<p>Error maps: blue = prediction below (nearer than) "
-         "the ground truth, red = above (farther), white = 0, grey = no value.</p>\n<div class=\"thumbs\">\n"
-      << thumbs.str() << "</div>\n";
+         "the ground truth, red = above (farther), white = 0, grey = no value.</p>\n"
+      << pics.str();
   h << "<h2>Runs</h2>\n<ul>\n";
   for (size_t i : order) {
     h << "<li>" << Escape(Label(runs[i])) << ": <code>" << Escape(runs[i].source) << "</code>";

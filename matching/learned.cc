@@ -86,28 +86,56 @@ FeatureNetwork::FeatureNetwork(const ModelSpec& spec, const std::string& onnx, c
 FeatureNetwork::~FeatureNetwork() = default;
 
 PlanarImage FeatureNetwork::ComputeTile(const RasterF& tile) const {
-  DIMKIT_CHECK(tile.Width() == tile.Height() && tile.Width() % spec_.pad_multiple == 0);
-  const int T = tile.Width(), shape[4] = {1, 1, T, T};
+  DIMKIT_CHECK(tile.Width() % spec_.pad_multiple == 0 && tile.Height() % spec_.pad_multiple == 0);
+  const int TW = tile.Width(), TH = tile.Height(), shape[4] = {1, 1, TH, TW};
   cv::Mat in(4, shape, CV_32F);
   float* p = in.ptr<float>();
   for (size_t i = 0; i < tile.Size(); ++i)
     p[i] = static_cast<float>((tile.Data()[i] * spec_.scale - spec_.mean) / spec_.std);
   impl_->net.setInput(in);
   const cv::Mat out = impl_->net.forward();
+  DIMKIT_CHECK(out.dims == 4 && out.size[2] == TH && out.size[3] == TW && out.size[1] == spec_.feature_dim);
   PlanarImage f;
-  f.width = f.height = T;
+  f.width = TW;
+  f.height = TH;
   f.channels = spec_.feature_dim;
-  f.data.assign(out.ptr<float>(), out.ptr<float>() + size_t(T) * T * spec_.feature_dim);
+  f.data.assign(out.ptr<float>(), out.ptr<float>() + size_t(TW) * TH * spec_.feature_dim);
   return f;
+}
+
+FeatureNetwork::Tiling FeatureNetwork::Tiles(int W, int H) const {
+  // Fewer, larger tiles recompute less of the overlap each discards at its inner sides (512-px
+  // tiles on a 768 x 576 image ran 2.4 times its pixels through the network; one 896 x 704
+  // tile runs 1.4 times). The split of each axis into n tiles with the fewest pixels computed
+  // in all, each tile within max_tile_pixels (or the graph's own tile, if that is larger).
+  const int m = spec_.pad_multiple, o = spec_.overlap;
+  auto round_up = [m](int v) { return (v + m - 1) / m * m; };
+  const int64_t budget = std::max<int64_t>(max_tile_pixels_, int64_t(spec_.tile) * spec_.tile);
+  Tiling best{0, 0, 0, 0};
+  int64_t best_cost = std::numeric_limits<int64_t>::max();
+  for (int nx = 1; nx <= W; ++nx) {
+    const int tw = round_up((W + nx - 1) / nx + 2 * o);
+    if (int64_t(tw) * round_up(1 + 2 * o) > budget) continue;
+    for (int ny = 1; ny <= H; ++ny) {
+      const int th = round_up((H + ny - 1) / ny + 2 * o);
+      if (int64_t(tw) * th > budget) continue;
+      const int64_t cost = int64_t(nx) * ny * tw * th;
+      if (cost < best_cost) best_cost = cost, best = {tw, th, nx, ny};
+      break;  // more rows of tiles only cost more
+    }
+    if (tw <= round_up(1 + 2 * o)) break;  // one kept column per tile: narrower is no use
+  }
+  DIMKIT_CHECK(best.nx > 0);
+  return best;
 }
 
 PlanarImage FeatureNetwork::Compute(const RasterF& image, bool normalise, Progress* progress) const {
   const int W = image.Width(), H = image.Height(), o = spec_.overlap, C = spec_.feature_dim;
   // The graph is fully convolutional: an image smaller than a tile (the coarser levels) runs in
   // a smaller square tile instead of a mostly mirrored one.
-  const int m = spec_.pad_multiple;
-  const int T = std::min(spec_.tile, ((std::max(W, H) + 2 * o + m - 1) / m) * m);
-  const int inner = T - 2 * o;  // pixels kept per tile and axis
+  const Tiling tiling = Tiles(W, H);
+  const int TW = tiling.width, TH = tiling.height;
+  const int inner_x = TW - 2 * o, inner_y = TH - 2 * o;  // pixels kept per tile and axis
   PlanarImage f;
   f.width = W;
   f.height = H;
@@ -120,17 +148,17 @@ PlanarImage FeatureNetwork::Compute(const RasterF& image, bool normalise, Progre
     if (i < 0) i += period;
     return i < n ? i : period - i;
   };
-  RasterF tile(T, T);
-  for (int ty = 0; ty < H; ty += inner)
-    for (int tx = 0; tx < W; tx += inner) {
-      // The tile's kept block [tx, tx + inner) x [ty, ty + inner) sits at offset o inside it.
-      for (int y = 0; y < T; ++y)
-        for (int x = 0; x < T; ++x) tile.At(x, y) = image.At(mirror(tx - o + x, W), mirror(ty - o + y, H));
+  RasterF tile(TW, TH);
+  for (int ty = 0; ty < H; ty += inner_y)
+    for (int tx = 0; tx < W; tx += inner_x) {
+      // The tile's kept block [tx, tx + inner_x) x [ty, ty + inner_y) sits at offset o inside it.
+      for (int y = 0; y < TH; ++y)
+        for (int x = 0; x < TW; ++x) tile.At(x, y) = image.At(mirror(tx - o + x, W), mirror(ty - o + y, H));
       const PlanarImage t = ComputeTile(tile);
       for (int c = 0; c < C; ++c)
-        for (int y = ty; y < std::min(H, ty + inner); ++y) {
-          const float* src = t.Channel(c) + size_t(y - ty + o) * T + o;
-          std::copy(src, src + std::min(inner, W - tx), f.data.data() + (size_t(c) * H + y) * W + tx);
+        for (int y = ty; y < std::min(H, ty + inner_y); ++y) {
+          const float* src = t.Channel(c) + size_t(y - ty + o) * TW + o;
+          std::copy(src, src + std::min(inner_x, W - tx), f.data.data() + (size_t(c) * H + y) * W + tx);
         }
       if (progress) progress->Advance();
     }
@@ -581,11 +609,9 @@ LearnedFactory MakeLearnedFactory(const LearnedSetup& setup) {
       auto it = cache->features.find(key);
       if (it != cache->features.end()) return it->second;
       const auto t0 = std::chrono::steady_clock::now();
-      const ModelSpec& spec = setup.features->Spec();
-      const int inner = spec.tile - 2 * spec.overlap;
       const RasterF& px = im.pixels;
-      Progress bar(StrCat("features 1/", scale), int64_t((px.Width() + inner - 1) / inner) * ((px.Height() + inner - 1) / inner),
-                   setup.progress);
+      const FeatureNetwork::Tiling tiles = setup.features->Tiles(px.Width(), px.Height());
+      Progress bar(StrCat("features 1/", scale), int64_t(tiles.nx) * tiles.ny, setup.progress);
       PlanarImage f;
       if (prior) {
         const AlignMaps maps = prior->Maps(scale, reference, px.Width(), px.Height());

@@ -45,14 +45,23 @@ class FeatureNetwork {
   // discarded on inner sides, the image mirrored at its border. Channel-planar. With `normalise`,
   // every pixel's vector has unit length (for cosine).
   PlanarImage Compute(const RasterF& image, bool normalise, Progress* progress = nullptr) const;
-  // One square tile exactly as the graph sees it (side a multiple of pad_multiple, no
-  // mirroring). Compute uses tiles of spec.tile, smaller for images that fit in less.
+  // One tile exactly as the graph sees it (sides multiples of pad_multiple, no mirroring).
+  // The graph is fully convolutional: any such size runs, not only spec.tile.
   PlanarImage ComputeTile(const RasterF& tile) const;
   const ModelSpec& Spec() const { return spec_; }
+  // Largest tile Compute runs (pixels, with its overlap); larger = less recomputed overlap,
+  // more memory in OpenCV DNN (measured in bench/feature_bench).
+  void SetMaxTilePixels(int64_t pixels) { max_tile_pixels_ = pixels; }
+  // The tiles Compute runs on a W x H image: nx x ny tiles of width x height pixels.
+  struct Tiling {
+    int width, height, nx, ny;
+  };
+  Tiling Tiles(int W, int H) const;
 
  private:
   struct Impl;
   ModelSpec spec_;
+  int64_t max_tile_pixels_ = 1 << 20;
   std::unique_ptr<Impl> impl_;
 };
 

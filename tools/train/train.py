@@ -76,6 +76,7 @@ def load_dataset(dirs, crop_h, crop_w):
             raise DatasetError(f"{index}: lists no tile (the export found no pair)")
         for r in rows:
             t = Tile(os.path.join(d, r["pair"], r["tile"]))
+            t.group = d
             if (t.w, t.h) != (int(r["width"]), int(r["height"])):
                 raise DatasetError(f"{t.folder}: {t.w}x{t.h} but index.csv says {r['width']}x{r['height']}")
             if t.h < crop_h or t.w < crop_w + 64 + 16:
@@ -88,12 +89,67 @@ def load_dataset(dirs, crop_h, crop_w):
     return tiles, known
 
 
+def _blur(img, sigma):
+    """Separable Gaussian blur (reflect borders)."""
+    r = max(1, int(3 * sigma + 0.5))
+    k = np.exp(-0.5 * (np.arange(-r, r + 1) / sigma) ** 2)
+    k /= k.sum()
+    p = np.pad(img, ((r, r), (r, r)), mode="reflect")
+    p = sum(k[i] * p[:, i:i + img.shape[1]] for i in range(2 * r + 1))
+    return sum(k[i] * p[i:i + img.shape[0], :] for i in range(2 * r + 1))
+
+
+_DCT = np.array([[np.sqrt((1 if k == 0 else 2) / 8) * np.cos((2 * n + 1) * k * np.pi / 16) for n in range(8)]
+                 for k in range(8)])
+
+
+def _jpeg_like(img, q):
+    """8x8 block DCT with coefficients quantised by q (1 + frequency), as JPEG does to texture."""
+    h, w = img.shape[0] // 8 * 8, img.shape[1] // 8 * 8
+    b = img[:h, :w].reshape(h // 8, 8, w // 8, 8).transpose(0, 2, 1, 3) - 128
+    c = np.einsum("ij,abjk,lk->abil", _DCT, b, _DCT)
+    step = q * (1 + np.add.outer(np.arange(8), np.arange(8)))
+    c = np.round(c / step) * step
+    b = np.einsum("ji,abjk,kl->abil", _DCT, c, _DCT) + 128
+    out = img.copy()
+    out[:h, :w] = b.transpose(0, 2, 1, 3).reshape(h, w)
+    return out
+
+
+def radiometric(img, rng):
+    """One image's radiometry, drawn independently for the left and the right view (so the
+    network learns what real pairs differ by): gain, offset and gamma; a 12-bit product's path
+    (values stretched to 12 bits, then back to 8 by dimkit's percentile rule, as satellite
+    images reach the matcher); sensor noise; defocus blur; JPEG-like block quantisation."""
+    x = img.astype(np.float64)
+    x = np.clip(x * rng.uniform(0.6, 1.4) + rng.uniform(-25, 25), 0, 255)
+    x = 255 * (x / 255) ** rng.uniform(0.6, 1.6)
+    if rng.random() < 0.3:
+        x12 = np.round(np.clip(x * rng.uniform(3, 16) + rng.uniform(0, 300), 0, 4095))
+        lo, hi = np.percentile(x12, [0.5, 99.5])
+        x = np.clip((x12 - lo) / max(hi - lo, 1) * 255, 0, 255)
+    if rng.random() < 0.3:
+        x = _blur(x, rng.uniform(0.5, 1.2))
+    x = x + rng.normal(0, rng.uniform(0, 5), x.shape)
+    if rng.random() < 0.25:
+        x = _jpeg_like(np.clip(x, 0, 255), rng.uniform(2, 8))
+    return np.clip(np.round(x), 0, 255).astype(np.uint8)
+
+
 class Sampler:
     """Random crops of the left image with the right window that holds their matches."""
 
-    def __init__(self, tiles, crop_h, crop_w, margin, rng):
+    def __init__(self, tiles, crop_h, crop_w, margin, rng, augment=False, balance=False):
         self.tiles, self.h, self.w, self.m, self.rng = tiles, crop_h, crop_w, margin, rng
+        self.augment = augment
         self.weights = np.array([t.known.sum() for t in tiles], dtype=np.float64)
+        if balance:
+            # Every export folder (a dataset) weighs alike, whatever its number of known pixels.
+            groups = {}
+            for i, t in enumerate(tiles):
+                groups.setdefault(t.group, []).append(i)
+            for idx in groups.values():
+                self.weights[idx] /= self.weights[idx].sum() * len(groups)
         self.weights /= self.weights.sum()
 
     def crop(self):
@@ -111,8 +167,10 @@ class Sampler:
             if rx0 < 0 or rx0 + rw > t.w:
                 continue
             xr = np.arange(self.w)[None, :] + x0 - d - rx0  # right-window column of each match
-            return (t.left[y0:y0 + self.h, x0:x0 + self.w], t.right[y0:y0 + self.h, rx0:rx0 + rw], xr,
-                    t.occlusion[y0:y0 + self.h, x0:x0 + self.w])
+            left, right = t.left[y0:y0 + self.h, x0:x0 + self.w], t.right[y0:y0 + self.h, rx0:rx0 + rw]
+            if self.augment:
+                left, right = radiometric(left, self.rng), radiometric(right, self.rng)
+            return left, right, xr, t.occlusion[y0:y0 + self.h, x0:x0 + self.w]
         raise DatasetError("no crop with enough known disparity found in 200 tries (tiles too small or too empty)")
 
     def batch(self, n):
@@ -124,7 +182,7 @@ class Sampler:
 # Networks
 # ---------------------------------------------------------------------------------------------
 
-def build_networks(torch, channels, feature_dim, mlp_hidden):
+def build_networks(torch, channels, feature_dim, mlp_hidden, head="full"):
     nn = torch.nn
     F = torch.nn.functional
 
@@ -161,8 +219,14 @@ def build_networks(torch, channels, feature_dim, mlp_hidden):
             self.scales = nn.ModuleList([nn.Sequential(ResBlock(c // 2, c), ResBlock(c, c)) for _ in range(3)])
             self.fuse_4_2 = Fuser(c)
             self.fuse_2_1 = Fuser(c)
-            self.head = nn.Sequential(conv_bn(c, feature_dim), nn.ReLU(),
-                                      nn.Conv2d(feature_dim, feature_dim, 3, padding=1, bias=False))
+            if head == "light":
+                # The last 3x3 convolution of feature_dim^2 weights was the costliest layer (37 k
+                # of ~100 k multiply-adds per pixel at 64-d): a 1x1 one mixes the channels instead.
+                self.head = nn.Sequential(conv_bn(c, feature_dim), nn.ReLU(),
+                                          nn.Conv2d(feature_dim, feature_dim, 1, bias=False))
+            else:
+                self.head = nn.Sequential(conv_bn(c, feature_dim), nn.ReLU(),
+                                          nn.Conv2d(feature_dim, feature_dim, 3, padding=1, bias=False))
 
         def forward(self, x):
             # scale_factor (not size=) keeps the ONNX graph free of Shape nodes (OpenCV 4.6).
@@ -364,7 +428,7 @@ def export(torch, net, mlp, a, out, log, extra):
     np.ascontiguousarray(pix, dtype="<i4").tofile(os.path.join(out, "reference", "feature_pixels.i32"))
     torch.save({"features": net.state_dict(), "mlp": mlp.state_dict()}, os.path.join(out, "weights.pt"))
     model = {
-        "name": "dimkit-small: compact MS-AFF-like features trained on dimkit's synthetic pairs",
+        "name": a.name,
         "features": "features.onnx",
         "mlp": "mlp.onnx",
         "feature_dim": a.feature_dim,
@@ -414,6 +478,14 @@ def main(argv=None):
     p.add_argument("--overlap", type=int, default=64, help="pixels discarded at inner tile sides")
     p.add_argument("--threads", type=int, default=os.cpu_count() or 1)
     p.add_argument("--seed", type=int, default=7)
+    p.add_argument("--head", choices=["full", "light"], default="full",
+                   help="feature head: two 3x3 convolutions (full), or 3x3 then 1x1 (light, ~1/3 fewer operations)")
+    p.add_argument("--augment", action="store_true",
+                   help="radiometric augmentation, drawn per view: gain, offset, gamma, 12-bit path, noise, blur, JPEG")
+    p.add_argument("--balance-folders", action="store_true",
+                   help="every PAIRS_DIR weighs alike in sampling (else by known pixels)")
+    p.add_argument("--name", default="dimkit-small: compact MS-AFF-like features trained on dimkit's synthetic pairs",
+                   help="the model's name in model.json")
     a = p.parse_args(argv)
     try:
         crop_h, crop_w = (int(v) for v in a.crop.lower().split("x"))
@@ -442,10 +514,10 @@ def main(argv=None):
 
     log(f"train.py: {len(tiles)} tiles from {len(a.pairs)} exports, {known} known disparities; torch "
         f"{torch.__version__}, {a.threads} threads")
-    net, mlp = build_networks(torch, a.channels, a.feature_dim, a.mlp_hidden)
+    net, mlp = build_networks(torch, a.channels, a.feature_dim, a.mlp_hidden, a.head)
     params = sum(q.numel() for q in net.parameters()), sum(q.numel() for q in mlp.parameters())
     log(f"features: {params[0]} parameters; mlp: {params[1]}")
-    sampler = Sampler(tiles, crop_h, crop_w, 32, np.random.default_rng(a.seed))
+    sampler = Sampler(tiles, crop_h, crop_w, 32, np.random.default_rng(a.seed), a.augment, a.balance_folders)
     t0 = time.time()
     fl = train_features(torch, net, sampler, a, log)
     t1 = time.time()
