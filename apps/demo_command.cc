@@ -162,7 +162,7 @@ void RunDemo(const DemoArgs& a, std::ostream& out, std::ostream& err) {
     ro.group_by = "views";
     ro.sections = sections;
     const eval::ReportFiles files =
-        eval::BuildReport(report_runs, ro, [](const std::string& p) { return io::PngThumbnail(p, 320); });
+        eval::BuildReport(report_runs, ro, [](const std::string& p) { return io::PngThumbnail(p, 220); });
     const fs::path rep = o / "report";
     io::WriteTextFile((rep / "report.html").string(), files.html);
     io::WriteTextFile((rep / "report.md").string(), files.markdown);

@@ -12,8 +12,8 @@ void AddDemoFlags(CLI::App* sub, DemoArgs* a) {
                   "or a freshly generated default scene when that is absent)");
   sub->add_option("--model", a->model, "learned model (default: the shipped data-samples/models/dimkit-small)");
   sub->add_flag("--quick", a->quick, "a first look: 2 and 3 views, NCC, learned cosine and late fusion");
-  sub->footer("Example:\n  dimkit demo --out out/demo           # about 10 minutes on 2 cores\n"
-              "  dimkit demo --quick --out out/quick   # under 2 minutes");
+  sub->footer("Example:\n  dimkit demo --out out/demo           # under 5 minutes on 2 cores\n"
+              "  dimkit demo --quick --out out/quick   # under 45 s");
 }
 
 }  // namespace dimkit::apps

@@ -21,3 +21,5 @@ dimkit_add_bench(real_stereo_bench SRCS real_stereo_bench.cc DEPS dimkit_apps di
 target_compile_definitions(real_stereo_bench PRIVATE DIMKIT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 dimkit_add_bench(stereo_train_export SRCS stereo_train_export.cc DEPS dimkit_io)
 target_compile_definitions(stereo_train_export PRIVATE DIMKIT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+dimkit_add_bench(pleiades_agreement SRCS pleiades_agreement.cc DEPS dimkit_apps dimkit_io)
+target_compile_definitions(pleiades_agreement PRIVATE DIMKIT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

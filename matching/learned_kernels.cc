@@ -156,6 +156,16 @@ __attribute__((target("avx2,fma"))) inline void FourDots(const int8_t* r, const 
   _mm_storeu_ps(d, _mm_cvtepi32_ps(t));
 }
 
+__attribute__((target("avx2,fma"))) inline float OneDot(const int8_t* r, const int8_t* q, int S) {
+  __m256i a = _mm256_setzero_si256();
+  for (int c = 0; c < S; c += 16)
+    a = _mm256_add_epi32(a, _mm256_madd_epi16(_mm256_cvtepi8_epi16(_mm_loadu_si128(reinterpret_cast<const __m128i*>(r + c))),
+                                              _mm256_cvtepi8_epi16(_mm_loadu_si128(reinterpret_cast<const __m128i*>(q + c)))));
+  const __m128i h = _mm_add_epi32(_mm256_castsi256_si128(a), _mm256_extracti128_si256(a, 1));
+  const __m128i h2 = _mm_add_epi32(h, _mm_shuffle_epi32(h, 0x4e));
+  return float(_mm_cvtsi128_si32(_mm_add_epi32(h2, _mm_shuffle_epi32(h2, 0xb1))));
+}
+
 __attribute__((target("avx2,fma"))) void CosineWarpedRowAvx2(const QuantizedFeatures& ref, int x0,
                                                              int y, int n, const QuantizedFeatures& query,
                                                              const float* mu, const float* mv, float* out) {
@@ -169,9 +179,14 @@ __attribute__((target("avx2,fma"))) void CosineWarpedRowAvx2(const QuantizedFeat
       out[i] = kNaN;
       continue;
     }
-    float d[4];
-    FourDots(ref.q.data() + ri * S, q + size_t(t.o00) * S, q + size_t(t.o01) * S, q + size_t(t.o10) * S,
-             q + size_t(t.o11) * S, S, d);
+    float d[4] = {0, 0, 0, 0};
+    if (t.w01 == 0.f && t.w10 == 0.f && t.w11 == 0.f) {
+      // A pixel centre (a rectified pair at a whole disparity): one dot product, not four.
+      d[0] = OneDot(ref.q.data() + ri * S, q + size_t(t.o00) * S, S);
+    } else {
+      FourDots(ref.q.data() + ri * S, q + size_t(t.o00) * S, q + size_t(t.o01) * S, q + size_t(t.o10) * S,
+               q + size_t(t.o11) * S, S, d);
+    }
     out[i] = CosineFromDots(t, d, g + 5 * size_t(t.o00), g + 5 * size_t(t.o01), g + 5 * size_t(t.o10),
                             g + 5 * size_t(t.o11), ref.gram[5 * ri]);
   }
@@ -344,6 +359,11 @@ __attribute__((target("avx2,fma,f16c"))) void AddProjectedSamplesAvx2(const Proj
     const __m256 w00 = _mm256_set1_ps(t.w00), w01 = _mm256_set1_ps(t.w01), w10 = _mm256_set1_ps(t.w10),
                  w11 = _mm256_set1_ps(t.w11);
     float* row = rows + size_t(i) * S;
+    if (t.w01 == 0.f && t.w10 == 0.f && t.w11 == 0.f) {  // a pixel centre: one neighbour
+      for (int k = 0; k < S; k += 8)
+        _mm256_storeu_ps(row + k, _mm256_add_ps(_mm256_loadu_ps(row + k), LoadHalf8(h00 + k)));
+      continue;
+    }
     // The padding beyond `hidden` is zero in every image, so whole strides are blended.
     for (int k = 0; k < S; k += 8) {
       __m256 s = _mm256_mul_ps(w00, LoadHalf8(h00 + k));

@@ -10,8 +10,10 @@
 #include <gtest/gtest.h>
 
 #include "io/atomic_file.h"
+#include "io/grey_io.h"
 #include "io/scene_io.h"
 #include "matching/learned.h"
+#include "matching/sweep.h"
 #include "tests/test_util.h"
 
 namespace dimkit::matching {
@@ -215,6 +217,63 @@ TEST(ShippedModel, ModelsThatDisagreeWithModelJsonAreRefused) {
                      "made for 64-dimensional features");
   j.erase("overlap");
   EXPECT_INPUT_ERROR(ModelSpec::FromJson(j, "m.json"), "m.json", "'overlap'");
+}
+
+}  // namespace
+}  // namespace dimkit::matching
+
+namespace dimkit::matching {
+namespace {
+
+// The fast paths on real features of real images: the shipped model's features of the
+// Middlebury venus pair (../shared), a 160 x 120 tile at whole and sub-pixel disparities over
+// venus' range 0-19: cosine within 0.02 of the plain path, the MLP within 2e-3, as on the
+// synthetic features of learned_kernels_test.
+TEST(ShippedModel, FastPathsEqualThePlainOnesOnRealFeatures) {
+  const std::string venus = testing::SharedPath("data/middlebury/venus");
+  DIMKIT_SKIP_WITHOUT(venus, "data/middlebury/venus");
+  const nlohmann::json j = io::ReadJsonFile(kShipped + "/model.json");
+  const ModelSpec spec = ModelSpec::FromJson(j, "model.json");
+  const FeatureNetwork net(spec, io::ReadTextFile(kShipped + "/features.onnx"), "features.onnx");
+  const DecisionMlp mlp_net(io::ReadTextFile(kShipped + "/mlp.onnx"), spec.feature_dim, "mlp.onnx");
+  auto mlp = std::make_shared<const DecisionMlp>(mlp_net);
+  io::GreyImages grey;
+  const RasterF l = grey.Read(venus + "/im2.ppm"), r = grey.Read(venus + "/im6.ppm");
+  auto fl = std::make_shared<PlanarImage>(net.Compute(l, false)), fr = std::make_shared<PlanarImage>(net.Compute(r, false));
+  auto ul = std::make_shared<PlanarImage>(*fl), ur = std::make_shared<PlanarImage>(*fr);
+  NormalizeFeatures(ul.get());
+  NormalizeFeatures(ur.get());
+  const CosineSimilarity cosine(ul, ur);
+  const MlpSimilarity mlp_sim(mlp, fl, fr);
+  const int W = 160, H = 120, x0 = 200, y0 = 150;
+  TileRegion t{x0, y0, W, H, x0, y0, W, H, nullptr};
+  const size_t n = size_t(W) * H;
+  std::vector<float> mu(n), mv(n);
+  double worst_cos = 0, worst_mlp = 0;
+  int64_t compared = 0;
+  for (double d = 0; d < 20; d += 1.75) {
+    for (int y = 0; y < H; ++y)
+      for (int x = 0; x < W; ++x) mu[size_t(y) * W + x] = float(x0 + x - d), mv[size_t(y) * W + x] = float(y0 + y);
+    for (int k = 0; k < 2; ++k) {
+      const PairSimilarity& s = k == 0 ? static_cast<const PairSimilarity&>(cosine) : mlp_sim;
+      const PlanarImage& src = s.QuerySource();
+      std::vector<float> samples(n * src.channels), plain(n), fast(n);
+      std::vector<uint8_t> valid(n);
+      SampleBilinear(src, mu.data(), mv.data(), n, samples.data(), valid.data());
+      s.Compute(t, samples.data(), valid.data(), plain.data());
+      ASSERT_TRUE(s.ComputeWarped(t, mu.data(), mv.data(), fast.data()));
+      for (size_t i = 0; i < n; ++i) {
+        ASSERT_EQ(std::isnan(plain[i]), std::isnan(fast[i])) << "pixel " << i << " disparity " << d;
+        if (std::isnan(plain[i])) continue;
+        (k == 0 ? worst_cos : worst_mlp) = std::max(k == 0 ? worst_cos : worst_mlp, double(std::abs(plain[i] - fast[i])));
+        compared += k == 0;
+      }
+    }
+  }
+  EXPECT_GT(compared, int64_t(n) * 11);
+  EXPECT_LT(worst_cos, 0.02);
+  EXPECT_LT(worst_mlp, 2e-3);
+  std::printf("venus, %lld cells: largest |fast - plain| cosine %.4f, MLP %.5f\n", (long long)compared, worst_cos, worst_mlp);
 }
 
 }  // namespace
