@@ -6,9 +6,11 @@
 // counting as bad; then means per dataset group. dimkit stereo's defaults throughout.
 //
 //   build/bench/real_stereo_bench [--model model.json]... [--train] [--all] [--sims ncc,cosine,mlp]
+//                                 [--scenes A,B] [--p1 P1] [--p2 P2]
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <map>
 #include <sstream>
@@ -57,16 +59,21 @@ int main(int argc, char** argv) {
   std::vector<std::string> models;
   std::vector<std::string> sims = {"ncc", "cosine", "mlp"};
   bool train = false, all = false;
+  std::string only;  // --scenes A,B: only these
+  matching::MatchOptions options;
   for (int i = 1; i < argc; ++i) {
     if (!std::strcmp(argv[i], "--model") && i + 1 < argc) models.push_back(argv[++i]);
     else if (!std::strcmp(argv[i], "--train")) train = true;
     else if (!std::strcmp(argv[i], "--all")) all = true;
+    else if (!std::strcmp(argv[i], "--scenes") && i + 1 < argc) only = std::string(",") + argv[++i] + ",";
+    else if (!std::strcmp(argv[i], "--p1") && i + 1 < argc) options.sgm.p1 = std::atof(argv[++i]);
+    else if (!std::strcmp(argv[i], "--p2") && i + 1 < argc) options.sgm.p2 = std::atof(argv[++i]);
     else if (!std::strcmp(argv[i], "--sims") && i + 1 < argc) {
       sims.clear();
       std::stringstream ss(argv[++i]);
       for (std::string s; std::getline(ss, s, ',');) sims.push_back(s);
     } else {
-      std::fprintf(stderr, "usage: real_stereo_bench [--model model.json]... [--train] [--all] [--sims ncc,cosine,mlp]\n");
+      std::fprintf(stderr, "usage: real_stereo_bench [--model model.json]... [--train] [--all] [--sims ncc,cosine,mlp] [--scenes A,B] [--p1 X] [--p2 X]\n");
       return 2;
     }
   }
@@ -105,6 +112,7 @@ int main(int argc, char** argv) {
   std::map<std::string, std::vector<std::vector<Score>>> groups;  // group -> scenes -> methods
   for (const bench::RealScene& s : bench::RealScenes()) {
     if (!all && s.held_out == train) continue;
+    if (!only.empty() && only.find("," + s.scene + ",") == std::string::npos) continue;
     const bench::RealPair p = bench::LoadRealPair(data, s);
     const Mask scored = Scored(p);
     int64_t n = 0;
@@ -115,7 +123,7 @@ int main(int argc, char** argv) {
       std::shared_ptr<const matching::LearnedStats> stats;
       const matching::SimilarityFactory factory = apps::MakeFactory(m.setup, &stats);
       const auto t0 = std::chrono::steady_clock::now();
-      const RasterF d = matching::MatchStereo(p.left, p.right, p.dmin, p.dmax, matching::MatchOptions(), factory).value;
+      const RasterF d = matching::MatchStereo(p.left, p.right, p.dmin, p.dmax, options, factory).value;
       Score sc;
       sc.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
       int64_t b1 = 0, b3 = 0;

@@ -7,7 +7,7 @@
 // cells/s (median of `runs`) and its ratio to NCC measured in the same run, and the whole
 // match's seconds (features excluded: they are made once and cached).
 //
-//   build/bench/similarity_bench [runs=3] [channels=64] [width=768 height=576]
+//   build/bench/similarity_bench [runs=3] [channels=64] [width=768 height=576] [mlp hidden=128]
 #include <sys/resource.h>
 
 #include <algorithm>
@@ -51,11 +51,11 @@ std::shared_ptr<const matching::PlanarImage> Features(const RasterF& img, int ch
   return f;
 }
 
-std::shared_ptr<const matching::DecisionMlp> RandomMlp(int channels) {
+std::shared_ptr<const matching::DecisionMlp> RandomMlp(int channels, int hidden) {
   std::vector<matching::DecisionMlp::Layer> layers;
   int in = 2 * channels;
   uint32_t s = 12345;
-  for (int out : {128, 128, 1}) {  // dimkit-small: mlp_layers [128, 128, 128, 1]
+  for (int out : {hidden, hidden, 1}) {  // dimkit-small's shape: 2C -> hidden -> hidden -> 1
     matching::DecisionMlp::Layer l;
     l.in = in;
     l.out = out;
@@ -95,6 +95,7 @@ int main(int argc, char** argv) {
   const int runs = argc > 1 ? std::atoi(argv[1]) : 3;
   const int channels = argc > 2 ? std::atoi(argv[2]) : 64;
   const int W = argc > 4 ? std::atoi(argv[3]) : 768, H = argc > 4 ? std::atoi(argv[4]) : 576;
+  const int hidden = argc > 5 ? std::atoi(argv[5]) : 128;
   // The default scene's geometry, roughly: 100 m above the plane, f = 1.3 W, queries 20-40 m away.
   const double height = 100, f = W * 1.3;
   const PinholeCamera ref = sim::NadirPinhole(W, H, f, 0, height, -0.05);
@@ -111,8 +112,8 @@ int main(int argc, char** argv) {
   matching::MatchOptions o;
   const double zmin = 75, zmax = 130;
   const matching::Hypotheses finest = matching::MakeHypotheses(ref, qp, zmin, zmax, o.hypotheses);
-  std::printf("scene: %dx%d reference, %zu queries, %d hypotheses at the finest level, features %d-d\n", W, H,
-              qc.size(), finest.count, channels);
+  std::printf("scene: %dx%d reference, %zu queries, %d hypotheses at the finest level, features %d-d, MLP hidden %d\n", W,
+              H, qc.size(), finest.count, channels, hidden);
   // Each learned similarity on its plain path (sampled planes, fast_paths off) and its fast
   // one (ComputeWarped), NCC beside them in the same run.
   struct Kind {
@@ -120,7 +121,7 @@ int main(int argc, char** argv) {
     matching::SimilarityFactory factory;
     bool fast;
   };
-  const auto mlp = RandomMlp(channels);
+  const auto mlp = RandomMlp(channels, hidden);
   const std::vector<Kind> kinds = {{"ncc", nullptr, true},
                                    {"cosine-plain", LearnedFactory(channels, nullptr), false},
                                    {"cosine-fast", LearnedFactory(channels, nullptr), true},

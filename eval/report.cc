@@ -275,7 +275,7 @@ ReportFiles BuildReport(const std::vector<ReportRun>& runs, const ReportOptions&
        ".thumbs{display:flex;flex-wrap:wrap;gap:12px}.thumbs figure{margin:0}"
        "figcaption{font-size:12px;color:#555}.panels{display:flex;flex-wrap:wrap;gap:8px}"
        ".legend span{margin-right:16px;white-space:nowrap}table.grid td{vertical-align:top}"
-       "table.grid img{max-width:100%}</style></head><body>\n";
+       "table.grid{width:100%}table.grid img{width:100%}</style></head><body>\n";
   h << "<h1>" << Escape(o.title) << "</h1>\n<table>\n<tr><th>run</th>";
   if (!group.empty()) h << "<th>" << Escape(group) << "</th>";
   for (const Column& c : cols) h << "<th>" << c.title << "</th>";
@@ -372,13 +372,22 @@ ReportFiles BuildReport(const std::vector<ReportRun>& runs, const ReportOptions&
       return;
     }
     h << legend_html() << "<div class=\"panels\">\n";
-    for (const std::string& g : groups)
-      h << SvgPlot(group + " = " + g, "|e| in multiples of GSD", ylabel, std::max(xmax, 1e-9), ymax, by_group[g], false);
+    for (const std::string& g : groups) {
+      double panel_max = ymax;
+      if (panel_max <= 0) {  // the panel's own highest value
+        for (const auto& [label, colour, pts] : by_group[g])
+          for (const auto& [x, y] : pts) panel_max = std::max(panel_max, y);
+        panel_max = std::max(panel_max * 1.05, 1e-9);
+      }
+      h << SvgPlot(group + " = " + g, "|e| in multiples of GSD", ylabel, std::max(xmax, 1e-9), panel_max, by_group[g], false);
+    }
     h << "</div>\n";
   };
   plots("Cumulative error", "share of evaluated pixels with |e| below x", "% of evaluated pixels", 100, cum);
+  // Histograms: each panel scaled to its own highest bin (the GT's spike would flatten the
+  // matchers' panels); the y labels give each panel's scale.
   plots("Error histograms", "|e| over the inliers, bins of GSD/4", "% of evaluated pixels per bin",
-        std::max(hmax * 1.05, 1e-9), hist);
+        multiples ? 0 : std::max(hmax * 1.05, 1e-9), hist);
 
   // The pictures eval wrote: with groups, a grid per kind, one row per group and one column per
   // method; each caption names the run, its group and its image.

@@ -95,6 +95,18 @@ TEST_F(DemoQuick, ReportNumbersEqualAFreshEval) {
     EXPECT_NE(sh.find(c), std::string::npos) << c;
 }
 
+// Issue #26: the plots as small multiples (a panel per view count) and the pictures as a grid
+// whose captions name run, view count and image.
+TEST_F(DemoQuick, ReportShowsRunsAsSmallMultiplesAndAGrid) {
+  ASSERT_EQ(result_->code, 0) << result_->err;
+  const std::string html = Slurp(Out("report/report.html"));
+  EXPECT_NE(html.find("class=\"panels\""), std::string::npos);
+  for (const char* v : {"views = 2", "views = 3", "views = GT"}) EXPECT_NE(html.find(v), std::string::npos) << v;
+  EXPECT_NE(html.find("<table class=\"grid\">"), std::string::npos);
+  EXPECT_NE(html.find("NCC, views 3, image v02: error map"), std::string::npos);
+  EXPECT_NE(html.find("learned cosine, epipolar, views 2, image v02: hillshade"), std::string::npos);
+}
+
 TEST_F(DemoQuick, ReportRendersInHeadlessChromium) {
   ASSERT_EQ(result_->code, 0) << result_->err;
   const char* candidates[] = {"/usr/bin/chromium", "/usr/bin/chromium-browser"};

@@ -206,15 +206,16 @@ TEST(ShippedModel, ModelsThatDisagreeWithModelJsonAreRefused) {
   const std::string dir = kShipped;
   nlohmann::json j = io::ReadJsonFile(dir + "/model.json");
   const std::string onnx = io::ReadTextFile(dir + "/features.onnx");
-  j["feature_dim"] = 32;
+  const int dim = j["feature_dim"].get<int>(), wrong = 2 * dim;
+  j["feature_dim"] = wrong;
   EXPECT_INPUT_ERROR(FeatureNetwork(ModelSpec::FromJson(j, "m.json"), onnx, "features.onnx"),
-                     "64-dimensional", "feature_dim 32");
-  j["feature_dim"] = 64;
+                     StrCat(dim, "-dimensional"), StrCat("feature_dim ", wrong));
+  j["feature_dim"] = dim;
   j["tile"] = 500;  // not a multiple of pad_multiple
   EXPECT_INPUT_ERROR(ModelSpec::FromJson(j, "m.json"), "'tile'", "multiple of 8");
   j["tile"] = 512;
-  EXPECT_INPUT_ERROR(DecisionMlp(io::ReadTextFile(dir + "/mlp.onnx"), 32, "mlp.onnx"),
-                     "made for 64-dimensional features");
+  EXPECT_INPUT_ERROR(DecisionMlp(io::ReadTextFile(dir + "/mlp.onnx"), wrong, "mlp.onnx"),
+                     StrCat("made for ", dim, "-dimensional features"));
   j.erase("overlap");
   EXPECT_INPUT_ERROR(ModelSpec::FromJson(j, "m.json"), "m.json", "'overlap'");
 }

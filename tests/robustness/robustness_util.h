@@ -6,6 +6,7 @@
 #include <chrono>
 #include <csignal>
 #include <filesystem>
+#include <fstream>
 #include <string>
 #include <thread>
 #include <vector>
@@ -82,11 +83,31 @@ inline pid_t StartDimkit(const std::vector<std::string>& args) {
   return pid;
 }
 
-// Sends `sig` to `pid` and waits for it; true when the signal ended it.
+// Sends `sig` to `pid` and waits for it; true when the signal ended it. A child still alive
+// 60 s after the signal is a hang (the suite once timed out in ctest here): it is killed and
+// reported with the kernel's view of each of its threads, instead of blocking the suite.
 inline bool Interrupt(pid_t pid, int sig) {
   kill(pid, sig);
   int status = 0;
-  waitpid(pid, &status, 0);
+  for (int waited_ms = 0; waitpid(pid, &status, WNOHANG) == 0; waited_ms += 20) {
+    if (waited_ms > 60000) {
+      std::string threads;
+      const std::string task = "/proc/" + std::to_string(pid) + "/task";
+      std::error_code ec;
+      for (const auto& t : std::filesystem::directory_iterator(task, ec)) {
+        std::ifstream wchan(t.path() / "wchan"), stat(t.path() / "stat");
+        std::string w, st;
+        std::getline(wchan, w);
+        std::getline(stat, st);
+        threads += "\n  thread " + t.path().filename().string() + " wchan " + w + " stat " + st.substr(0, 80);
+      }
+      kill(pid, SIGKILL);
+      waitpid(pid, &status, 0);
+      ADD_FAILURE() << "dimkit child " << pid << " still running 60 s after signal " << sig << ":" << threads;
+      return false;
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
   return WIFSIGNALED(status);
 }
 
