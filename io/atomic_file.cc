@@ -5,7 +5,8 @@
 #include <atomic>
 #include <csignal>
 
-#include <dirent.h>
+#include <fcntl.h>
+#include <sys/syscall.h>
 #include <cstdio>
 #include <cstring>
 #include <algorithm>
@@ -47,24 +48,48 @@ void Unregister(int slot) {
   if (slot >= 0) g_used[slot] = false;
 }
 
-// Removes a staging folder from the signal handler: opendir / readdir / unlink / rmdir on a
-// fixed buffer, no allocation of ours (the process is about to die either way).
+// Removes a staging folder from the signal handler. Only system calls (open, getdents64,
+// unlink, rmdir, close): opendir / readdir allocate, and a signal that lands inside malloc
+// then deadlocks on the allocator's lock (CI caught a match child asleep on a futex 60 s after
+// SIGTERM). Entries are read into a buffer on the stack; a pass that removed something is
+// repeated, since removing entries while reading a directory may skip others.
+struct LinuxDirent64 {
+  uint64_t d_ino;
+  int64_t d_off;
+  unsigned short d_reclen;
+  unsigned char d_type;
+  char d_name[1];
+};
+
 void RemoveTree(char* path, size_t len) {
-  DIR* d = opendir(path);
-  if (!d) {
+  const int fd = open(path, O_RDONLY | O_DIRECTORY | O_CLOEXEC);
+  if (fd < 0) {
     unlink(path);
     return;
   }
-  while (const dirent* e = readdir(d)) {
-    if (std::strcmp(e->d_name, ".") == 0 || std::strcmp(e->d_name, "..") == 0) continue;
-    const size_t n = std::strlen(e->d_name);
-    if (len + 1 + n + 1 > 4096) continue;
-    path[len] = '/';
-    std::memcpy(path + len + 1, e->d_name, n + 1);
-    RemoveTree(path, len + 1 + n);
-    path[len] = '\0';
+  // At most 8 passes: an entry that cannot be removed must not keep the handler looping.
+  bool removed = true;
+  for (int pass = 0; removed && pass < 8; ++pass) {
+    removed = false;
+    lseek(fd, 0, SEEK_SET);
+    alignas(8) char buf[2048];
+    long n;
+    while ((n = syscall(SYS_getdents64, fd, buf, sizeof buf)) > 0) {
+      for (long off = 0; off < n;) {
+        const LinuxDirent64* e = reinterpret_cast<const LinuxDirent64*>(buf + off);
+        off += e->d_reclen;
+        if (std::strcmp(e->d_name, ".") == 0 || std::strcmp(e->d_name, "..") == 0) continue;
+        const size_t k = std::strlen(e->d_name);
+        if (len + 1 + k + 1 > 4096) continue;
+        path[len] = '/';
+        std::memcpy(path + len + 1, e->d_name, k + 1);
+        RemoveTree(path, len + 1 + k);
+        path[len] = '\0';
+        removed = true;
+      }
+    }
   }
-  closedir(d);
+  close(fd);
   rmdir(path);
 }
 
