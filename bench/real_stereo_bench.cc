@@ -6,7 +6,7 @@
 // counting as bad; then means per dataset group. dimkit stereo's defaults throughout.
 //
 //   build/bench/real_stereo_bench [--model model.json]... [--train] [--all] [--sims ncc,cosine,mlp]
-//                                 [--scenes A,B] [--p1 P1] [--p2 P2]
+//                                 [--scenes A,B] [--p1 P1] [--p2 P2] [--learned-from N]
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -60,6 +60,7 @@ int main(int argc, char** argv) {
   std::vector<std::string> sims = {"ncc", "cosine", "mlp"};
   bool train = false, all = false;
   std::string only;  // --scenes A,B: only these
+  int learned_from = matching::SimilarityOptions().learned_from_scale;
   matching::MatchOptions options;
   for (int i = 1; i < argc; ++i) {
     if (!std::strcmp(argv[i], "--model") && i + 1 < argc) models.push_back(argv[++i]);
@@ -67,6 +68,7 @@ int main(int argc, char** argv) {
     else if (!std::strcmp(argv[i], "--all")) all = true;
     else if (!std::strcmp(argv[i], "--scenes") && i + 1 < argc) only = std::string(",") + argv[++i] + ",";
     else if (!std::strcmp(argv[i], "--p1") && i + 1 < argc) options.sgm.p1 = std::atof(argv[++i]);
+    else if (!std::strcmp(argv[i], "--learned-from") && i + 1 < argc) learned_from = std::atoi(argv[++i]);
     else if (!std::strcmp(argv[i], "--p2") && i + 1 < argc) options.sgm.p2 = std::atof(argv[++i]);
     else if (!std::strcmp(argv[i], "--sims") && i + 1 < argc) {
       sims.clear();
@@ -99,6 +101,7 @@ int main(int argc, char** argv) {
       matching::SimilarityOptions o;
       o.kind = s == "mlp" ? matching::SimilarityKind::kMlp : matching::SimilarityKind::kCosine;
       o.model = m;
+      o.learned_from_scale = learned_from;
       nlohmann::json mj;
       auto setup = apps::LoadSimilarity(o, matching::MatchOptions().ncc, &mj);
       setup->progress = false;
