@@ -26,4 +26,15 @@ inline std::map<std::string, std::string> ParseFlags(int argc, char** argv, int 
   return flags;
 }
 
+// "a,b,c" -> {"a", "b", "c"} (the benches' list flags, such as --sims).
+inline std::vector<std::string> SplitList(const std::string& list) {
+  std::vector<std::string> out;
+  for (size_t b = 0, e; b <= list.size(); b = e + 1) {
+    e = list.find(',', b);
+    if (e == std::string::npos) e = list.size();
+    if (e > b) out.push_back(list.substr(b, e - b));
+  }
+  return out;
+}
+
 }  // namespace dimkit::bench

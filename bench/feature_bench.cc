@@ -19,17 +19,14 @@
 #include "io/grey_io.h"
 #include "io/scene_io.h"
 #include "io/raster_io.h"
+#include "bench/bench_util.h"
 #include "matching/learned.h"
 
 using namespace dimkit;
+using dimkit::bench::Median;
 namespace fs = std::filesystem;
 
 namespace {
-
-double Median(std::vector<double> v) {
-  std::sort(v.begin(), v.end());
-  return v[v.size() / 2];
-}
 
 RasterF Image(int W, int H, std::string* what) {
   const fs::path teddy = fs::path(DIMKIT_SOURCE_DIR) / ".." / "shared" / "data" / "middlebury" / "venus" / "im2.ppm";

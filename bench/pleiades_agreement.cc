@@ -18,6 +18,7 @@
 #include <sstream>
 
 #include "apps/commands.h"
+#include "bench/bench_util.h"
 #include "core/error.h"
 #include "io/atomic_file.h"
 #include "io/raster_io.h"
@@ -93,11 +94,8 @@ int main(int argc, char** argv) {
   std::vector<std::string> models, sims = {"ncc", "cosine", "mlp"};
   for (int i = 1; i < argc; ++i) {
     if (!std::strcmp(argv[i], "--model") && i + 1 < argc) models.push_back(argv[++i]);
-    else if (!std::strcmp(argv[i], "--sims") && i + 1 < argc) {
-      sims.clear();
-      std::stringstream ss(argv[++i]);
-      for (std::string s; std::getline(ss, s, ',');) sims.push_back(s);
-    } else {
+    else if (!std::strcmp(argv[i], "--sims") && i + 1 < argc) sims = bench::SplitList(argv[++i]);
+    else {
       std::fprintf(stderr, "usage: pleiades_agreement [--model model.json]... [--sims ncc,cosine,mlp]\n");
       return 2;
     }

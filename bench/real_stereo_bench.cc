@@ -13,11 +13,11 @@
 #include <cstdlib>
 #include <cstring>
 #include <map>
-#include <sstream>
 
 #include <tbb/global_control.h>
 
 #include "apps/match_common.h"
+#include "bench/bench_util.h"
 #include "bench/stereo_train.h"
 #include "matching/pyramid.h"
 
@@ -70,11 +70,8 @@ int main(int argc, char** argv) {
     else if (!std::strcmp(argv[i], "--p1") && i + 1 < argc) options.sgm.p1 = std::atof(argv[++i]);
     else if (!std::strcmp(argv[i], "--learned-from") && i + 1 < argc) learned_from = std::atoi(argv[++i]);
     else if (!std::strcmp(argv[i], "--p2") && i + 1 < argc) options.sgm.p2 = std::atof(argv[++i]);
-    else if (!std::strcmp(argv[i], "--sims") && i + 1 < argc) {
-      sims.clear();
-      std::stringstream ss(argv[++i]);
-      for (std::string s; std::getline(ss, s, ',');) sims.push_back(s);
-    } else {
+    else if (!std::strcmp(argv[i], "--sims") && i + 1 < argc) sims = bench::SplitList(argv[++i]);
+    else {
       std::fprintf(stderr, "usage: real_stereo_bench [--model model.json]... [--train] [--all] [--sims ncc,cosine,mlp] [--scenes A,B] [--p1 X] [--p2 X]\n");
       return 2;
     }

@@ -16,6 +16,7 @@
 #include <tbb/global_control.h>
 
 #include "bench/bench_util.h"
+#include "bench/stereo_train.h"
 #include "io/grey_io.h"
 #include "io/raster_io.h"
 #include "matching/pyramid.h"
@@ -31,7 +32,7 @@ Scores Score(const RasterF& pred, const RasterF& gt) {
   int64_t n = 0, b3 = 0, b1 = 0;
   for (size_t i = 0; i < gt.Size(); ++i) {
     const float g = gt.Data()[i];
-    if (!IsValid(g) || g <= -999) continue;
+    if (!IsValid(g)) continue;  // unknown (US3D -999) is NaN once decoded
     ++n;
     const float p = pred.Data()[i];
     const double e = IsValid(p) ? std::fabs(p - g) : 1e9;
@@ -56,9 +57,11 @@ int main(int argc, char** argv) {
   if (flags.count("gamma")) tuned.sgm.p2_gamma = std::atof(flags["gamma"].c_str());
   if (flags.count("levels")) tuned.pyramid.levels = std::atoi(flags["levels"].c_str());
   if (flags.count("min_std")) tuned.ncc.min_std = std::atof(flags["min_std"].c_str());
-  const char* root = std::getenv("DIMKIT_SHARED");
-  const std::string dir = std::string(root ? root : DIMKIT_SOURCE_DIR "/../shared") + "/data/stereo-train/us3d_dfc2019/";
-  auto tile_dir = [&](const std::string& t) { return dir + t + "/" + t; };
+  const std::string data = dimkit::bench::SharedData(DIMKIT_SOURCE_DIR);
+  if (data.empty()) {
+    std::printf("skipped: no ../shared/data/stereo-train (set DIMKIT_SHARED)\n");
+    return 0;
+  }
   const char* tiles[] = {"JAX_072_011_022", "JAX_079_006_007", "JAX_122_019_005",
                          "JAX_264_014_007", "JAX_280_021_020", "JAX_559_022_002"};
   std::printf("flags: window %d p1 %.3f p2 %.3f gamma %.1f levels %d min_std %.2f, %d threads\n",
@@ -68,16 +71,10 @@ int main(int argc, char** argv) {
               "sgbm >3 >1 s");
   double sum[3][3] = {};
   for (const char* t : tiles) {
-    const std::string base = tile_dir(t);
-    io::GreyImages grey;
-    const RasterF left = grey.Read(base + "_LEFT_RGB.tif"), right = grey.Read(base + "_RIGHT_RGB.tif");
-    RasterF gt = io::ReadFloatRaster(base + "_LEFT_DSP.tif");
-    double lo = 1e9, hi = -1e9;
-    for (float& g : gt.Vector()) {
-      if (g <= -999) { g = kInvalidDepth; continue; }
-      if (IsValid(g)) { lo = std::min<double>(lo, g); hi = std::max<double>(hi, g); }
-    }
-    const int dmin = int(std::floor(lo)) - 4, dmax = int(std::ceil(hi)) + 4;
+    // Images and truth decoded as the dataset's README states (bench/stereo_train.h).
+    const dimkit::bench::RealPair pair = dimkit::bench::LoadRealPair(data, {"us3d_dfc2019", t, false});
+    const RasterF &left = pair.left, &right = pair.right, &gt = pair.disparity;
+    const int dmin = pair.dmin, dmax = pair.dmax;
     Scores s[3];
     double sec[3];
     int k = 0;

@@ -19,18 +19,15 @@
 #include <mutex>
 #include <string>
 
+#include "bench/bench_util.h"
 #include "matching/learned.h"
 #include "matching/pyramid.h"
 #include "sim/plane_scene.h"
 
 using namespace dimkit;
+using dimkit::bench::Median;
 
 namespace {
-
-double Median(std::vector<double> v) {
-  std::sort(v.begin(), v.end());
-  return v[v.size() / 2];
-}
 
 // Unit C-d vectors that change from pixel to pixel (a hash of the position and the image).
 std::shared_ptr<const matching::PlanarImage> Features(const RasterF& img, int channels, uint32_t seed) {

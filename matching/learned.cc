@@ -348,6 +348,34 @@ void DecisionMlp::Evaluate(const float* pairs, int n, float* out) const {
   FromFirstLayer(h1.data(), n, out);
 }
 
+namespace {
+
+// Which tile a per-thread cache entry holds (the MLP's reference halves).
+struct TileKey {
+  uint64_t id = 0;
+  int x0 = -1, y0 = -1, w = 0, h = 0;
+};
+
+// The entry of similarity `id` for tile t in a thread's cache: the sweep runs the hypotheses of
+// one tile outer and its queries inner, so one entry per query suffices. Returns the entry
+// holding it, else an entry of another tile (or a new one) re-keyed to it with *fresh = true:
+// its contents must then be computed.
+template <typename Entry>
+Entry* TileEntry(std::vector<Entry>* cache, uint64_t id, const TileRegion& t, bool* fresh) {
+  *fresh = false;
+  for (Entry& c : *cache)
+    if (c.id == id && c.x0 == t.x0 && c.y0 == t.y0 && c.w == t.w && c.h == t.h) return &c;
+  *fresh = true;
+  Entry* e = nullptr;
+  for (Entry& c : *cache)
+    if (c.x0 != t.x0 || c.y0 != t.y0 || c.id == id) { e = &c; break; }
+  if (!e) e = &cache->emplace_back();
+  static_cast<TileKey&>(*e) = {id, t.x0, t.y0, t.w, t.h};
+  return e;
+}
+
+}  // namespace
+
 CosineSimilarity::CosineSimilarity(std::shared_ptr<const PlanarImage> reference,
                                    std::shared_ptr<const PlanarImage> query,
                                    std::shared_ptr<const QuantizedFeatures> quantized_reference,
@@ -429,21 +457,14 @@ bool MlpSimilarity::ComputeWarped(const TileRegion& t, const float* mu, const fl
   const size_t plane = size_t(W) * reference_->height, tn = size_t(t.w) * t.h;
   const int ox = t.x0 - t.rx0, oy = t.y0 - t.ry0;
   // The reference half of the tile in cell-major rows, once per (pair, tile) on this thread.
-  struct TileRows {
-    uint64_t id = 0;
-    int x0 = -1, y0 = -1, w = 0, h = 0;
-    std::vector<float> p;   // tn x S
+  struct TileRows : TileKey {
+    std::vector<float> p;     // tn x S
     std::vector<uint8_t> ok;  // finite reference features
   };
   thread_local std::vector<TileRows> cache;
-  TileRows* half = nullptr;
-  for (TileRows& c : cache)
-    if (c.id == id_ && c.x0 == t.x0 && c.y0 == t.y0 && c.w == t.w && c.h == t.h) half = &c;
-  if (!half) {
-    for (TileRows& c : cache)
-      if (c.x0 != t.x0 || c.y0 != t.y0 || c.id == id_) { half = &c; break; }
-    if (!half) half = &cache.emplace_back();
-    half->id = id_, half->x0 = t.x0, half->y0 = t.y0, half->w = t.w, half->h = t.h;
+  bool fresh;
+  TileRows* half = TileEntry(&cache, id_, t, &fresh);
+  if (fresh) {
     thread_local std::vector<float> fr;
     fr.resize(tn * C);
     half->ok.assign(tn, 1);
@@ -501,23 +522,14 @@ void MlpSimilarity::Compute(const TileRegion& t, const float* s, const uint8_t* 
   const int K = mlp_->Hidden(), C = mlp_->FeatureDim(), W = reference_->width;
   const size_t rn = size_t(t.rw) * t.rh, plane = size_t(W) * reference_->height;
   const int ox = t.x0 - t.rx0, oy = t.y0 - t.ry0;
-  // The reference half of the tile, once per (pair, tile) on this thread: the sweep runs the
-  // hypotheses of one tile outer and its queries inner, so a few entries suffice.
-  struct TileHalf {
-    uint64_t id = 0;
-    int x0 = -1, y0 = -1, w = 0, h = 0;
+  // The reference half of the tile, once per (pair, tile) on this thread.
+  struct TileHalf : TileKey {
     std::vector<float> p;  // K x (w h)
   };
   thread_local std::vector<TileHalf> halves;
-  TileHalf* half = nullptr;
-  for (TileHalf& c : halves)
-    if (c.id == id_ && c.x0 == t.x0 && c.y0 == t.y0 && c.w == t.w && c.h == t.h) half = &c;
-  if (!half) {
-    // Replace an entry of another tile, else grow (one entry per query).
-    for (TileHalf& c : halves)
-      if (c.x0 != t.x0 || c.y0 != t.y0 || c.id == id_) { half = &c; break; }
-    if (!half) half = &halves.emplace_back();
-    half->id = id_, half->x0 = t.x0, half->y0 = t.y0, half->w = t.w, half->h = t.h;
+  bool fresh;
+  TileHalf* half = TileEntry(&halves, id_, t, &fresh);
+  if (fresh) {
     thread_local std::vector<float> fr;
     const int n = t.w * t.h;
     fr.resize(size_t(C) * n);
