@@ -11,6 +11,7 @@ dimkit_add_library(dimkit_cli
     convert_flags.cc
     coregister_flags.cc
     demo_flags.cc
+    dsm_flags.cc
     eval_flags.cc
     export_pairs_flags.cc
     fuse_flags.cc
@@ -46,6 +47,7 @@ dimkit_add_library(dimkit_apps
     convert_command.cc
     coregister_command.cc
     demo_command.cc
+    dsm_command.cc
     eval_command.cc
     export_pairs_command.cc
     fuse_command.cc

@@ -12,6 +12,7 @@
 
 #include "core/memory.h"
 #include "core/radiometry.h"
+#include "eval/dsm_coregistration.h"
 #include "eval/masks.h"
 #include "eval/metrics.h"
 #include "eval/report.h"
@@ -106,6 +107,19 @@ struct MosaicArgs {
   matching::MosaicOptions options;
 };
 
+struct DsmArgs {
+  std::vector<std::string> maps;       // depth / height maps of match, fuse, stereo-free runs
+  std::vector<std::string> lidar;      // --lidar FILE... (or folders of tiles)
+  std::string out, count_out, spread_out, like, crs, lidar_crs, scene, ref;
+  std::optional<double> resolution;
+  std::vector<double> bounds;          // min_x, min_y, max_x, max_y
+  std::string statistic;               // default: median for maps, max for the Lidar
+  std::vector<int> classes;
+  std::string returns = "any";
+  bool keep_noise = false;
+  int fill = 0;                        // largest hole filled, cells (0 = none)
+};
+
 struct WorkflowArgs {
   std::string scene, out, tile, match_args, dimkit;
   std::string stages = "gt,match,eval,report";
@@ -123,6 +137,12 @@ struct EvalArgs {
   eval::AutoMaskOptions auto_mask;
   std::optional<double> error_range;  // default: the inlier threshold
   RadiometryOptions radiometry;  // --radiometry, --band
+  // --dsm: DSM against a reference DSM on its own grid (docs/dsm.md).
+  bool dsm = false;
+  bool no_coregister = false;
+  std::string pred_heights = "same", gt_heights = "same", geoid, diff_out;
+  std::vector<double> slope_classes = {0, 5, 10, 25, 45};
+  eval::NuthKaabOptions nuth_kaab;
 };
 
 struct ReportArgs {

@@ -12,6 +12,7 @@ DIMKIT_COMMAND("export-pairs", ExportPairs, "epipolar training pairs with dispar
 DIMKIT_COMMAND("convert", Convert, "point cloud to LAS 1.4 (decompresses LAZ) or PLY/PCD/XYZ")
 DIMKIT_COMMAND("import", Import, "a scene from COLMAP or MicMac orientations")
 DIMKIT_COMMAND("mosaic", Mosaic, "join the tiles of dimkit match --tile into one raster")
+DIMKIT_COMMAND("dsm", Dsm, "a DSM on a map grid from depth / height maps or Lidar")
 DIMKIT_COMMAND("workflow", Workflow, "a Snakemake workflow of the stages for a block (local or Slurm)")
 DIMKIT_COMMAND("eval", Eval, "metrics of one prediction against ground truth")
 DIMKIT_COMMAND("report", Report, "compare many eval runs in one report (HTML, Markdown, CSV)")

@@ -1,4 +1,5 @@
 // dimkit eval --pred P --gt G --gsd M [--mask [NAME=]PATH]... [--json OUT.json] ...
+#include <chrono>
 #include <filesystem>
 #include <sstream>
 
@@ -6,11 +7,15 @@
 #include "apps/path_checks.h"
 #include "core/error.h"
 #include "core/version.h"
+#include "core/map_grid.h"
+#include "eval/dsm.h"
+#include "eval/dsm_coregistration.h"
 #include "eval/masks.h"
 #include "eval/metrics.h"
 #include "eval/resample.h"
 #include "eval/visualize.h"
 #include "io/atomic_file.h"
+#include "io/dsm_io.h"
 #include "io/grey_io.h"
 #include "io/raster_io.h"
 #include "io/scene_io.h"
@@ -37,17 +42,225 @@ RasterF MaskToFloat(const Mask& m) {
   return r;
 }
 
-}  // namespace
-
-void RunEval(const EvalArgs& a, std::ostream& out, std::ostream& /*err*/) {
-  const eval::EvalOptions& o = a.options;
-  o.Check();
+json ParseTags(const std::vector<std::string>& list) {
   json tags = json::object();
-  for (const std::string& t : a.tags) {
+  for (const std::string& t : list) {
     const size_t eq = t.find('=');
     DIMKIT_REQUIRE(eq != std::string::npos && eq > 0, "--tag: expected KEY=VALUE, got '", t, "'");
     tags[t.substr(0, eq)] = t.substr(eq + 1);
   }
+  return tags;
+}
+
+std::string HistogramCsv(const eval::Metrics& head) {
+  std::ostringstream csv;
+  csv << "bin_start,bin_end,count,percent_of_evaluated,cumulative_percent\n";
+  for (size_t b = 0; b < head.histogram.size(); ++b)
+    csv << b * head.bin_width << "," << (b + 1) * head.bin_width << "," << head.histogram[b] << ","
+        << 100.0 * head.histogram[b] / head.n_evaluated << "," << head.cumulative[b] << "\n";
+  return csv.str();
+}
+
+enum class Datum { kSame, kEllipsoid, kGeoid };
+Datum ParseDatum(const std::string& s, const char* flag) {
+  if (s == "same") return Datum::kSame;
+  if (s == "ellipsoid") return Datum::kEllipsoid;
+  if (s == "geoid") return Datum::kGeoid;
+  throw InputError(std::string(flag) + ": expected ellipsoid, geoid or same, got '" + s + "'");
+}
+const char* DatumName(Datum d) {
+  return d == Datum::kEllipsoid ? "ellipsoidal (WGS84)" : d == Datum::kGeoid ? "above the geoid" : "as stored";
+}
+
+// dimkit eval --dsm: docs/dsm.md.
+void RunEvalDsm(const EvalArgs& a, std::ostream& out) {
+  eval::EvalOptions o = a.options;
+  const json tags = ParseTags(a.tags);
+  for (const std::string* p : {&a.pred, &a.gt})
+    DIMKIT_REQUIRE(fs::exists(*p), *p, ": no such file");
+  DIMKIT_REQUIRE(a.masks.empty() && !a.auto_masks, "--dsm: --mask and --auto-masks are for image-geometry rasters; "
+                 "DSMs are evaluated overall and by slope class");
+  CheckOutputPaths({{"--pred", a.pred}, {"--gt", a.gt}, {"--geoid", a.geoid}},
+                   {{"--json", a.json_out}, {"--error-map", a.error_map}, {"--histogram", a.histogram_csv},
+                    {"--hillshade", a.hillshade}, {"--diff", a.diff_out}});
+  const Datum pred_datum = ParseDatum(a.pred_heights, "--pred-heights"),
+              gt_datum = ParseDatum(a.gt_heights, "--gt-heights");
+  const bool convert = pred_datum != Datum::kSame && gt_datum != Datum::kSame && pred_datum != gt_datum;
+  DIMKIT_REQUIRE((pred_datum == Datum::kSame) == (gt_datum == Datum::kSame), "--pred-heights ", a.pred_heights,
+                 " and --gt-heights ", a.gt_heights, ": give both datums, or neither");
+  DIMKIT_REQUIRE(!convert || !a.geoid.empty(), "--pred-heights ", a.pred_heights, " and --gt-heights ", a.gt_heights,
+                 " differ: --geoid FILE (e.g. egm96_15.gtx) is needed to convert");
+  DIMKIT_REQUIRE(convert || a.geoid.empty(), "--geoid is used only when --pred-heights and --gt-heights differ");
+
+  const io::RasterInfo pi = io::ReadRasterInfo(a.pred), gi = io::ReadRasterInfo(a.gt);
+  for (const auto* f : {&pi, &gi}) {
+    const std::string& path = f == &pi ? a.pred : a.gt;
+    DIMKIT_REQUIRE(f->geo.has_value(), path,
+                   ": no georeferencing: a DSM needs a geotransform and a CRS (--dsm compares map grids)");
+  }
+  const MapGrid grid = MapGrid::FromGeo(*gi.geo, gi.width, gi.height, a.gt + " (--gt)");
+  if (o.gsd == 0) o.gsd = grid.resolution;
+  o.Check();
+  a.nuth_kaab.Check();
+  const RasterF ref = ReadClean(a.gt, o.gt_scale, o.zero_invalid);
+
+  // The prediction on the reference's grid, read at (x + dx, y + dy).
+  const bool same_crs = io::SameCrs(pi.geo->crs_wkt, gi.geo->crs_wkt);
+  DIMKIT_REQUIRE(!same_crs || !gi.geo->crs_wkt.empty() || pi.geo->crs_wkt.empty(), a.gt, ": no CRS while ", a.pred,
+                 " has one");
+  RasterF source;
+  std::array<double, 6> source_t{};
+  std::string resampling;
+  if (same_crs) {
+    const MapGrid pg = MapGrid::FromGeo(*pi.geo, pi.width, pi.height, a.pred + " (--pred)");
+    DIMKIT_REQUIRE(GridsOverlap(pg, grid), a.pred, " [", pg.MinX(), ", ", pg.MaxX(), "] x [", pg.MinY(), ", ",
+                   pg.MaxY(), "] and ", a.gt, " [", grid.MinX(), ", ", grid.MaxX(), "] x [", grid.MinY(), ", ",
+                   grid.MaxY(), "] (", io::CrsName(grid.crs_wkt), ") do not overlap");
+    source = ReadClean(a.pred, o.pred_scale, o.zero_invalid);
+    source_t = pi.geo->transform;
+    resampling = "bilinear, nodata-aware (dimkit), from the prediction's grid onto the reference's";
+  } else {
+    DIMKIT_REQUIRE(!pi.geo->crs_wkt.empty() && !gi.geo->crs_wkt.empty(), a.pred, " and ", a.gt,
+                   ": one has a CRS and the other not; both DSMs need one");
+    source = io::WarpToGrid(a.pred, grid);
+    for (float& v : source.Vector())
+      if (!IsValid(v) || (o.zero_invalid && v == 0)) v = kInvalidDepth; else v = static_cast<float>(v / o.pred_scale);
+    source_t = grid.Geo().transform;
+    int64_t n = 0;
+    for (float v : source.Vector()) n += IsValid(v);
+    DIMKIT_REQUIRE(n > 0, a.pred, " (", io::CrsName(pi.geo->crs_wkt), ") and ", a.gt, " (",
+                   io::CrsName(grid.crs_wkt), ") do not overlap");
+    resampling = "GDAL warp, bilinear, from " + io::CrsName(pi.geo->crs_wkt) + " onto the reference's grid in " +
+                 io::CrsName(grid.crs_wkt) + " (PROJ, no ballpark); then dimkit's bilinear for the shifts";
+  }
+  RasterF undulation;
+  if (convert) undulation = io::GeoidGrid(a.geoid, grid.crs_wkt).UndulationOn(grid);
+  const double geoid_sign = pred_datum == Datum::kEllipsoid ? -1 : 1;  // h - N = H; H + N = h
+  auto sample = [&](double dx, double dy) {
+    const auto& t = grid.Geo().transform;
+    RasterF r = eval::ResampleBilinear(source, source_t, {t[0] + dx, t[1], 0, t[3] + dy, 0, t[5]}, grid.width,
+                                       grid.height);
+    if (convert)
+      for (size_t i = 0; i < r.Size(); ++i) r.Data()[i] += static_cast<float>(geoid_sign * undulation.Data()[i]);
+    return r;
+  };
+
+  eval::NuthKaabResult nk;
+  const auto t0 = std::chrono::steady_clock::now();
+  if (!a.no_coregister) nk = eval::NuthKaab(sample, ref, grid.resolution, a.nuth_kaab);
+  const double nk_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  RasterF before = sample(0, 0);
+  RasterF corrected = a.no_coregister ? before : sample(nk.dx, nk.dy);
+  for (float& v : corrected.Vector()) v -= static_cast<float>(nk.dz);
+  corrected.SetGeo(grid.Geo());
+
+  // Metrics overall and by slope class of the reference; empty classes are listed, not evaluated.
+  RasterF slope, aspect;
+  eval::SlopeAspect(ref, grid.resolution, &slope, &aspect);
+  auto classes = eval::SlopeClassMasks(slope, a.slope_classes);
+  std::vector<std::unique_ptr<RasterSource>> sources;
+  std::vector<eval::NamedMask> masks = {{"all", nullptr}};
+  json class_cells = json::object();
+  for (auto& [name, m] : classes) {
+    int64_t n = 0;
+    for (size_t i = 0; i < m.Size(); ++i) n += m.Data()[i] > 0 && IsValid(ref.Data()[i]);
+    class_cells[name] = n;
+    if (n == 0) continue;
+    sources.push_back(std::make_unique<OwnedRasterSource>(std::move(m), name));
+    masks.push_back({name, sources.back().get()});
+  }
+  eval::EvalOptions om = o;
+  om.mask_min = 1;
+  OwnedRasterSource pred_src(corrected, a.pred), gt_src(ref, a.gt);
+  const eval::EvalResult result = eval::Evaluate(pred_src, gt_src, masks, om);
+  OwnedRasterSource before_src(before, a.pred), gt_src2(ref, a.gt);
+  const eval::EvalResult raw = eval::Evaluate(before_src, gt_src2, {{"all", nullptr}}, om);
+
+  json j = result.ToJson(om, true);
+  j["dimkit"] = "eval";
+  j["version"] = Version();
+  j["label"] = a.label.empty() ? fs::path(a.pred).stem().string() : a.label;
+  j["tags"] = tags;
+  j["inputs"] = {{"pred", fs::absolute(a.pred).string()}, {"gt", fs::absolute(a.gt).string()},
+                 {"masks", json::object()}, {"gt_scale", o.gt_scale}, {"pred_scale", o.pred_scale},
+                 {"zero_invalid", o.zero_invalid}, {"mask_min", om.mask_min}, {"pred_resampled_to_gt_grid", true}};
+  json iters = json::array();
+  for (const auto& s : nk.iterations)
+    iters.push_back({{"dx", s.dx}, {"dy", s.dy}, {"cells", s.cells}, {"nmad_before_step", s.nmad}});
+  j["dsm"] = {
+      {"grid", {{"x0", grid.x0}, {"y0", grid.y0}, {"resolution", grid.resolution}, {"width", grid.width},
+                {"height", grid.height}, {"crs", io::CrsName(grid.crs_wkt)}, {"of", "the reference (--gt)"}}},
+      {"pred_crs", io::CrsName(pi.geo->crs_wkt)},
+      {"resampling", resampling},
+      {"d_unit", o.gsd},
+      {"heights", {{"pred", DatumName(pred_datum)}, {"gt", DatumName(gt_datum)},
+                   {"converted", convert ? std::string("pred to gt's datum with ") + fs::absolute(a.geoid).string()
+                                               + (geoid_sign < 0 ? " (H = h - N)" : " (h = H + N)")
+                                         : std::string("no")}}},
+      {"coregistration",
+       a.no_coregister
+           ? json{{"method", "none (--no-coregister)"}}
+           : json{{"method", "Nuth & Kaab (2011), dh = rx tan(slope) sin(aspect) + ry tan(slope) cos(aspect) + c, "
+                             "least squares, iterated"},
+                  {"sign_convention", "pred(x + dx, y + dy) = gt(x, y) + dz; x east, y north; corrected pred = "
+                                      "pred(x + dx, y + dy) - dz"},
+                  {"dx_m", nk.dx}, {"dy_m", nk.dy}, {"dz_m", nk.dz},
+                  {"dx_px", nk.dx / grid.resolution}, {"dy_px", nk.dy / grid.resolution},
+                  {"converged", nk.converged}, {"iterations", iters},
+                  {"nmad_before", nk.nmad_before}, {"nmad_after", nk.nmad_after}, {"seconds", nk_seconds},
+                  {"slopes_deg", {a.nuth_kaab.min_slope_deg, a.nuth_kaab.max_slope_deg}}}},
+      {"slope_classes", {{"bounds_percent", a.slope_classes}, {"on", "the reference's slope (Horn)"},
+                         {"cells", class_cells}}},
+      {"before_coregistration", raw.Headline().ToJson(om)}};
+
+  io::OutputSet files;
+  json outputs = json::object();
+  if (!a.error_map.empty()) {
+    const auto rgb = eval::ErrorColorMap(corrected, ref, nullptr,
+                                         a.error_range && *a.error_range > 0 ? *a.error_range : o.threshold);
+    io::WriteRgbPng(files.File(a.error_map), grid.width, grid.height, rgb.data());
+    outputs["error_map"] = fs::absolute(a.error_map).string();
+  }
+  if (!a.hillshade.empty()) {
+    io::WriteImage8(files.File(a.hillshade), eval::Hillshade(corrected, grid.resolution, false));
+    outputs["hillshade"] = fs::absolute(a.hillshade).string();
+  }
+  if (!a.diff_out.empty()) {
+    RasterF d(grid.width, grid.height);
+    for (size_t i = 0; i < d.Size(); ++i) d.Data()[i] = corrected.Data()[i] - ref.Data()[i];
+    d.SetGeo(grid.Geo());
+    io::WriteFloatGeoTiff(files.File(a.diff_out), d);
+    outputs["diff"] = fs::absolute(a.diff_out).string();
+  }
+  if (!a.histogram_csv.empty()) {
+    io::WriteTextFile(files.File(a.histogram_csv), HistogramCsv(result.Headline()));
+    outputs["histogram_csv"] = fs::absolute(a.histogram_csv).string();
+  }
+  j["outputs"] = outputs;
+  if (!a.json_out.empty()) io::WriteJsonFile(files.File(a.json_out), j);
+  files.Commit();
+
+  out << "eval --dsm " << j["label"].get<std::string>() << " (" << a.pred << " vs " << a.gt << ", grid "
+      << grid.width << " x " << grid.height << " of " << grid.resolution << " " << io::CrsName(grid.crs_wkt) << ")\n";
+  if (!a.no_coregister)
+    out << "nuth & kaab: dx " << nk.dx << " dy " << nk.dy << " dz " << nk.dz << " (" << nk.dx / grid.resolution
+        << ", " << nk.dy / grid.resolution << " cells), " << nk.iterations.size() << " iterations"
+        << (nk.converged ? "" : " (not converged)") << ", nmad " << nk.nmad_before << " -> " << nk.nmad_after
+        << "\n";
+  out << result.Brief(om);
+}
+
+}  // namespace
+
+void RunEval(const EvalArgs& a, std::ostream& out, std::ostream& /*err*/) {
+  if (a.dsm) return RunEvalDsm(a, out);
+  for (bool used : {a.no_coregister, !a.geoid.empty(), !a.diff_out.empty(), a.pred_heights != "same",
+                    a.gt_heights != "same"})
+    DIMKIT_REQUIRE(!used, "--no-coregister, --geoid, --diff, --pred-heights and --gt-heights need --dsm");
+  DIMKIT_REQUIRE(a.options.gsd != 0, "--gsd: required (the rasters' ground sampling distance)");
+  const eval::EvalOptions& o = a.options;
+  o.Check();
+  const json tags = ParseTags(a.tags);
   for (const std::string* p : {&a.pred, &a.gt})
     DIMKIT_REQUIRE(fs::exists(*p), *p, ": no such file");
   {
@@ -150,12 +363,7 @@ void RunEval(const EvalArgs& a, std::ostream& out, std::ostream& /*err*/) {
     }
   }
   if (!a.histogram_csv.empty()) {
-    std::ostringstream csv;
-    csv << "bin_start,bin_end,count,percent_of_evaluated,cumulative_percent\n";
-    for (size_t b = 0; b < head.histogram.size(); ++b)
-      csv << b * head.bin_width << "," << (b + 1) * head.bin_width << "," << head.histogram[b] << ","
-          << 100.0 * head.histogram[b] / head.n_evaluated << "," << head.cumulative[b] << "\n";
-    io::WriteTextFile(files.File(a.histogram_csv), csv.str());
+    io::WriteTextFile(files.File(a.histogram_csv), HistogramCsv(head));
     outputs["histogram_csv"] = fs::absolute(a.histogram_csv).string();
   }
   j["outputs"] = outputs;

@@ -11,7 +11,9 @@ void AddEvalFlags(CLI::App* sub, EvalArgs* a) {
   sub->add_option("--pred", a->pred, "predicted depth / height / disparity raster")->required();
   sub->add_option("--gt", a->gt, "ground-truth raster, same units")->required();
   AddRadiometryFlags(sub, &a->radiometry);
-  sub->add_option("--gsd", o.gsd, "ground sampling distance (units of the rasters: m, or px)")->required();
+  sub->add_option("--gsd", o.gsd,
+                  "ground sampling distance (units of the rasters: m, or px); required but with --dsm, where "
+                  "it defaults to the reference DSM's cell size");
   sub->add_option("--mask", a->masks,
                   "evaluation mask, [NAME=]PATH; repeatable: 'metrics' is for the first, "
                   "'by_mask' holds all");
@@ -35,11 +37,34 @@ void AddEvalFlags(CLI::App* sub, EvalArgs* a) {
   sub->add_option("--error-range", a->error_range, "error that saturates the colours (default: --threshold)");
   sub->add_option("--hillshade", a->hillshade, "PNG hillshade of the prediction");
   sub->add_option("--histogram", a->histogram_csv, "CSV of the |e| histogram (bins of gsd/4) and cumulative curve");
+  sub->add_flag("--dsm", a->dsm,
+                "--pred and --gt are DSMs, each on its own grid and CRS: the prediction is resampled onto the "
+                "reference's grid, co-registered (Nuth & Kaab) and evaluated overall and by slope class");
+  sub->add_flag("--no-coregister", a->no_coregister, "--dsm: compare without the Nuth & Kaab shift");
+  sub->add_option("--pred-heights", a->pred_heights,
+                  "--dsm: vertical datum of --pred: ellipsoid, geoid or same (as --gt's, no conversion)")
+      ->capture_default_str();
+  sub->add_option("--gt-heights", a->gt_heights, "--dsm: vertical datum of --gt: ellipsoid, geoid or same")
+      ->capture_default_str();
+  sub->add_option("--geoid", a->geoid,
+                  "--dsm: geoid undulation grid (e.g. egm96_15.gtx) converting --pred's heights to --gt's datum");
+  sub->add_option("--diff", a->diff_out, "--dsm: GeoTIFF of the difference pred - gt after co-registration");
+  sub->add_option("--slope-classes", a->slope_classes,
+                  "--dsm: slope class bounds in percent on the reference (demcompare's)")
+      ->delimiter(',')
+      ->capture_default_str();
+  eval::NuthKaabOptions& nk = a->nuth_kaab;
+  sub->add_option("--nk-iterations", nk.max_iterations, "--dsm: most Nuth & Kaab iterations")->capture_default_str();
+  sub->add_option("--nk-tolerance", nk.tolerance_cells, "--dsm: stop when a step moves less (cells)")
+      ->capture_default_str();
+  sub->add_option("--nk-min-cells", nk.min_cells, "--dsm: sloped cells Nuth & Kaab needs")->capture_default_str();
   sub->footer(
       "Examples:\n"
       "  dimkit eval --pred depth.tif --gt truth/depth/v00.tif --gsd 0.08 --json run.json\n"
       "  dimkit eval --pred alg.png --gt groundtruth.png --gsd 1 --threshold 1000 --gt-scale 16 \\\n"
-      "      --pred-scale 16 --zero-invalid --mask-min 255 --mask nonocc=nonocc.png --mask all=all.png");
+      "      --pred-scale 16 --zero-invalid --mask-min 255 --mask nonocc=nonocc.png --mask all=all.png\n"
+      "  dimkit eval --dsm --pred cars_dsm.tif --gt lidar_dsm.tif --pred-heights ellipsoid --gt-heights geoid \\\n"
+      "      --geoid egm96_15.gtx --diff diff.tif --json cars_vs_lidar.json");
 }
 
 }  // namespace dimkit::apps

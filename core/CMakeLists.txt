@@ -5,6 +5,7 @@ dimkit_add_library(dimkit_core
     error.cc
     lens.cc
     lens_fit.cc
+    map_grid.cc
     memory.cc
     module.cc
     point_cloud.cc

@@ -1,5 +1,7 @@
 dimkit_add_library(dimkit_eval
   SRCS
+    dsm.cc
+    dsm_coregistration.cc
     masks.cc
     metrics.cc
     orderings.cc

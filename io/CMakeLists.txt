@@ -5,6 +5,7 @@ dimkit_add_library(dimkit_io
     cloud_io.cc
     colmap.cc
     dem_io.cc
+    dsm_io.cc
     describe.cc
     metashape.cc
     micmac.cc

@@ -7,6 +7,7 @@ dimkit_add_library(dimkit_sim
     render.cc
     synth_options.cc
     synthetic_scene.cc
+    true_dsm.cc
   PUBLIC_DEPS
     dimkit_core
     nlohmann_json::nlohmann_json

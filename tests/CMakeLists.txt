@@ -31,6 +31,7 @@ dimkit_add_test(sim_synthetic_scene_test SRCS sim/synthetic_scene_test.cc DEPS d
 dimkit_add_test(eval_metrics_test SRCS eval/metrics_test.cc DEPS dimkit_eval)
 dimkit_add_test(eval_orderings_test SRCS eval/orderings_test.cc DEPS dimkit_eval)
 dimkit_add_test(eval_masks_test SRCS eval/masks_test.cc DEPS dimkit_eval)
+dimkit_add_test(eval_dsm_test SRCS eval/dsm_test.cc DEPS dimkit_eval)
 dimkit_add_test(eval_report_test SRCS eval/report_test.cc DEPS dimkit_eval)
 dimkit_add_test(apps_eval_command_test SRCS apps/eval_command_test.cc DEPS dimkit_apps)
 dimkit_add_test(gt_knn_grid_test SRCS gt/knn_grid_test.cc DEPS dimkit_gt)

@@ -116,6 +116,18 @@ def _jpeg_like(img, q):
     return out
 
 
+def _bilinear(img, ys, xs):
+    """img sampled at the grid ys x xs (fractional rows and columns, clamped to the image)."""
+    y = np.clip(ys, 0, img.shape[0] - 1.001)
+    x = np.clip(xs, 0, img.shape[1] - 1.001)
+    y0, x0 = np.floor(y).astype(int), np.floor(x).astype(int)
+    a, b = (y - y0)[:, None], (x - x0)[None, :]
+    f = img.astype(np.float32)
+    v = (f[np.ix_(y0, x0)] * (1 - b) + f[np.ix_(y0, x0 + 1)] * b) * (1 - a) + \
+        (f[np.ix_(y0 + 1, x0)] * (1 - b) + f[np.ix_(y0 + 1, x0 + 1)] * b) * a
+    return np.clip(np.round(v), 0, 255).astype(np.uint8)
+
+
 def radiometric(img, rng):
     """One image's radiometry, drawn independently for the left and the right view (so the
     network learns what real pairs differ by): gain, offset and gamma; a 12-bit product's path
@@ -139,9 +151,10 @@ def radiometric(img, rng):
 class Sampler:
     """Random crops of the left image with the right window that holds their matches."""
 
-    def __init__(self, tiles, crop_h, crop_w, margin, rng, augment=False, balance=False):
+    def __init__(self, tiles, crop_h, crop_w, margin, rng, augment=False, balance=False, scale=None):
         self.tiles, self.h, self.w, self.m, self.rng = tiles, crop_h, crop_w, margin, rng
         self.augment = augment
+        self.scale = scale  # (lowest, highest) zoom, or None
         self.weights = np.array([t.known.sum() for t in tiles], dtype=np.float64)
         if balance:
             # Every export folder (a dataset) weighs alike, whatever its number of known pixels.
@@ -155,6 +168,14 @@ class Sampler:
     def crop(self):
         for _ in range(200):
             t = self.tiles[self.rng.choice(len(self.tiles), p=self.weights)]
+            if self.scale is not None and self.rng.random() < 0.5:
+                out = self._scaled_crop(t, float(np.exp(self.rng.uniform(*np.log(self.scale)))))
+                if out is None:
+                    continue
+                left, right, xr, occ = out
+                if self.augment:
+                    left, right = radiometric(left, self.rng), radiometric(right, self.rng)
+                return left, right, xr, occ
             y0 = int(self.rng.integers(0, t.h - self.h + 1))
             x0 = int(self.rng.integers(0, t.w - self.w + 1))
             d = t.disparity[y0:y0 + self.h, x0:x0 + self.w]
@@ -172,6 +193,37 @@ class Sampler:
                 left, right = radiometric(left, self.rng), radiometric(right, self.rng)
             return left, right, xr, t.occlusion[y0:y0 + self.h, x0:x0 + self.w]
         raise DatasetError("no crop with enough known disparity found in 200 tries (tiles too small or too empty)")
+
+    def _scaled_crop(self, t, s):
+        """A crop of the pair zoomed by s (both views alike, so the pair stays epipolar and every
+        disparity is multiplied by s): texture at other scales than the data's GSD, as a matcher
+        meets at its pyramid levels and at other flying heights. Images are bilinear; disparity
+        and occlusion nearest, so no disparity mixes across an edge. None when the zoomed window
+        does not fit or holds too little truth."""
+        hs, ws, ms = self.h / s, self.w / s, self.m / s
+        if hs > t.h - 2 or ws + 2 * ms > t.w - 2:
+            return None
+        y0 = self.rng.uniform(0, t.h - hs - 1)
+        x0 = self.rng.uniform(0, t.w - ws - 1)
+        ys = y0 + (np.arange(self.h) + 0.5) / s - 0.5
+        xs = x0 + (np.arange(self.w) + 0.5) / s - 0.5
+        yi = np.clip(np.round(ys).astype(int), 0, t.h - 1)
+        xi = np.clip(np.round(xs).astype(int), 0, t.w - 1)
+        d = t.disparity[np.ix_(yi, xi)]
+        k = np.isfinite(d)
+        if k.mean() < 0.3:
+            return None
+        med = float(np.median(d[k]))
+        rx0 = x0 - med - ms  # right window's first column, source pixels
+        rw = self.w + 2 * self.m
+        if rx0 < 0 or rx0 + rw / s + 1 > t.w:
+            return None
+        xs_r = rx0 + (np.arange(rw) + 0.5) / s - 0.5
+        left = _bilinear(t.left, ys, xs)
+        right = _bilinear(t.right, ys, xs_r)
+        # Each left pixel's match, source column xs - d, in the zoomed right window's columns.
+        xr = (xs[None, :] - d - rx0 + 0.5) * s - 0.5
+        return left, right, xr, t.occlusion[np.ix_(yi, xi)]
 
     def batch(self, n):
         ls, rs, xs, os_ = zip(*[self.crop() for _ in range(n)])
@@ -482,6 +534,9 @@ def main(argv=None):
                    help="feature head: two 3x3 convolutions (full), or 3x3 then 1x1 (light, ~1/3 fewer operations)")
     p.add_argument("--augment", action="store_true",
                    help="radiometric augmentation, drawn per view: gain, offset, gamma, 12-bit path, noise, blur, JPEG")
+    p.add_argument("--scale-augment", metavar="LO,HI",
+                   help="zoom half the crops (both views alike) by a factor drawn log-uniformly in [LO, HI], "
+                        "e.g. 0.6,1.6; disparities scale with it")
     p.add_argument("--balance-folders", action="store_true",
                    help="every PAIRS_DIR weighs alike in sampling (else by known pixels)")
     p.add_argument("--name", default="dimkit-small: compact MS-AFF-like features trained on dimkit's synthetic pairs",
@@ -517,7 +572,16 @@ def main(argv=None):
     net, mlp = build_networks(torch, a.channels, a.feature_dim, a.mlp_hidden, a.head)
     params = sum(q.numel() for q in net.parameters()), sum(q.numel() for q in mlp.parameters())
     log(f"features: {params[0]} parameters; mlp: {params[1]}")
-    sampler = Sampler(tiles, crop_h, crop_w, 32, np.random.default_rng(a.seed), a.augment, a.balance_folders)
+    scale = None
+    if a.scale_augment:
+        try:
+            scale = tuple(float(v) for v in a.scale_augment.split(","))
+        except ValueError:
+            scale = ()
+        if len(scale) != 2 or not 0 < scale[0] <= scale[1]:
+            p.error(f"--scale-augment: expected LO,HI with 0 < LO <= HI, got {a.scale_augment!r}")
+    sampler = Sampler(tiles, crop_h, crop_w, 32, np.random.default_rng(a.seed), a.augment, a.balance_folders,
+                      scale)
     t0 = time.time()
     fl = train_features(torch, net, sampler, a, log)
     t1 = time.time()

@@ -1,0 +1,153 @@
+#include "eval/dsm_coregistration.h"
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+
+#include <Eigen/Dense>
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_reduce.h>
+
+#include "core/error.h"
+#include "eval/dsm.h"
+
+namespace dimkit::eval {
+
+void NuthKaabOptions::Check() const {
+  DIMKIT_REQUIRE(max_iterations >= 1, "--nk-iterations: expected 1 or more, got ", max_iterations);
+  DIMKIT_REQUIRE(tolerance_cells > 0, "--nk-tolerance: expected a positive number of cells, got ", tolerance_cells);
+  DIMKIT_REQUIRE(min_slope_deg >= 0 && max_slope_deg > min_slope_deg && max_slope_deg < 90,
+                 "--nk-slopes: expected 0 <= min < max < 90 degrees, got ", min_slope_deg, ", ", max_slope_deg);
+  DIMKIT_REQUIRE(min_cells >= 3, "--nk-min-cells: expected 3 or more, got ", min_cells);
+  DIMKIT_REQUIRE(outlier_nmad > 0, "outlier_nmad: expected a positive number, got ", outlier_nmad);
+}
+
+namespace {
+
+// Median and NMAD of the valid dh (copy, nth_element).
+std::pair<double, double> MedianNmad(std::vector<float> v) {
+  if (v.empty()) return {0, 0};
+  const size_t m = v.size() / 2;
+  std::nth_element(v.begin(), v.begin() + m, v.end());
+  const double med = v[m];
+  for (float& x : v) x = std::abs(x - static_cast<float>(med));
+  std::nth_element(v.begin(), v.begin() + m, v.end());
+  return {med, 1.4826 * v[m]};
+}
+
+struct Normal {
+  Eigen::Matrix3d ata = Eigen::Matrix3d::Zero();
+  Eigen::Vector3d atb = Eigen::Vector3d::Zero();
+  int64_t n = 0;
+  void Add(const Normal& o) { ata += o.ata; atb += o.atb; n += o.n; }
+};
+
+}  // namespace
+
+NuthKaabResult NuthKaab(const std::function<RasterF(double, double)>& sample, const RasterF& reference,
+                        double resolution, const NuthKaabOptions& o) {
+  o.Check();
+  RasterF slope, aspect;
+  SlopeAspect(reference, resolution, &slope, &aspect);
+  const size_t n = reference.Size();
+  // Per cell: the two regressors of the shift, or NaN off the slope range.
+  std::vector<float> gx(n, kInvalidDepth), gy(n, kInvalidDepth);
+  int64_t sloped = 0;
+  for (size_t i = 0; i < n; ++i) {
+    const float s = slope.Data()[i];
+    if (!IsValid(s) || s < o.min_slope_deg || s > o.max_slope_deg) continue;
+    const double t = std::tan(s * M_PI / 180), a = aspect.Data()[i];
+    gx[i] = static_cast<float>(t * std::sin(a));
+    gy[i] = static_cast<float>(t * std::cos(a));
+    ++sloped;
+  }
+  NuthKaabResult r;
+  std::vector<float> dh(n), valid;
+  auto differences = [&](double dx, double dy) {
+    const RasterF d = sample(dx, dy);
+    DIMKIT_REQUIRE(d.Width() == reference.Width() && d.Height() == reference.Height(),
+                   "Nuth & Kaab: the sampled DSM is ", d.Width(), " x ", d.Height(), ", the reference ",
+                   reference.Width(), " x ", reference.Height());
+    valid.clear();
+    for (size_t i = 0; i < n; ++i) {
+      dh[i] = d.Data()[i] - reference.Data()[i];
+      if (IsValid(dh[i])) valid.push_back(dh[i]);
+    }
+    return MedianNmad(valid);
+  };
+  double dx = 0, dy = 0;
+  for (int it = 0; it < o.max_iterations; ++it) {
+    const auto [med, nmad] = differences(dx, dy);
+    if (it == 0) r.nmad_before = nmad;
+    const double band = o.outlier_nmad * std::max(nmad, 1e-6);
+    const Normal eq = tbb::parallel_reduce(
+        tbb::blocked_range<size_t>(0, n, 1 << 16), Normal{},
+        [&](const tbb::blocked_range<size_t>& b, Normal acc) {
+          for (size_t i = b.begin(); i < b.end(); ++i) {
+            if (!IsValid(gx[i]) || !IsValid(dh[i]) || std::abs(dh[i] - med) > band) continue;
+            const Eigen::Vector3d a(gx[i], gy[i], 1.0);
+            acc.ata += a * a.transpose();
+            acc.atb += a * static_cast<double>(dh[i]);
+            ++acc.n;
+          }
+          return acc;
+        },
+        [](Normal a, const Normal& b) { a.Add(b); return a; });
+    if (eq.n < o.min_cells) {
+      std::ostringstream s;
+      s << "Nuth & Kaab needs at least " << o.min_cells << " cells with a slope of " << o.min_slope_deg << "-"
+        << o.max_slope_deg << " degrees where both DSMs are valid (outliers beyond " << o.outlier_nmad
+        << " NMAD left out), found " << eq.n << " (" << sloped << " sloped cells in the reference, "
+        << valid.size() << " cells valid in both): the DSMs overlap too little or the terrain is flat; "
+        << "pass --no-coregister to compare without it";
+      throw InputError(s.str());
+    }
+    const Eigen::Vector3d x = eq.ata.ldlt().solve(eq.atb);
+    // The fitted residual shift in the sampler's sense: D' moved by (rx, ry) still.
+    dx += x[0];
+    dy += x[1];
+    NuthKaabIteration step{dx, dy, 0, eq.n, nmad};
+    r.iterations.push_back(step);
+    if (std::hypot(x[0], x[1]) < o.tolerance_cells * resolution) {
+      r.converged = true;
+      break;
+    }
+  }
+  const auto [med, nmad] = differences(dx, dy);
+  r.dx = dx;
+  r.dy = dy;
+  r.dz = med;
+  r.nmad_after = nmad;
+  for (auto& s : r.iterations) s.dz = med;
+  r.iterations.back().dz = med;
+  return r;
+}
+
+std::vector<std::pair<std::string, RasterF>> SlopeClassMasks(const RasterF& slope_deg,
+                                                             const std::vector<double>& ranges) {
+  DIMKIT_REQUIRE(!ranges.empty(), "--slope-classes: expected at least one bound");
+  for (size_t k = 1; k < ranges.size(); ++k)
+    DIMKIT_REQUIRE(ranges[k] > ranges[k - 1], "--slope-classes: expected increasing bounds, got ", ranges[k - 1],
+                   " then ", ranges[k]);
+  auto fmt = [](double v) {
+    std::ostringstream s;
+    s << v;
+    return s.str();
+  };
+  std::vector<std::pair<std::string, RasterF>> out;
+  for (size_t k = 0; k < ranges.size(); ++k) {
+    const bool last = k + 1 == ranges.size();
+    const std::string name = "slope [" + fmt(ranges[k]) + "%;" + (last ? "inf" : fmt(ranges[k + 1]) + "%") + "[";
+    RasterF m(slope_deg.Width(), slope_deg.Height(), 0.f);
+    for (size_t i = 0; i < m.Size(); ++i) {
+      const float s = slope_deg.Data()[i];
+      if (!IsValid(s)) continue;
+      const double pct = 100 * std::tan(s * M_PI / 180);
+      if (pct >= ranges[k] && (last || pct < ranges[k + 1])) m.Data()[i] = 255;
+    }
+    out.emplace_back(name, std::move(m));
+  }
+  return out;
+}
+
+}  // namespace dimkit::eval
