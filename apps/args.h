@@ -141,6 +141,7 @@ struct EvalArgs {
   bool dsm = false;
   bool no_coregister = false;
   std::string pred_heights = "same", gt_heights = "same", geoid, diff_out;
+  std::string grid = "auto";  // the grid compared on: gt, pred, or auto
   std::vector<double> slope_classes = {0, 5, 10, 25, 45};
   eval::NuthKaabOptions nuth_kaab;
 };

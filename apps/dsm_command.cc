@@ -190,6 +190,9 @@ void RunDsm(const DsmArgs& a, std::ostream& out, std::ostream& err) {
       GrowBounds(xyz, &b);
       DIMKIT_REQUIRE(b[0] <= b[2], "the maps hold no valid value: no DSM to make");
     }
+    DIMKIT_REQUIRE(std::isfinite(b[0]) && std::isfinite(b[1]) && std::isfinite(b[2]) && std::isfinite(b[3]),
+                   "the data's bounds do not transform from ", io::CrsName(lidar ? lidar_wkt : world_wkt), " to ",
+                   io::CrsName(grid.crs_wkt), " (coordinates outside that CRS's domain: wrong --lidar-crs or --crs?)");
     if (b[0] == b[2]) b[2] += *a.resolution;
     if (b[1] == b[3]) b[3] += *a.resolution;
     grid = MapGrid::FromBounds(b[0], b[1], b[2], b[3], *a.resolution, grid.crs_wkt);

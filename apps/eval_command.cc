@@ -98,41 +98,67 @@ void RunEvalDsm(const EvalArgs& a, std::ostream& out) {
     DIMKIT_REQUIRE(f->geo.has_value(), path,
                    ": no georeferencing: a DSM needs a geotransform and a CRS (--dsm compares map grids)");
   }
-  const MapGrid grid = MapGrid::FromGeo(*gi.geo, gi.width, gi.height, a.gt + " (--gt)");
+  // The grid of the comparison: the reference's, unless it is in degrees (SRTM tiles) and the
+  // prediction's is metric, or --grid says otherwise. Slopes and shifts need metric cells.
+  DIMKIT_REQUIRE(a.grid == "auto" || a.grid == "gt" || a.grid == "pred", "--grid: expected auto, gt or pred, got '",
+                 a.grid, "'");
+  const bool gt_degrees = io::CrsIsGeographic(gi.geo->crs_wkt), pred_degrees = io::CrsIsGeographic(pi.geo->crs_wkt);
+  const bool on_gt = a.grid == "gt" || (a.grid == "auto" && !(gt_degrees && !pred_degrees));
+  DIMKIT_REQUIRE(!(on_gt ? gt_degrees : pred_degrees), on_gt ? a.gt : a.pred,
+                 ": its grid is in degrees (", io::CrsName(on_gt ? gi.geo->crs_wkt : pi.geo->crs_wkt),
+                 "); compare on a metric grid: --grid ", on_gt ? "pred" : "gt", ", or warp it to a projected CRS first");
+  const MapGrid grid = on_gt ? MapGrid::FromGeo(*gi.geo, gi.width, gi.height, a.gt + " (--gt)")
+                             : MapGrid::FromGeo(*pi.geo, pi.width, pi.height, a.pred + " (--pred)");
   if (o.gsd == 0) o.gsd = grid.resolution;
   o.Check();
   a.nuth_kaab.Check();
-  const RasterF ref = ReadClean(a.gt, o.gt_scale, o.zero_invalid);
-
-  // The prediction on the reference's grid, read at (x + dx, y + dy).
   const bool same_crs = io::SameCrs(pi.geo->crs_wkt, gi.geo->crs_wkt);
-  DIMKIT_REQUIRE(!same_crs || !gi.geo->crs_wkt.empty() || pi.geo->crs_wkt.empty(), a.gt, ": no CRS while ", a.pred,
-                 " has one");
-  RasterF source;
-  std::array<double, 6> source_t{};
+  DIMKIT_REQUIRE(same_crs || (!pi.geo->crs_wkt.empty() && !gi.geo->crs_wkt.empty()), a.pred, " and ", a.gt,
+                 ": one has a CRS and the other not; both DSMs need one");
+  const std::string other_name = on_gt ? "the prediction" : "the reference";
+  // The raster not on the grid, brought onto it once: GDAL across CRSs, dimkit's bilinear within one.
+  auto onto_grid = [&](const std::string& path, const io::RasterInfo& info, double scale, std::string* how) {
+    RasterF r;
+    if (same_crs) {
+      const MapGrid own = MapGrid::FromGeo(*info.geo, info.width, info.height, path);
+      DIMKIT_REQUIRE(GridsOverlap(own, grid), a.pred, " and ", a.gt, " do not overlap ([", own.MinX(), ", ",
+                     own.MaxX(), "] x [", own.MinY(), ", ", own.MaxY(), "] against [", grid.MinX(), ", ", grid.MaxX(),
+                     "] x [", grid.MinY(), ", ", grid.MaxY(), "], ", io::CrsName(grid.crs_wkt), ")");
+      r = eval::ResampleBilinear(ReadClean(path, scale, o.zero_invalid), info.geo->transform, grid.Geo().transform,
+                                 grid.width, grid.height);
+      *how = "bilinear, nodata-aware (dimkit), " + other_name + " onto the grid";
+    } else {
+      r = io::WarpToGrid(path, grid);
+      for (float& v : r.Vector())
+        if (!IsValid(v) || (o.zero_invalid && v == 0)) v = kInvalidDepth; else v = static_cast<float>(v / scale);
+      *how = "GDAL warp, bilinear, " + other_name + " from " + io::CrsName(info.geo->crs_wkt) + " onto the grid in " +
+             io::CrsName(grid.crs_wkt) + " (PROJ, no ballpark)";
+    }
+    int64_t n = 0;
+    for (float v : r.Vector()) n += IsValid(v);
+    DIMKIT_REQUIRE(n > 0, a.pred, " (", io::CrsName(pi.geo->crs_wkt), ") and ", a.gt, " (", io::CrsName(gi.geo->crs_wkt),
+                   ") do not overlap: no cell of the grid has a value of both");
+    return r;
+  };
   std::string resampling;
-  if (same_crs) {
-    const MapGrid pg = MapGrid::FromGeo(*pi.geo, pi.width, pi.height, a.pred + " (--pred)");
-    DIMKIT_REQUIRE(GridsOverlap(pg, grid), a.pred, " [", pg.MinX(), ", ", pg.MaxX(), "] x [", pg.MinY(), ", ",
-                   pg.MaxY(), "] and ", a.gt, " [", grid.MinX(), ", ", grid.MaxX(), "] x [", grid.MinY(), ", ",
-                   grid.MaxY(), "] (", io::CrsName(grid.crs_wkt), ") do not overlap");
+  RasterF ref, source;  // source: the prediction, sampled with shifts from its own grid
+  std::array<double, 6> source_t{};
+  if (on_gt) {
+    ref = ReadClean(a.gt, o.gt_scale, o.zero_invalid);
+    if (same_crs) {
+      onto_grid(a.pred, pi, o.pred_scale, &resampling);  // the overlap check
+      source = ReadClean(a.pred, o.pred_scale, o.zero_invalid);
+      source_t = pi.geo->transform;
+    } else {
+      source = onto_grid(a.pred, pi, o.pred_scale, &resampling);
+      source_t = grid.Geo().transform;
+    }
+  } else {
+    ref = onto_grid(a.gt, gi, o.gt_scale, &resampling);
     source = ReadClean(a.pred, o.pred_scale, o.zero_invalid);
     source_t = pi.geo->transform;
-    resampling = "bilinear, nodata-aware (dimkit), from the prediction's grid onto the reference's";
-  } else {
-    DIMKIT_REQUIRE(!pi.geo->crs_wkt.empty() && !gi.geo->crs_wkt.empty(), a.pred, " and ", a.gt,
-                   ": one has a CRS and the other not; both DSMs need one");
-    source = io::WarpToGrid(a.pred, grid);
-    for (float& v : source.Vector())
-      if (!IsValid(v) || (o.zero_invalid && v == 0)) v = kInvalidDepth; else v = static_cast<float>(v / o.pred_scale);
-    source_t = grid.Geo().transform;
-    int64_t n = 0;
-    for (float v : source.Vector()) n += IsValid(v);
-    DIMKIT_REQUIRE(n > 0, a.pred, " (", io::CrsName(pi.geo->crs_wkt), ") and ", a.gt, " (",
-                   io::CrsName(grid.crs_wkt), ") do not overlap");
-    resampling = "GDAL warp, bilinear, from " + io::CrsName(pi.geo->crs_wkt) + " onto the reference's grid in " +
-                 io::CrsName(grid.crs_wkt) + " (PROJ, no ballpark); then dimkit's bilinear for the shifts";
   }
+  resampling += "; the shifts of the co-registration resample the prediction bilinearly (dimkit)";
   RasterF undulation;
   if (convert) undulation = io::GeoidGrid(a.geoid, grid.crs_wkt).UndulationOn(grid);
   const double geoid_sign = pred_datum == Datum::kEllipsoid ? -1 : 1;  // h - N = H; H + N = h
@@ -189,8 +215,10 @@ void RunEvalDsm(const EvalArgs& a, std::ostream& out) {
     iters.push_back({{"dx", s.dx}, {"dy", s.dy}, {"cells", s.cells}, {"nmad_before_step", s.nmad}});
   j["dsm"] = {
       {"grid", {{"x0", grid.x0}, {"y0", grid.y0}, {"resolution", grid.resolution}, {"width", grid.width},
-                {"height", grid.height}, {"crs", io::CrsName(grid.crs_wkt)}, {"of", "the reference (--gt)"}}},
+                {"height", grid.height}, {"crs", io::CrsName(grid.crs_wkt)},
+                {"of", on_gt ? "the reference (--gt)" : "the prediction (--pred)"}}},
       {"pred_crs", io::CrsName(pi.geo->crs_wkt)},
+      {"gt_crs", io::CrsName(gi.geo->crs_wkt)},
       {"resampling", resampling},
       {"d_unit", o.gsd},
       {"heights", {{"pred", DatumName(pred_datum)}, {"gt", DatumName(gt_datum)},

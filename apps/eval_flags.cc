@@ -48,6 +48,10 @@ void AddEvalFlags(CLI::App* sub, EvalArgs* a) {
       ->capture_default_str();
   sub->add_option("--geoid", a->geoid,
                   "--dsm: geoid undulation grid (e.g. egm96_15.gtx) converting --pred's heights to --gt's datum");
+  sub->add_option("--grid", a->grid,
+                  "--dsm: compare on the grid of gt, of pred, or auto (gt's unless it is in degrees and pred's "
+                  "is metric)")
+      ->capture_default_str();
   sub->add_option("--diff", a->diff_out, "--dsm: GeoTIFF of the difference pred - gt after co-registration");
   sub->add_option("--slope-classes", a->slope_classes,
                   "--dsm: slope class bounds in percent on the reference (demcompare's)")

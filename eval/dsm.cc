@@ -10,6 +10,7 @@
 
 #include "core/counting_sort.h"
 #include "core/error.h"
+#include "core/memory.h"
 
 namespace dimkit::eval {
 
@@ -39,10 +40,7 @@ DsmRasterizer::DsmRasterizer(const MapGrid& grid, CellStatistic statistic) : gri
     const size_t n = static_cast<size_t>(grid.Cells());
     const float init = statistic_ == CellStatistic::kMax ? -std::numeric_limits<float>::infinity()
                                                          : std::numeric_limits<float>::infinity();
-    best_.assign(statistic_ == CellStatistic::kMean ? 0 : n, init);
-    mean_.assign(n, 0.f);
-    m2_.assign(n, 0.f);
-    count_.assign(n, 0);
+    ResizeHuge(&acc_, n, Cell{init, 0.f, 0.f, 0});  // transparent huge pages: fewer TLB misses
   }
 }
 
@@ -54,34 +52,53 @@ inline void DsmRasterizer::AddOne(int64_t cell, double z) {
     return;
   }
   const float v = static_cast<float>(z);
-  if (statistic_ == CellStatistic::kMax) best_[cell] = std::max(best_[cell], v);
-  else if (statistic_ == CellStatistic::kMin) best_[cell] = std::min(best_[cell], v);
+  Cell& c = acc_[cell];
+  if (statistic_ == CellStatistic::kMax) c.best = std::max(c.best, v);
+  else if (statistic_ == CellStatistic::kMin) c.best = std::min(c.best, v);
   // Welford: the spread of a cell whose heights are ~1e3 m stays exact to ~1e-4 m in float.
-  const uint32_t k = ++count_[cell];
-  const float d = v - mean_[cell];
-  mean_[cell] += d / static_cast<float>(k);
-  m2_[cell] += d * (v - mean_[cell]);
+  const uint32_t k = ++c.n;
+  const float d = v - c.mean;
+  c.mean += d / static_cast<float>(k);
+  c.m2 += d * (v - c.mean);
 }
 
 size_t DsmRasterizer::Add(const double* x, const double* y, const double* z, size_t n) {
-  const uint64_t before = inside_;
-  seen_ += n;
-  for (size_t i = 0; i < n; ++i) {
-    if (!std::isfinite(z[i])) continue;
-    const int64_t c = grid_.CellOf(x[i], y[i]);
-    if (c >= 0) AddOne(c, z[i]);
-  }
-  return static_cast<size_t>(inside_ - before);
+  return AddPoints(n, [&](size_t i, double* px, double* py, double* pz) { *px = x[i], *py = y[i], *pz = z[i]; });
 }
 
 size_t DsmRasterizer::AddInterleaved(const double* xyz, size_t n) {
+  return AddPoints(n, [&](size_t i, double* px, double* py, double* pz) {
+    *px = xyz[3 * i], *py = xyz[3 * i + 1], *pz = xyz[3 * i + 2];
+  });
+}
+
+template <class Get>
+size_t DsmRasterizer::AddPoints(size_t n, Get get) {
   const uint64_t before = inside_;
   seen_ += n;
-  for (size_t i = 0; i < n; ++i) {
-    const double* p = xyz + 3 * i;
-    if (!std::isfinite(p[2])) continue;
-    const int64_t c = grid_.CellOf(p[0], p[1]);
-    if (c >= 0) AddOne(c, p[2]);
+  // Cells of a block of points first, then the updates with the record a dozen points ahead
+  // prefetched: points reach a cell in no order (tiles, scan lines across a large grid), and a
+  // cache miss per point was two thirds of `dsm --lidar`'s time.
+  constexpr size_t kBlock = 4096, kAhead = 12;
+  int64_t cells[kBlock];
+  double zs[kBlock];
+  for (size_t b = 0; b < n; b += kBlock) {
+    const size_t m = std::min(kBlock, n - b);
+    for (size_t i = 0; i < m; ++i) {
+      double px, py, pz;
+      get(b + i, &px, &py, &pz);
+      zs[i] = pz;
+      cells[i] = std::isfinite(pz) ? grid_.CellOf(px, py) : -1;
+    }
+    if (statistic_ == CellStatistic::kMedian) {
+      for (size_t i = 0; i < m; ++i)
+        if (cells[i] >= 0) AddOne(cells[i], zs[i]);
+      continue;
+    }
+    for (size_t i = 0; i < m; ++i) {
+      if (i + kAhead < m && cells[i + kAhead] >= 0) __builtin_prefetch(&acc_[cells[i + kAhead]], 1);
+      if (cells[i] >= 0) AddOne(cells[i], zs[i]);
+    }
   }
   return static_cast<size_t>(inside_ - before);
 }
@@ -130,17 +147,14 @@ DsmRasters DsmRasterizer::Finish() {
     });
     std::vector<float>().swap(values_);
   } else {
-    tbb::parallel_for(size_t{0}, ncells, [&](size_t c) {
-      const uint32_t n = count_[c];
-      if (n == 0) return;
-      out.height.Data()[c] = statistic_ == CellStatistic::kMean ? mean_[c] : best_[c];
-      out.count.Data()[c] = static_cast<float>(n);
-      out.spread.Data()[c] = std::sqrt(std::max(0.f, m2_[c]) / n);
+    tbb::parallel_for(size_t{0}, ncells, [&](size_t i) {
+      const Cell& c = acc_[i];
+      if (c.n == 0) return;
+      out.height.Data()[i] = statistic_ == CellStatistic::kMean ? c.mean : c.best;
+      out.count.Data()[i] = static_cast<float>(c.n);
+      out.spread.Data()[i] = std::sqrt(std::max(0.f, c.m2) / c.n);
     });
-    std::vector<float>().swap(best_);
-    std::vector<float>().swap(mean_);
-    std::vector<float>().swap(m2_);
-    std::vector<uint32_t>().swap(count_);
+    std::vector<Cell>().swap(acc_);
   }
   inside_ = seen_ = 0;
   return out;

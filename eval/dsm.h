@@ -3,7 +3,7 @@
 // geotransform's origin; a point belongs to the cell containing it; a value stands for its
 // cell's centre).
 //
-// Memory: kMax / kMin / kMean keep 12 bytes a cell whatever the number of points (a 10^8-point
+// Memory: kMax / kMin / kMean keep 16 bytes a cell whatever the number of points (a 10^8-point
 // Lidar streams through); kMedian keeps every contribution (12 bytes a point inside the grid),
 // as a median needs them all: it is meant for depth maps, whose points are few per cell.
 #pragma once
@@ -47,15 +47,21 @@ class DsmRasterizer {
 
  private:
   void AddOne(int64_t cell, double z);
+  template <class Get>
+  size_t AddPoints(size_t n, Get get);
   MapGrid grid_;
   CellStatistic statistic_;
   uint64_t inside_ = 0, seen_ = 0;
   // kMedian: every contribution.
   std::vector<uint32_t> cells_;
   std::vector<float> values_;
-  // Others: running statistic, count, Welford mean and M2 per cell.
-  std::vector<float> best_, mean_, m2_;
-  std::vector<uint32_t> count_;
+  // Others: running statistic, Welford mean and M2, count; one 16-byte record a cell, so a
+  // point costs one cache line (points arrive in no cell order).
+  struct Cell {
+    float best, mean, m2;
+    uint32_t n;
+  };
+  std::vector<Cell> acc_;
 };
 
 // Reference implementation from the definitions (a sorted list per cell), for the tests.

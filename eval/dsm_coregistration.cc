@@ -79,25 +79,42 @@ NuthKaabResult NuthKaab(const std::function<RasterF(double, double)>& sample, co
   for (int it = 0; it < o.max_iterations; ++it) {
     const auto [med, nmad] = differences(dx, dy);
     if (it == 0) r.nmad_before = nmad;
-    const double band = o.outlier_nmad * std::max(nmad, 1e-6);
-    const Normal eq = tbb::parallel_reduce(
-        tbb::blocked_range<size_t>(0, n, 1 << 16), Normal{},
-        [&](const tbb::blocked_range<size_t>& b, Normal acc) {
-          for (size_t i = b.begin(); i < b.end(); ++i) {
-            if (!IsValid(gx[i]) || !IsValid(dh[i]) || std::abs(dh[i] - med) > band) continue;
-            const Eigen::Vector3d a(gx[i], gy[i], 1.0);
-            acc.ata += a * a.transpose();
-            acc.atb += a * static_cast<double>(dh[i]);
-            ++acc.n;
-          }
-          return acc;
-        },
-        [](Normal a, const Normal& b) { a.Add(b); return a; });
+    // Gross blunders (clouds, water, failed matches) first, by a wide band: 10 NMAD of dh, but
+    // never less than the dh a shift of 3 cells makes on the steepest slope kept. (Most cells of
+    // an urban DSM agree exactly while the shift shows on a few: dh's NMAD alone would drop them.)
+    const double wide = std::max(10 * nmad, 3 * resolution * std::tan(o.max_slope_deg * M_PI / 180));
+    auto fit = [&](const std::function<bool(size_t)>& keep) {
+      return tbb::parallel_reduce(
+          tbb::blocked_range<size_t>(0, n, 1 << 16), Normal{},
+          [&](const tbb::blocked_range<size_t>& b, Normal acc) {
+            for (size_t i = b.begin(); i < b.end(); ++i) {
+              if (!IsValid(gx[i]) || !IsValid(dh[i]) || std::abs(dh[i] - med) > wide || !keep(i)) continue;
+              const Eigen::Vector3d a(gx[i], gy[i], 1.0);
+              acc.ata += a * a.transpose();
+              acc.atb += a * static_cast<double>(dh[i]);
+              ++acc.n;
+            }
+            return acc;
+          },
+          [](Normal a, const Normal& b) { a.Add(b); return a; });
+    };
+    Normal eq = fit([](size_t) { return true; });
+    if (eq.n >= 3) {
+      // Then the cells the model does not explain: beyond outlier_nmad NMAD of the fit's residuals.
+      const Eigen::Vector3d x0 = eq.ata.ldlt().solve(eq.atb);
+      std::vector<float> res;
+      for (size_t i = 0; i < n; ++i)
+        if (IsValid(gx[i]) && IsValid(dh[i]) && std::abs(dh[i] - med) <= wide)
+          res.push_back(static_cast<float>(dh[i] - (x0[0] * gx[i] + x0[1] * gy[i] + x0[2])));
+      // The floor keeps cells a tenth of a cell high off the model: exact DSMs fit to ~0 NMAD.
+      const double band = std::max(o.outlier_nmad * MedianNmad(res).second, 0.1 * resolution);
+      eq = fit([&](size_t i) { return std::abs(dh[i] - (x0[0] * gx[i] + x0[1] * gy[i] + x0[2])) <= band; });
+    }
     if (eq.n < o.min_cells) {
       std::ostringstream s;
       s << "Nuth & Kaab needs at least " << o.min_cells << " cells with a slope of " << o.min_slope_deg << "-"
         << o.max_slope_deg << " degrees where both DSMs are valid (outliers beyond " << o.outlier_nmad
-        << " NMAD left out), found " << eq.n << " (" << sloped << " sloped cells in the reference, "
+        << " NMAD of the fit left out), found " << eq.n << " (" << sloped << " sloped cells in the reference, "
         << valid.size() << " cells valid in both): the DSMs overlap too little or the terrain is flat; "
         << "pass --no-coregister to compare without it";
       throw InputError(s.str());

@@ -42,8 +42,9 @@ struct NuthKaabResult {
 
 // `sample(dx, dy)` returns the evaluated DSM on the reference's grid, read at (x + dx, y + dy)
 // for each reference cell (x, y) (NaN where it has no value). `reference` gives the slopes
-// (Horn) and aspects. Each iteration fits, on the cells of slope in [min, max] and within
-// outlier_nmad of the median,
+// (Horn) and aspects. Each iteration fits, on the cells of slope in [min, max] (blunders beyond
+// a wide band around the median dh left out, then the cells beyond outlier_nmad NMAD of a first
+// fit's residuals),
 //   dh = D' - R = rx tan(a) sin(asp) + ry tan(a) cos(asp) + c
 // (Nuth & Kaab's equation 3, dh / tan(a) = A cos(B - asp) + C, multiplied by tan(a) so that flat
 // cells do not blow up; A sin B = rx, A cos B = ry) by linear least squares, and adds (rx, ry)

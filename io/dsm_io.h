@@ -17,6 +17,9 @@ std::string CrsWkt(const std::string& user, const std::string& what);
 // Short name for messages and JSON ("EPSG:32631", else the CRS's name).
 std::string CrsName(const std::string& wkt);
 
+// True for a geographic CRS (cells in degrees).
+bool CrsIsGeographic(const std::string& wkt);
+
 // nullptr when both CRSs are the same (or both empty). InputError when one is empty and the
 // other is not, or when PROJ has only a ballpark transformation between them (a silent offset
 // of metres, e.g. a missing datum grid): dimkit refuses rather than guess.

@@ -25,6 +25,7 @@ dimkit_add_test(apps_import_command_test SRCS apps/import_command_test.cc DEPS d
 dimkit_add_test(apps_lens_pipeline_test SRCS apps/lens_pipeline_test.cc DEPS dimkit_apps)
 dimkit_add_test(apps_workflow_command_test SRCS apps/workflow_command_test.cc DEPS dimkit_apps)
 dimkit_add_test(apps_mosaic_command_test SRCS apps/mosaic_command_test.cc DEPS dimkit_apps dimkit_eval)
+dimkit_add_test(apps_dsm_command_test SRCS apps/dsm_command_test.cc DEPS dimkit_apps dimkit_eval dimkit_sim)
 dimkit_add_test(apps_synth_command_test SRCS apps/synth_command_test.cc DEPS dimkit_apps)
 dimkit_add_test(sim_geometry_test SRCS sim/geometry_test.cc DEPS dimkit_sim)
 dimkit_add_test(sim_synthetic_scene_test SRCS sim/synthetic_scene_test.cc DEPS dimkit_sim dimkit_io)
