@@ -50,7 +50,7 @@ json GridJson(const MapGrid& g) {
 
 }  // namespace
 
-void RunDsm(const DsmArgs& a, std::ostream& out, std::ostream& err) {
+void RunDsm(const DsmArgs& a, std::ostream& out, std::ostream& /*err*/) {
   const auto t0 = std::chrono::steady_clock::now();
   const bool lidar = !a.lidar.empty();
   DIMKIT_REQUIRE(lidar || !a.maps.empty(), "dsm: give depth / height maps, or --lidar FILE...");
@@ -289,7 +289,7 @@ void RunDsm(const DsmArgs& a, std::ostream& out, std::ostream& err) {
   if (!a.spread_out.empty()) io::WriteFloatGeoTiff(files.File(a.spread_out), r.spread);
   io::WriteJsonFile(files.File(fs::path(a.out).replace_extension(".json").string()), j);
   files.Commit();
-  (void)err;
+
   out << "dsm " << a.out << ": " << grid.width << " x " << grid.height << " cells of " << grid.resolution << " ("
       << io::CrsName(grid.crs_wkt) << "), " << valid << " valid (" << filled << " filled), " << inside
       << " points in the grid of " << seen << ", " << eval::CellStatisticName(statistic) << " per cell, "

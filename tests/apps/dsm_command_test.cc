@@ -271,6 +271,34 @@ TEST(DsmReal, SrtmVentouxAgainstItselfShifted) {
   EXPECT_EQ(k["dsm"]["pred_crs"], "EPSG:4326");
 }
 
+// A real airborne Lidar (../shared/data/lidar/autzen_trim.las, 110 000 points, feet): the
+// highest return of every class against the ground class only, on one grid.
+TEST(DsmReal, AutzenLidarAllReturnsAboveTheGround) {
+  const std::string las = testing::SharedPath("data/lidar/autzen_trim.las");
+  DIMKIT_SKIP_WITHOUT(las, "data/lidar/autzen_trim.las");
+  testing::ScratchDir dir;
+  const auto a = RunCli({"dsm", "--lidar", las, "--out", dir.Path("all.tif"), "--resolution", "3", "--fill", "3"});
+  ASSERT_EQ(a.code, 0) << a.err;
+  const auto g = RunCli({"dsm", "--lidar", las, "--out", dir.Path("ground.tif"), "--like", dir.Path("all.tif"),
+                         "--class", "2", "--statistic", "max"});
+  ASSERT_EQ(g.code, 0) << g.err;
+  const RasterF all = io::ReadFloatRaster(dir.Path("all.tif")), ground = io::ReadFloatRaster(dir.Path("ground.tif"));
+  ASSERT_EQ(all.Width(), ground.Width());
+  int64_t both = 0, above = 0, valid = 0;
+  for (size_t i = 0; i < all.Size(); ++i) {
+    valid += IsValid(all.Data()[i]);
+    if (!IsValid(all.Data()[i]) || !IsValid(ground.Data()[i])) continue;
+    ++both;
+    above += all.Data()[i] >= ground.Data()[i] - 1e-3;
+  }
+  EXPECT_GT(valid, all.Size() / 2);
+  EXPECT_GT(both, 1000);
+  // Filled cells of `all` may interpolate below a ground return; every other cell is above.
+  EXPECT_GT(above, both * 0.99);
+  const json j = io::ReadJsonFile(dir.Path("ground.json"));
+  EXPECT_LT(j["lidar"]["points_kept"].get<int64_t>(), j["lidar"]["points_read"].get<int64_t>());
+}
+
 // The real Pleiades pair of Ventoux (../shared/data/real/pleiades/crops_with_rpc): coregister
 // --tie-points, match a, its height map (ellipsoidal) to a 2 m UTM DSM, then against SRTM (above
 // EGM96) on the DSM's grid. SRTM is 90 m with ~10 m errors, so this checks the chain and the
