@@ -41,6 +41,8 @@ TEST(Robustness, AnOutputThatCannotBeWrittenIsExit2InEveryCommand) {
        "0,4", "--out", bad + "/d.tif"},
       {"fuse", scene, "--ref", "v01", "--views", "v00", "--out", bad + "/d.tif"},
       {"mosaic", dir.Path("m.tif"), "--out", bad + "/d.tif"},
+      {"dsm", dir.Path("m.tif"), "--out", bad + "/dsm.tif", "--resolution", "1"},
+      {"dsm", "--lidar", dir.Path("s/lidar"), "--out", bad + "/dsm.tif", "--resolution", "1"},
       {"eval", "--pred", dir.Path("m.tif"), "--gt", dir.Path("s/truth/depth/v01.tif"), "--gsd", "0.16", "--json",
        bad + "/e.json"},
       {"report", "--out", bad + "/r", dir.Path("e.json")},
