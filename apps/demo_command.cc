@@ -21,6 +21,7 @@
 #include "eval/report.h"
 #include "io/atomic_file.h"
 #include "io/raster_io.h"
+#include "io/cloud_io.h"
 #include "io/scene_io.h"
 
 namespace dimkit::apps {
@@ -140,11 +141,70 @@ void RunDemo(const DemoArgs& a, std::ostream& out, std::ostream& err) {
             (o / "eval" / "gt_reference_hillshade.png").string(), "--error-map",
             (o / "eval" / "gt_reference_error.png").string(), "--error-range", "1.0", "--json", gt_ref_eval});
 
+    // ---- DSMs: the largest view count's NCC and learned depth maps against the Lidar's DSM ----
+    // (docs/dsm.md): on the map grid, co-registered, by slope class.
+    eval::ReportSection dsm_table{"DSMs against the Lidar's DSM (dimkit dsm, eval --dsm)",
+                                  {"Each depth map of the largest view count lifted through its (corrected) camera, "
+                                   "median per cell; the Lidar's highest return per cell on the same grid, holes of "
+                                   "up to 3 x 3 cells filled. Nuth & Kaab shift: pred(x + dx, y + dy) = lidar(x, y) + dz."},
+                                  {"DSM", "dx m", "dy m", "dz m", "NMAD before m", "NMAD after m", "MAE m",
+                                   "D_1 %", "completeness %"},
+                                  {}};
+    if (!s.lidar.empty() && !runs.empty()) {
+      // Cells of twice the GSD, but at least 1.5 Lidar point spacings, so that most cells hold
+      // a return (the spacing from the headers' counts and bounds).
+      double points = 0, area = 0;
+      for (const std::string& f : s.lidar) {
+        const io::CloudHeader h = io::ReadCloudHeader(f);
+        if (h.points > 0 && h.bounds) {
+          points += static_cast<double>(h.points);
+          area += ((*h.bounds)[3] - (*h.bounds)[0]) * ((*h.bounds)[4] - (*h.bounds)[1]);
+        }
+      }
+      const double spacing = points > 0 && area > 0 ? std::sqrt(area / points) : 0;
+      const double cell = std::max(2 * std::stod(gsd), 1.5 * spacing);
+      const std::string res = Fixed(cell, 2);
+      dsm_table.paragraphs.push_back(StrCat("Grid: ", res, " m cells (twice the GSD, at least 1.5 Lidar point spacings of ",
+                                            Fixed(spacing, 2), " m)."));
+      std::vector<const MatchRun*> picks;
+      for (const MatchRun& r : runs)
+        if (r.views == view_counts.back() && r.fusion == "early" && (r.name == "ncc" || r.name == "cosine_epipolar"))
+          picks.push_back(&r);
+      const std::string lidar_dsm = (o / "dsm" / "lidar.tif").string();
+      bool lidar_done = false;
+      for (const MatchRun* r : picks) {
+        const std::string base = (o / "dsm" / StrCat(r->views, "v_", r->name)).string();
+        st.Run("dsm", "dsm_" + r->name,
+               {"dsm", (o / "match" / StrCat(r->views, "v_", r->name)).string() + ".tif", "--out", base + ".tif",
+                "--resolution", res});
+        if (!lidar_done) {
+          std::vector<std::string> args = {"dsm", "--lidar"};
+          args.insert(args.end(), s.lidar.begin(), s.lidar.end());
+          args.insert(args.end(), {"--out", lidar_dsm, "--like", base + ".tif", "--fill", "3"});
+          st.Run("dsm", "dsm_lidar", args);
+          lidar_done = true;
+        }
+        st.Run("dsm", "eval_dsm_" + r->name,
+               {"eval", "--dsm", "--pred", base + ".tif", "--gt", lidar_dsm, "--label", r->method + " DSM", "--tag",
+                StrCat("views=", r->views), "--error-map", base + "_error.png", "--error-range", "1.0", "--diff",
+                base + "_diff.tif", "--json", base + ".eval.json"});
+        const nlohmann::json j = io::ReadJsonFile(base + ".eval.json");
+        const nlohmann::json& c = j["dsm"]["coregistration"];
+        const nlohmann::json& m = j["metrics"];
+        auto num = [](const nlohmann::json& v, int digits) { return v.is_number() ? Fixed(v.get<double>(), digits) : "-"; };
+        dsm_table.rows.push_back({StrCat(r->method, ", ", r->views, " views"), num(c["dx_m"], 3), num(c["dy_m"], 3),
+                                  num(c["dz_m"], 3), num(c["nmad_before"], 3), num(c["nmad_after"], 3),
+                                  num(m["mae"], 3), num(m["d_1"], 1), num(m["completeness"], 1)});
+      }
+      if (!picks.empty()) st.Done("dsm", StrCat("DSMs of ", picks.size(), " matches against the Lidar's"));
+    }
+
     // ---- The paper's orderings, stated with their numbers ---------------------------------
     std::vector<eval::MethodRun> scored;
     for (const MatchRun& r : runs) scored.push_back({r.name, r.method, r.views, Metric(r.eval_json, "d_3")});
     std::vector<eval::ReportSection> sections = {eval::PaperOrderings(scored, view_counts)};
     for (const std::string& s_ : st.Skipped()) sections.front().paragraphs.push_back("Skipped: " + s_);
+    if (!dsm_table.rows.empty()) sections.push_back(dsm_table);
 
     // ---- Report ---------------------------------------------------------------------------
     std::vector<eval::ReportRun> report_runs;

@@ -2,6 +2,7 @@
 // `dimkit eval` of the same files, commands.sh lists every stage, and the HTML renders in a real
 // headless browser (Debian's chromium; skipped with a message when it is absent).
 #include <array>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -89,9 +90,18 @@ TEST_F(DemoQuick, ReportNumbersEqualAFreshEval) {
   EXPECT_NE(md.find("More views, better D_3xGSD"), std::string::npos);
   EXPECT_NE(md.find("Early >= late fusion"), std::string::npos);
   EXPECT_NE(md.find("Time per stage"), std::string::npos);
+  // The DSMs of the 3-view runs against the Lidar's, with their shifts (issue #27): the cameras
+  // were corrected on the GCPs, so what is left is well below a cell.
+  EXPECT_NE(md.find("DSMs against the Lidar's DSM"), std::string::npos);
+  EXPECT_NE(md.find("| NCC, 3 views |"), std::string::npos);
+  const auto dsm = io::ReadJsonFile(Out("dsm/3v_ncc.eval.json"));
+  EXPECT_LT(std::hypot(dsm["dsm"]["coregistration"]["dx_px"].get<double>(),
+                       dsm["dsm"]["coregistration"]["dy_px"].get<double>()),
+            0.5);
+  EXPECT_LT(dsm["metrics"]["nmad"].get<double>(), 0.5);
   // Every stage's command can be rerun by hand.
   const std::string sh = Slurp(Out("commands.sh"));
-  for (const char* c : {" gt ", " coregister ", " match ", " fuse ", " eval "})
+  for (const char* c : {" gt ", " coregister ", " match ", " fuse ", " eval ", " dsm "})
     EXPECT_NE(sh.find(c), std::string::npos) << c;
 }
 
