@@ -196,7 +196,16 @@ void RunDemo(const DemoArgs& a, std::ostream& out, std::ostream& err) {
                                   num(c["dz_m"], 3), num(c["nmad_before"], 3), num(c["nmad_after"], 3),
                                   num(m["mae"], 3), num(m["d_1"], 1), num(m["completeness"], 1)});
       }
-      if (!picks.empty()) st.Done("dsm", StrCat("DSMs of ", picks.size(), " matches against the Lidar's"));
+      if (!picks.empty()) {
+        // Their curves and histograms, and the error maps, in a report of their own (metres on
+        // the map grid: not comparable with the depth runs' table).
+        std::vector<std::string> rep = {"report", "--out", (o / "report-dsm").string(), "--title",
+                                        "dimkit demo: DSMs of the matches against the Lidar's DSM"};
+        for (const MatchRun* r : picks) rep.push_back((o / "dsm" / StrCat(r->views, "v_", r->name)).string() + ".eval.json");
+        st.Run("dsm", "report_dsm", rep);
+        st.Done("dsm", StrCat("DSMs of ", picks.size(), " matches against the Lidar's"));
+        dsm_table.paragraphs.push_back("Curves, histograms and error maps: " + (o / "report-dsm" / "report.html").string());
+      }
     }
 
     // ---- The paper's orderings, stated with their numbers ---------------------------------
