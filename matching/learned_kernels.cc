@@ -63,7 +63,10 @@ inline float CosineFromDots(const Tap& t, const float* d, const float* g00, cons
                    t.w11 * t.w11 * g11[0] +
                    2 * (t.w00 * t.w01 * g00[1] + t.w00 * t.w10 * g00[2] + t.w00 * t.w11 * g00[3] +
                         t.w01 * t.w10 * g00[4] + t.w01 * t.w11 * g01[2] + t.w10 * t.w11 * g10[1]);
-  if (!(nq > 0) || !(ref_norm2 > 0)) return kNaN;
+  if (!(nq > 0)) return kNaN;
+  // A zero reference vector (a pixel whose ReLU head is all off: the light head then outputs an
+  // exact 0) is similar to nothing, 0, as in CosineSimilarity::Compute (its dot products are 0).
+  if (!(ref_norm2 > 0)) return 0.f;
   return std::clamp(dot / std::sqrt(nq * ref_norm2), -1.f, 1.f);
 }
 

@@ -122,6 +122,29 @@ TEST(QuantizedFeatures, GramEntriesAreTheNeighboursDotProducts) {
     }
 }
 
+// A zero feature vector (the light head's output where its ReLU layer is all off; dimkit-small
+// v3 has such pixels on venus): as a reference pixel it is similar to nothing (0), as a query
+// sample it has no direction (NaN), on both paths.
+TEST(CosineSimilarity, ZeroVectorsAgreeOnBothPaths) {
+  const int W = 20, H = 12, C = 32;
+  auto r = SmoothFeatures(W, H, C, 5, true), q = SmoothFeatures(W, H, C, 6, true);
+  for (int c = 0; c < C; ++c) r->data[(size_t(c) * H + 4) * W + 7] = 0.f;
+  for (int c = 0; c < C; ++c) q->data[(size_t(c) * H + 8) * W + 3] = 0.f;
+  const CosineSimilarity s(r, q);
+  const TileRegion t = Tile(0, 0, W, H, W, H);
+  std::vector<float> mu(size_t(W) * H), mv(mu.size());
+  for (int y = 0; y < H; ++y)
+    for (int x = 0; x < W; ++x) mu[size_t(y) * W + x] = float(x), mv[size_t(y) * W + x] = float(y);  // centres
+  const std::vector<float> plain = Plain(s, t, mu, mv), fast = Fast(s, t, mu, mv);
+  EXPECT_EQ(plain[4 * W + 7], 0.f);
+  EXPECT_EQ(fast[4 * W + 7], 0.f);
+  EXPECT_TRUE(std::isnan(plain[8 * W + 3]));
+  EXPECT_TRUE(std::isnan(fast[8 * W + 3]));
+  int compared = 0;
+  EXPECT_GE(MaxDifference(plain, fast, &compared), 0.f);  // no NaN on one side only
+  EXPECT_EQ(compared, W * H - 1);
+}
+
 TEST(CosineSimilarity, FastPathEqualsThePlainOneWithinTheInt8Tolerance) {
   const int W = 61, H = 47, C = 64;
   auto r = SmoothFeatures(W, H, C, 1, true), q = SmoothFeatures(W, H, C, 2, true);
