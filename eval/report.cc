@@ -444,8 +444,9 @@ ReportFiles BuildReport(const std::vector<ReportRun>& runs, const ReportOptions&
     pics << "</table>\n";
   }
   if (!pics.str().empty())
-    h << "<h2>Error maps and hillshades</h2>\n<p>Error maps: blue = prediction below (nearer than) "
-         "the ground truth, red = above (farther), white = 0, grey = no value.</p>\n"
+    h << "<h2>Error maps and hillshades</h2>\n<p>Error maps: blue = prediction below the ground truth "
+         "(a depth nearer, a height lower), red = above (a depth farther, a height higher), white = 0, "
+         "grey = no value.</p>\n"
       << pics.str();
   h << "<h2>Runs</h2>\n<ul>\n";
   for (size_t i : order) {
