@@ -104,6 +104,10 @@ void RunEvalDsm(const EvalArgs& a, std::ostream& out) {
                  a.grid, "'");
   const bool gt_degrees = io::CrsIsGeographic(gi.geo->crs_wkt), pred_degrees = io::CrsIsGeographic(pi.geo->crs_wkt);
   const bool on_gt = a.grid == "gt" || (a.grid == "auto" && !(gt_degrees && !pred_degrees));
+  DIMKIT_REQUIRE(!(gt_degrees && pred_degrees), a.pred, " and ", a.gt, " are both on grids in degrees (",
+                 io::CrsName(pi.geo->crs_wkt), ", ", io::CrsName(gi.geo->crs_wkt),
+                 "): slopes and shifts need metric cells; warp one to a projected CRS first "
+                 "(e.g. gdalwarp -t_srs EPSG:326zz -tr 30 30)");
   DIMKIT_REQUIRE(!(on_gt ? gt_degrees : pred_degrees), on_gt ? a.gt : a.pred,
                  ": its grid is in degrees (", io::CrsName(on_gt ? gi.geo->crs_wkt : pi.geo->crs_wkt),
                  "); compare on a metric grid: --grid ", on_gt ? "pred" : "gt", ", or warp it to a projected CRS first");

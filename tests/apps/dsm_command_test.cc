@@ -269,6 +269,11 @@ TEST(DsmReal, SrtmVentouxAgainstItselfShifted) {
       << q.out;
   EXPECT_NE(k["dsm"]["resampling"].get<std::string>().find("GDAL warp"), std::string::npos);
   EXPECT_EQ(k["dsm"]["pred_crs"], "EPSG:4326");
+  // Two DSMs in degrees: refused, with what to do.
+  const auto b = RunCli({"eval", "--dsm", "--pred", srtm, "--gt", srtm, "--json", dir.Path("deg.json")});
+  EXPECT_EQ(b.code, 2);
+  EXPECT_NE(b.err.find("both on grids in degrees"), std::string::npos) << b.err;
+  EXPECT_FALSE(fs::exists(dir.Path("deg.json")));
 }
 
 // A real airborne Lidar (../shared/data/lidar/autzen_trim.las, 110 000 points, feet): the
