@@ -159,9 +159,11 @@ void RunDsm(const DsmArgs& a, std::ostream& out, std::ostream& /*err*/) {
   // Lidar tiles by header bounds; those without bounds are always read.
   std::vector<std::string> used;
   std::vector<std::array<double, 6>> boxes;
+  std::vector<int64_t> counts;  // header point counts, -1 when unknown
   for (const std::string& c : clouds) {
     const io::CloudHeader h = io::ReadCloudHeader(c);
     boxes.push_back(h.bounds ? *h.bounds : std::array<double, 6>{1, 1, 1, 0, 0, 0});
+    counts.push_back(h.points);
   }
   auto box_in_grid_crs = [&](std::array<double, 6> b) {
     if (!to_grid || b[0] > b[3]) return b;
@@ -202,6 +204,7 @@ void RunDsm(const DsmArgs& a, std::ostream& out, std::ostream& /*err*/) {
   uint64_t lidar_read = 0, lidar_kept = 0;
   json tiles_json = json::array();
   if (lidar) {
+    int64_t expected = 0;  // points of the tiles read, for the progress bar; -1 when unknown
     for (size_t k = 0; k < clouds.size(); ++k) {
       const auto g = box_in_grid_crs(boxes[k]);
       const bool unknown = boxes[k][0] > boxes[k][3];
@@ -209,15 +212,12 @@ void RunDsm(const DsmArgs& a, std::ostream& out, std::ostream& /*err*/) {
                                      g[4] >= grid.MinY());
       tiles_json.push_back({{"path", fs::absolute(clouds[k]).string()}, {"used", meets},
                             {"bounds_known", !unknown}});
-      if (meets) used.push_back(clouds[k]);
+      if (!meets) continue;
+      used.push_back(clouds[k]);
+      expected = counts[k] >= 0 && expected >= 0 ? expected + counts[k] : -1;
     }
     DIMKIT_REQUIRE(!used.empty(), "no Lidar tile meets the grid [", grid.MinX(), ", ", grid.MaxX(), "] x [",
                    grid.MinY(), ", ", grid.MaxY(), "] (", io::CrsName(grid.crs_wkt), "): wrong --bounds or --lidar-crs?");
-    int64_t expected = 0;
-    for (const auto& u : used) {
-      const io::CloudHeader h = io::ReadCloudHeader(u);
-      expected = h.points >= 0 && expected >= 0 ? expected + h.points : -1;
-    }
     Progress progress("dsm: Lidar points", expected, Progress::DefaultEnabled());
     const auto stream = io::OpenPointStreams(used);
     PointChunk chunk;

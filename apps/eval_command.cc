@@ -120,14 +120,18 @@ void RunEvalDsm(const EvalArgs& a, std::ostream& out) {
   DIMKIT_REQUIRE(same_crs || (!pi.geo->crs_wkt.empty() && !gi.geo->crs_wkt.empty()), a.pred, " and ", a.gt,
                  ": one has a CRS and the other not; both DSMs need one");
   const std::string other_name = on_gt ? "the prediction" : "the reference";
+  // Within one CRS, grids that share no area do not overlap (checked before any resampling).
+  auto check_overlap = [&](const std::string& path, const io::RasterInfo& info) {
+    const MapGrid own = MapGrid::FromGeo(*info.geo, info.width, info.height, path);
+    DIMKIT_REQUIRE(GridsOverlap(own, grid), a.pred, " and ", a.gt, " do not overlap ([", own.MinX(), ", ", own.MaxX(),
+                   "] x [", own.MinY(), ", ", own.MaxY(), "] against [", grid.MinX(), ", ", grid.MaxX(), "] x [",
+                   grid.MinY(), ", ", grid.MaxY(), "], ", io::CrsName(grid.crs_wkt), ")");
+  };
   // The raster not on the grid, brought onto it once: GDAL across CRSs, dimkit's bilinear within one.
   auto onto_grid = [&](const std::string& path, const io::RasterInfo& info, double scale, std::string* how) {
     RasterF r;
     if (same_crs) {
-      const MapGrid own = MapGrid::FromGeo(*info.geo, info.width, info.height, path);
-      DIMKIT_REQUIRE(GridsOverlap(own, grid), a.pred, " and ", a.gt, " do not overlap ([", own.MinX(), ", ",
-                     own.MaxX(), "] x [", own.MinY(), ", ", own.MaxY(), "] against [", grid.MinX(), ", ", grid.MaxX(),
-                     "] x [", grid.MinY(), ", ", grid.MaxY(), "], ", io::CrsName(grid.crs_wkt), ")");
+      check_overlap(path, info);
       r = eval::ResampleBilinear(ReadClean(path, scale, o.zero_invalid), info.geo->transform, grid.Geo().transform,
                                  grid.width, grid.height);
       *how = "bilinear, nodata-aware (dimkit), " + other_name + " onto the grid";
@@ -150,9 +154,11 @@ void RunEvalDsm(const EvalArgs& a, std::ostream& out) {
   if (on_gt) {
     ref = ReadClean(a.gt, o.gt_scale, o.zero_invalid);
     if (same_crs) {
-      onto_grid(a.pred, pi, o.pred_scale, &resampling);  // the overlap check
+      // Read on its own grid: each shift of the co-registration resamples it once from there.
+      check_overlap(a.pred, pi);
       source = ReadClean(a.pred, o.pred_scale, o.zero_invalid);
       source_t = pi.geo->transform;
+      resampling = "bilinear, nodata-aware (dimkit), the prediction onto the grid";
     } else {
       source = onto_grid(a.pred, pi, o.pred_scale, &resampling);
       source_t = grid.Geo().transform;
@@ -201,10 +207,9 @@ void RunEvalDsm(const EvalArgs& a, std::ostream& out) {
   }
   eval::EvalOptions om = o;
   om.mask_min = 1;
-  OwnedRasterSource pred_src(corrected, a.pred), gt_src(ref, a.gt);
+  MemoryRasterSource pred_src(&corrected, a.pred), gt_src(&ref, a.gt), before_src(&before, a.pred);
   const eval::EvalResult result = eval::Evaluate(pred_src, gt_src, masks, om);
-  OwnedRasterSource before_src(before, a.pred), gt_src2(ref, a.gt);
-  const eval::EvalResult raw = eval::Evaluate(before_src, gt_src2, {{"all", nullptr}}, om);
+  const eval::EvalResult raw = eval::Evaluate(before_src, gt_src, {{"all", nullptr}}, om);
 
   json j = result.ToJson(om, true);
   j["dimkit"] = "eval";

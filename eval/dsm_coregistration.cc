@@ -123,7 +123,7 @@ NuthKaabResult NuthKaab(const std::function<RasterF(double, double)>& sample, co
     // The fitted residual shift in the sampler's sense: D' moved by (rx, ry) still.
     dx += x[0];
     dy += x[1];
-    NuthKaabIteration step{dx, dy, 0, eq.n, nmad};
+    NuthKaabIteration step{dx, dy, eq.n, nmad};
     r.iterations.push_back(step);
     if (std::hypot(x[0], x[1]) < o.tolerance_cells * resolution) {
       r.converged = true;
@@ -135,8 +135,6 @@ NuthKaabResult NuthKaab(const std::function<RasterF(double, double)>& sample, co
   r.dy = dy;
   r.dz = med;
   r.nmad_after = nmad;
-  for (auto& s : r.iterations) s.dz = med;
-  r.iterations.back().dz = med;
   return r;
 }
 

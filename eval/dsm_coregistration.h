@@ -28,7 +28,7 @@ struct NuthKaabOptions {
 };
 
 struct NuthKaabIteration {
-  double dx = 0, dy = 0, dz = 0;  // the estimate after this iteration
+  double dx = 0, dy = 0;          // the horizontal shift after this iteration (dz comes once, at the end)
   int64_t cells = 0;              // cells in the fit
   double nmad = 0;                // NMAD of dh over all valid cells before the iteration's step
 };

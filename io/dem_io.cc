@@ -9,6 +9,7 @@
 #include <ogr_spatialref.h>
 
 #include "core/error.h"
+#include "io/grid_sample.h"
 #include "io/raster_io.h"
 
 namespace dimkit::io {
@@ -50,23 +51,11 @@ class Grid {
       std::lock_guard<std::mutex> lock(mutex_);
       if (!to_own_->Transform(1, &X, &Y)) return NAN;
     }
-    double v = Sample(X, Y);
-    // Global geographic grids may run 0..360 (geoid grids do): try the other longitude.
-    if (std::isnan(v) && geographic_) v = Sample(X + (X < 0 ? 360 : -360), Y);
-    return v;
+    return SampleAtCentresWrapped(values_, t_, X, Y, geographic_);
   }
   const std::string& path() const { return path_; }
 
  private:
-  double Sample(double X, double Y) const {
-    const double c = (X - t_[0]) / t_[1] - 0.5, r = (Y - t_[3]) / t_[5] - 0.5;  // pixel centres
-    const int c0 = int(std::floor(c)), r0 = int(std::floor(r));
-    if (c0 < 0 || r0 < 0 || c0 + 1 >= values_.Width() || r0 + 1 >= values_.Height()) return NAN;
-    const double fc = c - c0, fr = r - r0;
-    const double a = values_.At(c0, r0), b = values_.At(c0 + 1, r0), d = values_.At(c0, r0 + 1), e = values_.At(c0 + 1, r0 + 1);
-    return (1 - fr) * ((1 - fc) * a + fc * b) + fr * ((1 - fc) * d + fc * e);  // NaN spreads
-  }
-
   std::string path_;
   RasterF values_;
   std::array<double, 6> t_{};

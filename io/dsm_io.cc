@@ -12,6 +12,7 @@
 
 #include "core/error.h"
 #include "io/gdal_dataset.h"
+#include "io/grid_sample.h"
 #include "io/raster_io.h"
 
 namespace dimkit::io {
@@ -206,14 +207,6 @@ RasterF GeoidGrid::UndulationOn(const MapGrid& grid) const {
   RasterF out(grid.width, grid.height, kInvalidDepth);
   const RasterF& v = impl_->values;
   const auto& t = impl_->t;
-  auto sample = [&](double X, double Y) -> double {
-    const double c = (X - t[0]) / t[1] - 0.5, r = (Y - t[3]) / t[5] - 0.5;
-    const int c0 = static_cast<int>(std::floor(c)), r0 = static_cast<int>(std::floor(r));
-    if (c0 < 0 || r0 < 0 || c0 + 1 >= v.Width() || r0 + 1 >= v.Height()) return NAN;
-    const double fc = c - c0, fr = r - r0;
-    return (1 - fr) * ((1 - fc) * v.At(c0, r0) + fc * v.At(c0 + 1, r0)) +
-           fr * ((1 - fc) * v.At(c0, r0 + 1) + fc * v.At(c0 + 1, r0 + 1));
-  };
   std::vector<double> x(grid.width), y(grid.width);
   std::vector<int> ok(grid.width);
   for (int j = 0; j < grid.height; ++j) {
@@ -221,10 +214,7 @@ RasterF GeoidGrid::UndulationOn(const MapGrid& grid) const {
     ct->Transform(grid.width, x.data(), y.data(), nullptr, ok.data());
     for (int i = 0; i < grid.width; ++i) {
       if (!ok[i]) continue;
-      double n = sample(x[i], y[i]);
-      // Global geographic grids may run 0..360 (EGM96's .gtx does): try the other longitude.
-      if (std::isnan(n) && geographic) n = sample(x[i] + (x[i] < 0 ? 360 : -360), y[i]);
-      out.At(i, j) = static_cast<float>(n);
+      out.At(i, j) = static_cast<float>(SampleAtCentresWrapped(v, t, x[i], y[i], geographic));
     }
   }
   out.SetGeo(grid.Geo());
