@@ -119,6 +119,18 @@ void AddMatcherFlags(CLI::App* sub, matching::MatchOptions* o) {
   sub->add_option("--p2", o->sgm.p2, "SGM P2, cost units")->capture_default_str();
   sub->add_option("--adaptive-p2", o->sgm.adaptive_p2, "reduce P2 across grey-level edges (true/false)")->capture_default_str();
   sub->add_option("--p2-gamma", o->sgm.p2_gamma, "grey-level difference (DN) that halves P2")->capture_default_str();
+  sub->add_option_function<int>(
+         "--learned-window",
+         [o](int w) {
+           DIMKIT_REQUIRE(w > 0 && w % 2 == 1, "--learned-window: expected an odd size, got ", w);
+           o->learned_filter.radius = w / 2;
+         },
+         "learned similarities: window averaging their costs before SGM (odd; 1 = off)")
+      ->type_name("INT")
+      ->default_str(DefaultText(2 * o->learned_filter.radius + 1));
+  sub->add_option("--learned-window-gamma", o->learned_filter.gamma,
+                  "grey-level difference (DN) that weighs a window neighbour 1/e (0 = plain mean)")
+      ->capture_default_str();
   sub->add_option("--uniqueness", o->sgm.uniqueness, "reject when best > (1 - u) second best (0 = off)")->capture_default_str();
   sub->add_option("--subpixel", o->sgm.subpixel, "parabola refinement (true/false)")->capture_default_str();
   sub->add_option("--levels", o->pyramid.levels, "pyramid levels (1 = full range at full resolution)")->capture_default_str();

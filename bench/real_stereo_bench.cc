@@ -7,6 +7,7 @@
 //
 //   build/bench/real_stereo_bench [--model model.json]... [--train] [--all] [--sims ncc,cosine,mlp]
 //                                 [--scenes A,B] [--p1 P1] [--p2 P2] [--learned-from N]
+//                                 [--learned-window N] [--learned-window-gamma G]
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -71,8 +72,10 @@ int main(int argc, char** argv) {
     else if (!std::strcmp(argv[i], "--learned-from") && i + 1 < argc) learned_from = std::atoi(argv[++i]);
     else if (!std::strcmp(argv[i], "--p2") && i + 1 < argc) options.sgm.p2 = std::atof(argv[++i]);
     else if (!std::strcmp(argv[i], "--sims") && i + 1 < argc) sims = bench::SplitList(argv[++i]);
+    else if (!std::strcmp(argv[i], "--learned-window") && i + 1 < argc) options.learned_filter.radius = std::atoi(argv[++i]) / 2;
+    else if (!std::strcmp(argv[i], "--learned-window-gamma") && i + 1 < argc) options.learned_filter.gamma = std::atof(argv[++i]);
     else {
-      std::fprintf(stderr, "usage: real_stereo_bench [--model model.json]... [--train] [--all] [--sims ncc,cosine,mlp] [--scenes A,B] [--p1 X] [--p2 X]\n");
+      std::fprintf(stderr, "usage: real_stereo_bench [--model model.json]... [--train] [--all] [--sims ncc,cosine,mlp] [--scenes A,B] [--p1 X] [--p2 X] [--learned-window N] [--learned-window-gamma G]\n");
       return 2;
     }
   }

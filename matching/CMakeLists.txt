@@ -1,6 +1,7 @@
 dimkit_add_library(dimkit_matching
   SRCS
     consistency.cc
+    cost_filter.cc
     cost_volume.cc
     fusion.cc
     geometry.cc

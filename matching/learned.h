@@ -121,6 +121,7 @@ class CosineSimilarity : public PairSimilarity {
                    std::shared_ptr<const QuantizedFeatures> quantized_reference = nullptr,
                    std::shared_ptr<const QuantizedFeatures> quantized_query = nullptr);
   Range SimilarityRange() const override { return Range::kSigned; }
+  bool PointWise() const override { return true; }
   int Margin() const override { return 0; }
   const PlanarImage& QuerySource() const override { return *query_; }
   void Compute(const TileRegion& r, const float* sampled, const uint8_t* valid,
@@ -147,6 +148,7 @@ class MlpSimilarity : public PairSimilarity {
                 std::shared_ptr<const PlanarImage> query_features,
                 std::shared_ptr<const ProjectedFeatures> projected_query = nullptr);
   Range SimilarityRange() const override { return Range::kUnit; }
+  bool PointWise() const override { return true; }
   int Margin() const override { return 0; }
   const PlanarImage& QuerySource() const override { return *query_; }
   void Compute(const TileRegion& r, const float* sampled, const uint8_t* valid,

@@ -82,6 +82,12 @@ void SgmOptions::Check() const {
   DIMKIT_REQUIRE(uniqueness >= 0 && uniqueness < 1, "--uniqueness: expected [0, 1), got ", uniqueness);
 }
 
+void CostFilterOptions::Check() const {
+  DIMKIT_REQUIRE(radius >= 0 && radius <= 7, "--learned-window: expected an odd size 1..15, got ",
+                 2 * radius + 1);
+  DIMKIT_REQUIRE(gamma >= 0, "--learned-window-gamma: expected >= 0 (0 = box), got ", gamma);
+}
+
 void PyramidOptions::Check() const {
   DIMKIT_REQUIRE(levels >= 1 && levels <= 10, "--levels: expected 1..10, got ", levels);
   DIMKIT_REQUIRE(min_side >= 8, "--min-side: expected >= 8, got ", min_side);
@@ -99,6 +105,7 @@ void MatchOptions::Check() const {
   ncc.Check();
   sweep.Check();
   sgm.Check();
+  learned_filter.Check();
   pyramid.Check();
   hypotheses.Check();
 }
@@ -111,6 +118,7 @@ nlohmann::json MatchOptions::ToJson() const {
       {"sgm", {{"paths", sgm.paths}, {"p1", sgm.p1}, {"p2", sgm.p2},
                {"adaptive_p2", sgm.adaptive_p2}, {"p2_gamma", sgm.p2_gamma},
                {"uniqueness", sgm.uniqueness}, {"subpixel", sgm.subpixel}}},
+      {"learned_window", {{"size", 2 * learned_filter.radius + 1}, {"gamma", learned_filter.gamma}}},
       {"pyramid", {{"levels", pyramid.levels}, {"min_side", pyramid.min_side},
                    {"envelope_steps", pyramid.envelope_steps},
                    {"envelope_radius", pyramid.envelope_radius}}},

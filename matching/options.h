@@ -89,6 +89,14 @@ struct SgmOptions {
   void Check() const;
 };
 
+// Window aggregation of a point-wise (learned) similarity's costs before SGM
+// (matching/cost_filter.h); NCC pools over its own window and is never filtered.
+struct CostFilterOptions {
+  int radius = 0;            // window (2 r + 1)^2; 0 = off (--learned-window 2 r + 1)
+  double gamma = 0;          // grey-level difference (DN, 0-255) that weighs a neighbour 1/e; 0 = box
+  void Check() const;
+};
+
 struct PyramidOptions {
   int levels = 5;            // R/16, R/8, R/4, R/2, R: the coarsest searches the full range
   int min_side = 48;         // fewer levels when the coarsest image's short side would be smaller
@@ -107,6 +115,7 @@ struct MatchOptions {
   NccOptions ncc;
   SweepOptions sweep;
   SgmOptions sgm;
+  CostFilterOptions learned_filter;
   PyramidOptions pyramid;
   HypothesisOptions hypotheses;
   double lr_tolerance = 1.0; // stereo: left-right check tolerance in pixels (< 0 = no check)

@@ -8,6 +8,7 @@
 
 #include "core/error.h"
 #include "core/progress.h"
+#include "matching/cost_filter.h"
 #include "matching/sgm.h"
 #include "matching/sweep.h"
 
@@ -58,6 +59,8 @@ LevelOutput SolveLevel(LevelContext* level, const RasterF& guide, const std::vec
   report->volume_cells = stats.volume_cells;
   report->sweep_seconds = stats.seconds;
   const auto t = Clock::now();
+  if (options.learned_filter.radius > 0 && !queries.empty() && queries[0].similarity->PointWise())
+    cost = FilterCosts(cost, &guide, options.learned_filter);
   CostVolume agg = AggregateSgm(cost, options.sgm.adaptive_p2 ? &guide : nullptr, options.sgm);
   cost = CostVolume();  // release before the winners
   Winners w = SelectWinners(agg, options.sgm.paths, options.sgm);

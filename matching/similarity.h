@@ -39,6 +39,9 @@ class PairSimilarity {
   };
   virtual ~PairSimilarity() = default;
   virtual Range SimilarityRange() const = 0;
+  // True when a similarity compares single pixels (a learned one), false when it pools a window
+  // itself (NCC): the sweep's costs of a point-wise one go through MatchOptions::learned_filter.
+  virtual bool PointWise() const { return false; }
   // Pixels of query samples needed on each side of a pixel.
   virtual int Margin() const = 0;
   // The channels the sweep samples (the query image, or its features).

@@ -51,6 +51,7 @@ dimkit_add_test(apps_radiometry_pipeline_test SRCS apps/radiometry_pipeline_test
 dimkit_add_test(apps_satellite_real_test SRCS apps/satellite_real_test.cc DEPS dimkit_apps)
 dimkit_add_test(matching_sweep_test SRCS matching/sweep_test.cc DEPS dimkit_matching)
 dimkit_add_test(matching_sgm_test SRCS matching/sgm_test.cc DEPS dimkit_matching)
+dimkit_add_test(matching_cost_filter_test SRCS matching/cost_filter_test.cc DEPS dimkit_matching)
 dimkit_add_test(matching_geometry_test SRCS matching/geometry_test.cc DEPS dimkit_matching dimkit_sim)
 dimkit_add_test(matching_pyramid_test SRCS matching/pyramid_test.cc DEPS dimkit_matching dimkit_sim)
 dimkit_add_test(apps_match_command_test SRCS apps/match_command_test.cc DEPS dimkit_apps)

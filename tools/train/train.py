@@ -316,6 +316,31 @@ def offsets(torch, shape, gen):
     return mag * sign
 
 
+def far_negatives(torch, xr, width, bounds, gen):
+    """A negative at xr +/- U[lo, hi] px on the side with room (the other side when one falls out)."""
+    lo, hi = bounds
+    mag = lo + (hi - lo) * torch.rand(xr.shape, generator=gen)
+    sign = torch.where(torch.rand(xr.shape, generator=gen) < 0.5, -1.0, 1.0)
+    n = xr + sign * mag
+    out = (n < 0) | (n > width - 1)
+    return torch.where(out, xr - sign * mag, n)
+
+
+def edge_negatives(torch, xr, known, reach, gen):
+    """For each left pixel, the match column its disparity would have if it were that of a random
+    neighbour within +/- reach px (rows and columns): xr(y + oy, x + ox) - ox, with a mask of the
+    pixels where the neighbour's truth is known and lies 1.5 px or more off the pixel's own."""
+    B, H, W = xr.shape
+    oy = torch.randint(-reach, reach + 1, (B, H, W), generator=gen)
+    ox = torch.randint(-reach, reach + 1, (B, H, W), generator=gen)
+    yy = (torch.arange(H)[None, :, None] + oy).clamp(0, H - 1)
+    xx = (torch.arange(W)[None, None, :] + ox).clamp(0, W - 1)
+    b = torch.arange(B)[:, None, None]
+    n = xr[b, yy, xx] - (xx - torch.arange(W)[None, None, :]).float()
+    ok = known[b, yy, xx] & known & ((n - xr).abs() >= 1.5)
+    return n, ok
+
+
 def targets(torch, xr, occ, width, gen, two_sided):
     """The match column xr of each left pixel (NaN = unknown) and negatives at xr +/- U[1, 4]
     (one, or one on each side), with the visible and hidden pixels whose samples all lie in the
@@ -368,6 +393,7 @@ def train_features(torch, net, sampler, a, log):
             log(f"features: time limit {a.feature_minutes} min reached at step {step}")
             break
         L, R, xr, occ = sampler.batch(a.batch)
+        xr_known = torch.from_numpy(np.isfinite(xr))
         fl = F.normalize(net(to_input(torch, L)), dim=1)
         fr = F.normalize(net(to_input(torch, R)), dim=1)
         xr, n1, n2, vis, hid = targets(torch, xr, occ, fr.shape[-1], gen, True)
@@ -376,6 +402,25 @@ def train_features(torch, net, sampler, a, log):
         s_n2 = (fl * sample_row(torch, fr, n2)).sum(1)
         trip = F.relu(a.margin - s_pos + s_n1)[vis]
         loss = trip.mean()
+        if a.far_negative is not None:
+            # A negative farther off: near negatives teach the local texture, and in flat regions
+            # they are out of reach; a far one teaches the context that still tells the match
+            # apart there (the ambiguity SGM cannot resolve when every hypothesis looks alike).
+            n3 = far_negatives(torch, xr, fr.shape[-1], a.far_negative, gen)
+            s_n3 = (fl * sample_row(torch, fr, n3)).sum(1)
+            ok = vis & (n3 >= 0) & (n3 <= fr.shape[-1] - 1)
+            if ok.any():
+                loss = loss + F.relu(a.margin - s_pos + s_n3)[ok].mean()
+        if a.edge_negative:
+            # Near a depth edge, a pixel's big receptive field sees the other surface too, and
+            # its best match drifts to that surface's disparity (the fattened foreground, or the
+            # background leaking in). The disparity of a neighbour up to `reach` px away is that
+            # hard negative wherever it differs by 1.5 px or more.
+            n4, ok4 = edge_negatives(torch, xr, xr_known, a.edge_negative, gen)
+            ok4 &= vis & (n4 >= 0) & (n4 <= fr.shape[-1] - 1)
+            if ok4.any():
+                s_n4 = (fl * sample_row(torch, fr, n4.clamp(0, fr.shape[-1] - 1))).sum(1)
+                loss = loss + F.relu(a.margin - s_pos + s_n4)[ok4].mean()
         if hid.any():
             # Hidden left pixels: their surface is not in the right image, so no right feature
             # nearby should look like them.
@@ -537,6 +582,12 @@ def main(argv=None):
     p.add_argument("--scale-augment", metavar="LO,HI",
                    help="zoom half the crops (both views alike) by a factor drawn log-uniformly in [LO, HI], "
                         "e.g. 0.6,1.6; disparities scale with it")
+    p.add_argument("--far-negative", metavar="LO,HI",
+                   help="a third triplet term with a negative at +/- U[LO, HI] px (say 5,28; the right "
+                        "window reaches 32 px past the crop's median disparity)")
+    p.add_argument("--edge-negative", type=int, metavar="REACH", default=0,
+                   help="a triplet term with a negative at the disparity of a neighbour up to REACH px "
+                        "away, where it differs by >= 1.5 px (depth edges; 0 = off)")
     p.add_argument("--balance-folders", action="store_true",
                    help="every PAIRS_DIR weighs alike in sampling (else by known pixels)")
     p.add_argument("--name", default="dimkit-small: compact MS-AFF-like features trained on dimkit's synthetic pairs",
@@ -580,6 +631,14 @@ def main(argv=None):
             scale = ()
         if len(scale) != 2 or not 0 < scale[0] <= scale[1]:
             p.error(f"--scale-augment: expected LO,HI with 0 < LO <= HI, got {a.scale_augment!r}")
+    if a.far_negative:
+        try:
+            far = tuple(float(v) for v in a.far_negative.split(","))
+        except ValueError:
+            far = ()
+        if len(far) != 2 or not 1 <= far[0] <= far[1]:
+            p.error(f"--far-negative: expected LO,HI with 1 <= LO <= HI, got {a.far_negative!r}")
+        a.far_negative = far
     sampler = Sampler(tiles, crop_h, crop_w, 32, np.random.default_rng(a.seed), a.augment, a.balance_folders,
                       scale)
     t0 = time.time()
