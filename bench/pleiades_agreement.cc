@@ -8,7 +8,7 @@
 // of a's overlap that is both matched and consistent within 1 m. Learned similarities take the
 // homography prior (the epipolar one needs pinhole pairs).
 //
-//   build/bench/pleiades_agreement [--model model.json]... [--sims ncc,cosine,mlp]
+//   build/bench/pleiades_agreement [--model model.json]... [--sims ncc,cosine,mlp] [--learned-args "FLAGS"]
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -91,12 +91,16 @@ Agreement Compare(const Scene& scene, const std::string& ha_path, const std::str
 }  // namespace
 
 int main(int argc, char** argv) {
-  std::vector<std::string> models, sims = {"ncc", "cosine", "mlp"};
+  std::vector<std::string> models, sims = {"ncc", "cosine", "mlp"}, learned_args;
   for (int i = 1; i < argc; ++i) {
     if (!std::strcmp(argv[i], "--model") && i + 1 < argc) models.push_back(argv[++i]);
     else if (!std::strcmp(argv[i], "--sims") && i + 1 < argc) sims = bench::SplitList(argv[++i]);
-    else {
-      std::fprintf(stderr, "usage: pleiades_agreement [--model model.json]... [--sims ncc,cosine,mlp]\n");
+    else if (!std::strcmp(argv[i], "--learned-args") && i + 1 < argc) {
+      // More `match` flags for the learned methods ("--learned-window 5"), split on spaces.
+      std::istringstream words(argv[++i]);
+      for (std::string w; words >> w;) learned_args.push_back(w);
+    } else {
+      std::fprintf(stderr, "usage: pleiades_agreement [--model model.json]... [--sims ncc,cosine,mlp] [--learned-args \"FLAGS\"]\n");
       return 2;
     }
   }
@@ -137,9 +141,11 @@ int main(int argc, char** argv) {
         methods.push_back({"ncc", {}});
         continue;
       }
-      for (const std::string& m : models)
-        methods.push_back({s + ":" + fs::path(m).parent_path().filename().string(),
-                           {"--similarity", s, "--model", m, "--prior", "homography"}});
+      for (const std::string& m : models) {
+        std::vector<std::string> flags = {"--similarity", s, "--model", m, "--prior", "homography"};
+        flags.insert(flags.end(), learned_args.begin(), learned_args.end());
+        methods.push_back({s + ":" + fs::path(m).parent_path().filename().string(), flags});
+      }
     }
     for (const auto& [name, flags] : methods) {
       const std::string tag = name.substr(0, name.find(':')) + std::to_string(std::hash<std::string>()(name) % 100000);

@@ -98,3 +98,48 @@ TEST(Envelope, FollowsTheCoarseResultWithItsDilations) {
 
 }  // namespace
 }  // namespace dimkit::matching
+
+namespace dimkit::matching {
+namespace {
+
+// NCC over 3 x 3 reported as point-wise, as a learned similarity is.
+class PointWiseNcc : public NccSimilarity {
+ public:
+  using NccSimilarity::NccSimilarity;
+  bool PointWise() const override { return true; }
+};
+
+// The learned-cost window reaches point-wise similarities only: NCC's results are the same with
+// and without it, and a point-wise similarity's change (and, on a textured plane, stay right).
+TEST(MatchStereo, LearnedWindowFiltersPointWiseSimilaritiesOnly) {
+  const PinholeCamera cam = sim::NadirPinhole(160, 120, 400, 0, 100, 0);
+  const RasterF left = sim::RenderPinholePlane(cam, 0.35);
+  RasterF right(left.Width(), left.Height(), 0.f);
+  for (int y = 0; y < left.Height(); ++y)
+    for (int x = 0; x + 6 < left.Width(); ++x) right.At(x, y) = left.At(x + 6, y);  // disparity 6
+  MatchOptions plain, windowed;
+  windowed.learned_filter = {2, 20};
+  const MatchResult a = MatchStereo(left, right, 0, 16, plain), b = MatchStereo(left, right, 0, 16, windowed);
+  auto count_differing = [](const RasterF& u, const RasterF& v) {
+    int64_t n = 0;
+    for (size_t i = 0; i < u.Size(); ++i) {
+      const float p = u.Data()[i], q = v.Data()[i];
+      n += !(p == q || (std::isnan(p) && std::isnan(q)));
+    }
+    return n;
+  };
+  EXPECT_EQ(count_differing(a.value, b.value), 0) << "NCC pools its own window: never filtered";
+  NccOptions single;  // the smallest NCC window, standing for a point-wise similarity
+  single.radius = 1;
+  const SimilarityFactory point = [single](int, const LevelImage& r, const LevelImage& q, int) {
+    return std::make_unique<PointWiseNcc>(r.pixels, q.pixels, single);
+  };
+  const MatchResult c = MatchStereo(left, right, 0, 16, plain, point), d = MatchStereo(left, right, 0, 16, windowed, point);
+  EXPECT_GT(count_differing(c.value, d.value), 0) << "a point-wise similarity's costs are filtered";
+  double valid = 0;
+  EXPECT_LT(MedianAbsError(d.value, 6.0, 10, &valid), 0.25);
+  EXPECT_GT(valid, 0.8);
+}
+
+}  // namespace
+}  // namespace dimkit::matching

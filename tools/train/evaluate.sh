@@ -4,6 +4,7 @@
 #   tools/train/evaluate.sh MODEL_JSON OUT_DIR SCENE_DIR [SCENE_DIR ...]
 # SCENE_DIR is a `dimkit synth` output (truth/scene.json, truth/depth/). Writes OUT_DIR/table.md.
 # MSAFF=build/models/msaff/model.json adds the authors' network (cosine, homography prior).
+# LEARNED_ARGS="--learned-window 5" passes more flags to the learned runs (match and stereo).
 set -euo pipefail
 root=$(cd "$(dirname "$0")/../.." && pwd)
 bin=${DIMKIT:-$root/build/apps/dimkit}
@@ -20,7 +21,7 @@ run() {  # scene_dir name views similarity prior model
   local gsd; gsd=$(/usr/bin/python3 -c "import json,sys; print(json.load(open(sys.argv[1]))['gsd'])" "$sd/truth/scene.json")
   local t0; t0=$(date +%s.%N)
   "$bin" --quiet match "$sd/truth/scene.json" --ref v02 --views "$views" --similarity "$sim" ${m:+--model "$m"} \
-      --prior "$prior" --out "$base.tif" > /dev/null
+      --prior "$prior" ${m:+${LEARNED_ARGS:-}} --out "$base.tif" > /dev/null
   local t1; t1=$(date +%s.%N)
   "$bin" eval --pred "$base.tif" --gt "$sd/truth/depth/v02.tif" --gsd "$gsd" --json "$base.eval.json" > /dev/null
   rows+=("$(/usr/bin/python3 - "$base.eval.json" "$scene_name" "$name" "$t0" "$t1" <<'PY'
@@ -53,7 +54,7 @@ if [ -d "$mb" ]; then
       d="$out/middlebury/$1_$sim"
       mkdir -p "$out/middlebury"
       "$bin" --quiet stereo --left "$mb/$1/$2" --right "$mb/$1/$3" --disparities 0,$4 --similarity $sim \
-          $([ $sim = ncc ] || echo --model "$model") --levels 1 --fill-holes --subpixel false --out "$d.tif" > /dev/null
+          $([ $sim = ncc ] || echo --model "$model" ${LEARNED_ARGS:-}) --levels 1 --fill-holes --subpixel false --out "$d.tif" > /dev/null
       "$bin" eval --pred "$d.tif" --gt "$mb/$1/groundtruth.png" --gt-scale $5 --zero-invalid --gsd 1 --threshold 1000 \
           --mask-min 255 --mask nonocc="$mb/$1/nonocc.png" --json "$d.eval.json" > /dev/null
       mrows+=("$(/usr/bin/python3 -c "
