@@ -5,7 +5,9 @@
 // deterministic pseudo-random vectors (throughput does not depend on their values). Prints, per
 // similarity and path (plain: sampled planes; fast: ComputeWarped), the finest level's sweep
 // cells/s (median of `runs`) and its ratio to NCC measured in the same run, and the whole
-// match's seconds (features excluded: they are made once and cached).
+// match's seconds (features excluded: they are made once and cached). cosine-fast-w5 adds the
+// 5 x 5 guided window over the learned costs (--learned-window 5), timed with the finest level's
+// SGM (the filter runs just before it).
 //
 //   build/bench/similarity_bench [runs=3] [channels=64] [width=768 height=576] [mlp hidden=128]
 #include <sys/resource.h>
@@ -117,34 +119,38 @@ int main(int argc, char** argv) {
     const char* name;
     matching::SimilarityFactory factory;
     bool fast;
+    int window = 1;  // --learned-window
   };
   const auto mlp = RandomMlp(channels, hidden);
   const std::vector<Kind> kinds = {{"ncc", nullptr, true},
                                    {"cosine-plain", LearnedFactory(channels, nullptr), false},
                                    {"cosine-fast", LearnedFactory(channels, nullptr), true},
                                    {"mlp-plain", LearnedFactory(channels, mlp), false},
-                                   {"mlp-fast", LearnedFactory(channels, mlp), true}};
+                                   {"mlp-fast", LearnedFactory(channels, mlp), true},
+                                   {"cosine-fast-w5", LearnedFactory(channels, nullptr), true, 5}};
   // Cells: evaluated = pixels x the tile's hypothesis range x queries (what LevelReport counts);
   // stored = the envelope's cells x queries (the learned paths skip the others).
-  std::map<std::string, std::vector<double>> rate, stored, total;
+  std::map<std::string, std::vector<double>> rate, stored, total, sgm;
   for (int run = 0; run < runs; ++run)
     for (const Kind& k : kinds) {
       matching::MatchOptions ok = o;
       ok.sweep.fast_paths = k.fast;
+      ok.learned_filter = {k.window / 2, k.window > 1 ? 20.0 : 0.0};
       const auto t0 = std::chrono::steady_clock::now();
       const matching::MatchResult r = matching::MatchMultiView({&ir, &ref}, qs, zmin, zmax, ok, k.factory);
       total[k.name].push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
       const auto& l = r.levels.back();
       rate[k.name].push_back(l.cost_cells / l.sweep_seconds);
       stored[k.name].push_back(double(l.volume_cells) * qs.size() / l.sweep_seconds);
+      sgm[k.name].push_back(l.sgm_seconds);
     }
   const double ncc = Median(rate["ncc"]), ncc_stored = Median(stored["ncc"]);
-  std::printf("%-13s %14s %8s %14s %8s %10s\n", "similarity", "eval. Mcell/s", "vs NCC", "stored Mcell/s", "vs NCC",
-              "match s");
+  std::printf("%-15s %14s %8s %14s %8s %10s %14s\n", "similarity", "eval. Mcell/s", "vs NCC", "stored Mcell/s", "vs NCC",
+              "match s", "finest SGM s");
   for (const Kind& k : kinds)
-    std::printf("%-13s %14.2f %8.4f %14.2f %8.4f %10.2f\n", k.name, Median(rate[k.name]) / 1e6,
+    std::printf("%-15s %14.2f %8.4f %14.2f %8.4f %10.2f %14.3f\n", k.name, Median(rate[k.name]) / 1e6,
                 Median(rate[k.name]) / ncc, Median(stored[k.name]) / 1e6, Median(stored[k.name]) / ncc_stored,
-                Median(total[k.name]));
+                Median(total[k.name]), Median(sgm[k.name]));
   rusage ru{};
   getrusage(RUSAGE_SELF, &ru);
   std::printf("peak RSS %.2f GB (features cached for every level and image)\n", ru.ru_maxrss / 1e6);

@@ -91,9 +91,13 @@ struct SgmOptions {
 
 // Window aggregation of a point-wise (learned) similarity's costs before SGM
 // (matching/cost_filter.h); NCC pools over its own window and is never filtered.
+// The defaults were chosen on the real training split (bench/real_stereo_bench --train, v3
+// cosine), by the mean over its three datasets of bad > 1 px: 5 x 5 and gamma 20 gave 29.35 %
+// against 29.71 % without, 29.46 at 7 x 7 and 29.80 at 9 x 9 (wider windows help Middlebury and
+// WorldView-3 and hurt KITTI). Measured on the held-out pairs in docs/training.md.
 struct CostFilterOptions {
-  int radius = 0;            // window (2 r + 1)^2; 0 = off (--learned-window 2 r + 1)
-  double gamma = 0;          // grey-level difference (DN, 0-255) that weighs a neighbour 1/e; 0 = box
+  int radius = 2;            // window (2 r + 1)^2; 0 = off (--learned-window 2 r + 1)
+  double gamma = 20;         // grey-level difference (DN, 0-255) that weighs a neighbour 1/e; 0 = box
   void Check() const;
 };
 

@@ -118,6 +118,7 @@ TEST(MatchStereo, LearnedWindowFiltersPointWiseSimilaritiesOnly) {
   for (int y = 0; y < left.Height(); ++y)
     for (int x = 0; x + 6 < left.Width(); ++x) right.At(x, y) = left.At(x + 6, y);  // disparity 6
   MatchOptions plain, windowed;
+  plain.learned_filter = {0, 0};
   windowed.learned_filter = {2, 20};
   const MatchResult a = MatchStereo(left, right, 0, 16, plain), b = MatchStereo(left, right, 0, 16, windowed);
   auto count_differing = [](const RasterF& u, const RasterF& v) {
