@@ -73,7 +73,8 @@ class TrainTools(unittest.TestCase):
     def test_a_few_steps_export_a_loadable_model(self):
         out = os.path.join(self.tmp.name, "model")
         self.assertEqual(train.main([self.pairs, "--out", out, "--feature-steps", "3", "--mlp-steps", "3",
-                                     "--batch", "2", "--crop", "32x64", "--tile", "128", "--overlap", "32"]), 0)
+                                     "--batch", "2", "--crop", "32x64", "--tile", "128", "--overlap", "32",
+                                     "--edge-negative", "6", "--far-negative", "5,20"]), 0)
         m = json.load(open(os.path.join(out, "model.json")))
         self.assertEqual(m["feature_dim"], 64)
         self.assertTrue(os.path.isfile(os.path.join(out, m["features"])))
@@ -88,6 +89,25 @@ class TrainTools(unittest.TestCase):
                            capture_output=True, text=True)
         self.assertEqual(p.returncode, 0, p.stderr)
         self.assertEqual(tiff.read_tiff(os.path.join(out, "d.tif")).shape, (int(r["height"]), int(r["width"])))
+
+    @unittest.skipUnless(have_torch(), "Debian's python3-torch is absent: ./scripts/setup --with-python")
+    def test_edge_negatives_take_the_other_surfaces_disparity(self):
+        import numpy as np
+        import torch
+        # Left columns 0-9 at disparity 2, 10-19 at disparity 9: the match column is x - d.
+        d = np.where(np.arange(20) < 10, 2.0, 9.0)[None, None, :].repeat(4, 1)
+        xr = torch.from_numpy((np.arange(20)[None, None, :] - d).astype(np.float32))
+        known = torch.ones(xr.shape, dtype=torch.bool)
+        known[0, 0, 15] = False
+        n, ok = train.edge_negatives(torch, xr, known, 3, torch.Generator().manual_seed(1))
+        x = torch.arange(20).expand_as(xr)
+        self.assertTrue(ok.any())
+        # A negative is kept only where it is another surface's disparity, and is then that one.
+        other = torch.where(x < 10, x - 9.0, x - 2.0)
+        self.assertTrue(torch.equal(n[ok], other[ok]))
+        self.assertFalse(ok[(x < 7) | (x > 12)].any())  # out of reach of the edge
+        self.assertFalse(ok[0, 0, 15])  # its own truth unknown
+
 
 if __name__ == "__main__":
     unittest.main()
