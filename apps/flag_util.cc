@@ -96,16 +96,25 @@ void AddDemFlags(CLI::App* sub, std::string* dem, std::string* geoid, double* ma
   if (margin) sub->add_option("--dem-margin", *margin, "metres around the DEM's heights")->capture_default_str();
 }
 
-void AddMatcherFlags(CLI::App* sub, matching::MatchOptions* o) {
+namespace {
+
+// An odd window size on the command line, a radius in the options (size = 2 r + 1).
+void AddOddWindowFlag(CLI::App* sub, const std::string& name, int* radius, const std::string& help) {
   sub->add_option_function<int>(
-         "--window",
-         [o](int w) {
-           DIMKIT_REQUIRE(w > 0 && w % 2 == 1, "--window: expected an odd size, got ", w);
-           o->ncc.radius = w / 2;
+         name,
+         [name, radius](int w) {
+           DIMKIT_REQUIRE(w > 0 && w % 2 == 1, name, ": expected an odd size, got ", w);
+           *radius = w / 2;
          },
-         "NCC window size (odd)")
+         help)
       ->type_name("INT")
-      ->default_str(DefaultText(2 * o->ncc.radius + 1));
+      ->default_str(DefaultText(2 * *radius + 1));
+}
+
+}  // namespace
+
+void AddMatcherFlags(CLI::App* sub, matching::MatchOptions* o) {
+  AddOddWindowFlag(sub, "--window", &o->ncc.radius, "NCC window size (odd)");
   sub->add_option("--min-std", o->ncc.min_std, "grey-level std (DN) under which a window is flat")->capture_default_str();
   sub->add_option_function<std::string>(
          "--aggregation", [o](const std::string& s) { o->sweep.aggregation = matching::ParseAggregation(s); },
@@ -119,15 +128,8 @@ void AddMatcherFlags(CLI::App* sub, matching::MatchOptions* o) {
   sub->add_option("--p2", o->sgm.p2, "SGM P2, cost units")->capture_default_str();
   sub->add_option("--adaptive-p2", o->sgm.adaptive_p2, "reduce P2 across grey-level edges (true/false)")->capture_default_str();
   sub->add_option("--p2-gamma", o->sgm.p2_gamma, "grey-level difference (DN) that halves P2")->capture_default_str();
-  sub->add_option_function<int>(
-         "--learned-window",
-         [o](int w) {
-           DIMKIT_REQUIRE(w > 0 && w % 2 == 1, "--learned-window: expected an odd size, got ", w);
-           o->learned_filter.radius = w / 2;
-         },
-         "learned similarities: window averaging their costs before SGM (odd; 1 = off)")
-      ->type_name("INT")
-      ->default_str(DefaultText(2 * o->learned_filter.radius + 1));
+  AddOddWindowFlag(sub, "--learned-window", &o->learned_filter.radius,
+                   "learned similarities: window averaging their costs before SGM (odd; 1 = off)");
   sub->add_option("--learned-window-gamma", o->learned_filter.gamma,
                   "grey-level difference (DN) that weighs a window neighbour 1/e (0 = plain mean)")
       ->capture_default_str();
