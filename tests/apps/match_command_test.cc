@@ -152,11 +152,13 @@ TEST(StereoCommand, BadInputIsRefused) {
 
 // Middlebury: bad > 1 px on nonocc, holes counted as bad (eval's D_1 counts them as not within).
 double BadNonocc(const std::string& scene, const std::string& left, const std::string& right,
-                 int dmax, double gt_scale, const std::string& out) {
+                 int dmax, double gt_scale, const std::string& out, const std::vector<std::string>& more = {}) {
   const std::string m = SharedPath("data/middlebury/" + scene);
-  const CliResult r = RunCli({"stereo", "--left", m + "/" + left, "--right", m + "/" + right,
-                              "--out", out, "--disparities", "0," + std::to_string(dmax),
-                              "--levels", "1", "--fill-holes", "--subpixel", "false"});
+  std::vector<std::string> args = {"stereo", "--left", m + "/" + left, "--right", m + "/" + right,
+                                   "--out", out, "--disparities", "0," + std::to_string(dmax),
+                                   "--levels", "1", "--fill-holes", "--subpixel", "false"};
+  args.insert(args.end(), more.begin(), more.end());
+  const CliResult r = RunCli(args);
   EXPECT_EQ(r.code, 0) << r.err;
   const RasterF p = io::ReadFloatRaster(out);
   RasterF g = io::ReadFloatRaster(m + "/groundtruth.png");
@@ -180,6 +182,24 @@ TEST(StereoCommand, MiddleburyRegression) {
   // StereoSGBM in the same bench: 4.48 % and 6.28 %.
   EXPECT_LT(BadNonocc("tsukuba", "im3.png", "im4.png", 15, 16, dir.Path("t.tif")), 3.9);
   EXPECT_LT(BadNonocc("venus", "im2.ppm", "im6.ppm", 19, 8, dir.Path("v.tif")), 2.0);
+}
+
+// The shipped model's cosine, with its default window over the costs, against NCC on a real
+// pair it never saw (docs/training.md, evaluate.sh's protocol: 1.25 % against 1.53 %). Without
+// the window the learned figure is worse (the window reaches the learned run: the two differ).
+TEST(StereoCommand, ShippedModelBeatsNccOnVenus) {
+  const std::string m = SharedPath("data/middlebury");
+  DIMKIT_SKIP_WITHOUT(m, "data/middlebury");
+  ScratchDir dir;
+  const std::string model = std::string(DIMKIT_SOURCE_DIR) + "/data-samples/models/dimkit-small/model.json";
+  const double ncc = BadNonocc("venus", "im2.ppm", "im6.ppm", 19, 8, dir.Path("n.tif"));
+  const double cosine = BadNonocc("venus", "im2.ppm", "im6.ppm", 19, 8, dir.Path("c.tif"),
+                                  {"--similarity", "cosine", "--model", model});
+  const double plain = BadNonocc("venus", "im2.ppm", "im6.ppm", 19, 8, dir.Path("p.tif"),
+                                 {"--similarity", "cosine", "--model", model, "--learned-window", "1"});
+  EXPECT_LT(cosine, ncc - 0.15) << "learned " << cosine << " %, NCC " << ncc << " %";
+  EXPECT_LT(cosine, 1.4);
+  EXPECT_NE(cosine, plain) << "the learned-cost window changed nothing";
 }
 
 }  // namespace
