@@ -1,8 +1,8 @@
 # The command line in three parts:
 # - dimkit_cli: every subcommand's flags and the parser, light (CLI11, the option structs'
 #   headers, core/error): what `dimkit --help` and `--version` need, and nothing more;
-# - dimkit_apps: the commands' work (RunXxx) and RunDimkit, the whole command line in-process,
-#   which tests, benchmarks and the demo link;
+# - dimkit_apps: the commands' work (RunXxx: each calls its pipeline, pipelines/) and RunDimkit,
+#   the whole command line in-process, which tests, benchmarks and the demo link;
 # - libdimkit_commands.so, dimkit_apps as a module the dimkit binary loads on its first command.
 dimkit_add_library(dimkit_cli
   SRCS
@@ -35,47 +35,19 @@ dimkit_add_library(dimkit_cli
     dimkit_gt
 )
 
-# The workflow's Snakefile, kept as a file of its own and embedded.
-file(READ "${CMAKE_CURRENT_SOURCE_DIR}/workflow.smk" DIMKIT_WORKFLOW_SNAKEFILE)
-configure_file(workflow_snakefile.cc.in "${CMAKE_CURRENT_BINARY_DIR}/workflow_snakefile.cc" @ONLY)
-set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/workflow.smk")
-
 dimkit_add_library(dimkit_apps
   SRCS
-    "${CMAKE_CURRENT_BINARY_DIR}/workflow_snakefile.cc"
     commands.cc
-    convert_command.cc
-    coregister_command.cc
-    demo_command.cc
-    dsm_command.cc
-    eval_command.cc
-    export_pairs_command.cc
-    fuse_command.cc
-    gt_command.cc
-    import_command.cc
-    info_command.cc
-    match_command.cc
-    match_common.cc
-    path_checks.cc
-    mosaic_command.cc
-    report_command.cc
-    stages.cc
-    stereo_command.cc
-    synth_command.cc
-    workflow_command.cc
+    run_commands.cc
   PUBLIC_DEPS
     dimkit_cli
+    dimkit_pipelines
     dimkit_core
     dimkit_io
-    dimkit_sim
-    dimkit_eval
-    dimkit_gt
-    dimkit_matching
     CLI11::CLI11
     nlohmann_json::nlohmann_json
     TBB::tbb
 )
-target_compile_definitions(dimkit_apps PRIVATE DIMKIT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 # The work as a module: only its entry point is exported, so that its copies of dimkit's code
 # bind to themselves and nothing of the binary's interposes.

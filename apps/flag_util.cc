@@ -22,22 +22,6 @@ std::pair<double, double> ParseMinMax(const std::string& s, const std::string& f
   }
 }
 
-std::vector<int> ParseInts(const std::string& s, size_t count, const std::string& flag, const char* form) {
-  std::vector<int> v;
-  for (size_t start = 0; start <= s.size();) {
-    const size_t comma = std::min(s.find(',', start), s.size());
-    const std::string item = s.substr(start, comma - start);
-    int x = 0;
-    const auto [end, ec] = std::from_chars(item.data(), item.data() + item.size(), x);
-    DIMKIT_REQUIRE(!item.empty() && ec == std::errc() && end == item.data() + item.size(), flag, ": expected ", form,
-                   " (integers), got '", s, "'");
-    v.push_back(x);
-    start = comma + 1;
-  }
-  DIMKIT_REQUIRE(v.size() == count, flag, ": expected ", form, " (", count, " integers), got '", s, "'");
-  return v;
-}
-
 std::vector<std::string> SplitIds(const std::string& s) {
   std::vector<std::string> out;
   std::stringstream in(s);

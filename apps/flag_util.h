@@ -9,6 +9,7 @@
 #include <utility>
 #include <vector>
 
+#include "core/parse.h"
 #include "core/radiometry.h"
 #include "matching/options.h"
 #include "matching/views.h"
@@ -31,8 +32,7 @@ std::string DefaultText(const T& v) {
 // "MIN,MAX" of a flag; InputError naming the flag otherwise.
 std::pair<double, double> ParseMinMax(const std::string& s, const std::string& flag);
 
-// "A,B,..." of exactly `count` integers; InputError naming the flag and `form` ("W,H") otherwise.
-std::vector<int> ParseInts(const std::string& s, size_t count, const std::string& flag, const char* form);
+// "A,B,..." of exactly `count` integers: ParseInts, core/parse.h.
 
 // "a,b,,c" -> {a, b, c}.
 std::vector<std::string> SplitIds(const std::string& s);

@@ -62,7 +62,7 @@ int main(int argc, char** argv) {
   // Points over the image at 50-150 m.
   std::mt19937 rng(3);
   std::uniform_real_distribution<double> uu(0, w - 1), vv(0, h - 1), zz(50, 150);
-  const PinholeCamera plain(w, h, f, f, 1999.5, 1499.5, dimkit::Distortion{}, R, Eigen::Vector3d::Zero());
+  const PinholeCamera plain(w, h, f, f, 1999.5, 1499.5, dimkit::OpenCvDistortion{}, R, Eigen::Vector3d::Zero());
   std::vector<double> xyz(3 * n), pix(3 * n);
   for (size_t i = 0; i < n; ++i) {
     const Eigen::Vector3d X = plain.Unproject(uu(rng), vv(rng), zz(rng));

@@ -17,7 +17,7 @@
 
 #include <tbb/global_control.h>
 
-#include "apps/match_common.h"
+#include "pipelines/scene_files.h"
 #include "bench/bench_util.h"
 #include "bench/stereo_train.h"
 #include "matching/pyramid.h"
@@ -103,7 +103,7 @@ int main(int argc, char** argv) {
       o.model = m;
       o.learned_from_scale = learned_from;
       nlohmann::json mj;
-      auto setup = apps::LoadSimilarity(o, matching::MatchOptions().ncc, &mj);
+      auto setup = pipelines::LoadSimilarity(o, matching::MatchOptions().ncc, &mj);
       setup->progress = false;
       const std::string tag = std::filesystem::path(m).parent_path().filename().string();
       methods.push_back({s + ":" + tag, setup});
@@ -124,7 +124,7 @@ int main(int argc, char** argv) {
     std::vector<Score> row;
     for (const Method& m : methods) {
       std::shared_ptr<const matching::LearnedStats> stats;
-      const matching::SimilarityFactory factory = apps::MakeFactory(m.setup, &stats);
+      const matching::SimilarityFactory factory = pipelines::MakeFactory(m.setup, &stats);
       const auto t0 = std::chrono::steady_clock::now();
       const RasterF d = matching::MatchStereo(p.left, p.right, p.dmin, p.dmax, options, factory).value;
       Score sc;

@@ -2,10 +2,13 @@ configure_file(version.cc.in "${CMAKE_CURRENT_BINARY_DIR}/version.cc" @ONLY)
 dimkit_add_library(dimkit_core
   SRCS
     camera.cc
+    crs_transform.cc
+    json_fields.cc
     error.cc
     lens.cc
     lens_fit.cc
     map_grid.cc
+    parse.cc
     memory.cc
     module.cc
     point_cloud.cc
@@ -18,6 +21,7 @@ dimkit_add_library(dimkit_core
     "${CMAKE_CURRENT_BINARY_DIR}/version.cc"
   PUBLIC_DEPS
     Eigen3::Eigen
+    nlohmann_json::nlohmann_json
   PRIVATE_DEPS
     ${CMAKE_DL_LIBS}
     GDAL::GDAL

@@ -7,6 +7,7 @@
 #include <Eigen/Dense>
 #include <tbb/parallel_for.h>
 
+#include "core/opencv_lens.h"
 #include "core/error.h"
 #include "core/lens_impl.h"
 
@@ -80,7 +81,7 @@ std::unique_ptr<Camera> CropCamera(std::shared_ptr<const Camera> whole, int x0, 
   return std::make_unique<WindowCamera>(std::move(whole), x0, y0, width, height);
 }
 
-Lens BrownLens(const Distortion& d) {
+Lens OpenCvLens(const OpenCvDistortion& d) {
   Lens l;
   if (d.IsZero()) return l;
   l.model = LensModel::kOpenCv;
@@ -89,9 +90,9 @@ Lens BrownLens(const Distortion& d) {
 }
 
 PinholeCamera::PinholeCamera(int width, int height, double fx, double fy, double cx, double cy,
-                             const Distortion& distortion, const Eigen::Matrix3d& rotation,
+                             const OpenCvDistortion& distortion, const Eigen::Matrix3d& rotation,
                              const Eigen::Vector3d& center)
-    : PinholeCamera(KeepRadius{}, kNaN, width, height, fx, fy, cx, cy, BrownLens(distortion), rotation, center) {}
+    : PinholeCamera(KeepRadius{}, kNaN, width, height, fx, fy, cx, cy, OpenCvLens(distortion), rotation, center) {}
 
 PinholeCamera PinholeCamera::WithLens(int width, int height, double fx, double fy, double cx, double cy,
                                       const Lens& lens, const Eigen::Matrix3d& rotation,
@@ -106,9 +107,9 @@ PinholeCamera::PinholeCamera(KeepRadius, double radius, int width, int height, d
       rotation_(rotation), center_(center) {
   CheckIntrinsics();
   if (lens_.IsNone()) lens_ = Lens();
-  brown_ = lens_.model == LensModel::kNone || (lens_.model == LensModel::kOpenCv && lens_.IsBrown());
-  if (brown_ && lens_.model == LensModel::kOpenCv)
-    brown_coefficients_ = {lens_.c[0], lens_.c[1], lens_.c[2], lens_.c[3], lens_.c[4]};
+  opencv_ = lens_.model == LensModel::kNone || (lens_.model == LensModel::kOpenCv && lens_.IsOpenCv());
+  if (opencv_ && lens_.model == LensModel::kOpenCv)
+    opencv_coefficients_ = {lens_.c[0], lens_.c[1], lens_.c[2], lens_.c[3], lens_.c[4]};
   valid_radius_ = std::isnan(radius) ? FindValidRadius() : radius;
 }
 
@@ -167,7 +168,7 @@ double PinholeCamera::FindValidRadius() const {
   return radius;
 }
 
-Distortion PinholeCamera::distortion() const { return brown_coefficients_; }
+OpenCvDistortion PinholeCamera::distortion() const { return opencv_coefficients_; }
 
 PinholeCamera PinholeCamera::Cropped(int x0, int y0, int width, int height) const {
   return PinholeCamera(KeepRadius{}, valid_radius_, width, height, fx_, fy_, cx_ - x0, cy_ - y0,
@@ -185,12 +186,10 @@ PinholeCamera PinholeCamera::WithPose(const Eigen::Matrix3d& rotation, const Eig
 
 Eigen::Vector2d PinholeCamera::Distort(const Eigen::Vector2d& ab) const {
   const double a = ab.x(), b = ab.y();
-  if (brown_) {
-    const Distortion& d = brown_coefficients_;
-    const double r2 = a * a + b * b;
-    const double radial = 1 + r2 * (d.k1 + r2 * (d.k2 + r2 * d.k3));
-    return {a * radial + 2 * d.p1 * a * b + d.p2 * (r2 + 2 * a * a),
-            b * radial + d.p1 * (r2 + 2 * b * b) + 2 * d.p2 * a * b};
+  if (opencv_) {
+    double ad = 0, bd = 0;
+    OpenCvDistort(OpenCvArray(opencv_coefficients_), a, b, &ad, &bd);
+    return {ad, bd};
   }
   const double k[4] = {fx_, fy_, cx_, cy_};
   double u, v;
@@ -201,21 +200,13 @@ Eigen::Vector2d PinholeCamera::Distort(const Eigen::Vector2d& ab) const {
 Eigen::Vector2d PinholeCamera::Undistort(const Eigen::Vector2d& target) const {
   if (lens_.model == LensModel::kNone) return target;
   Eigen::Vector2d ab = target;
-  if (brown_) {
-    const Distortion& d = brown_coefficients_;
+  if (opencv_) {
+    const std::array<double, 8> c = OpenCvArray(opencv_coefficients_);
     // Newton on F(a, b) = Distort(a, b) - target with the analytic Jacobian: quadratic
     // convergence, so Unproject(Project(X)) == X to rounding, unlike OpenCV's fixed-point loop.
     for (int it = 0; it < 50; ++it) {
-      const double a = ab.x(), b = ab.y();
-      const double r2 = a * a + b * b;
-      const double radial = 1 + r2 * (d.k1 + r2 * (d.k2 + r2 * d.k3));
-      const double dradial_dr2 = d.k1 + r2 * (2 * d.k2 + 3 * d.k3 * r2);
       const Eigen::Vector2d f = Distort(ab) - target;
-      Eigen::Matrix2d J;
-      J(0, 0) = radial + a * dradial_dr2 * 2 * a + 2 * d.p1 * b + d.p2 * 6 * a;
-      J(0, 1) = a * dradial_dr2 * 2 * b + 2 * d.p1 * a + d.p2 * 2 * b;
-      J(1, 0) = b * dradial_dr2 * 2 * a + d.p1 * 2 * a + 2 * d.p2 * b;
-      J(1, 1) = radial + b * dradial_dr2 * 2 * b + d.p1 * 6 * b + 2 * d.p2 * a;
+      const Eigen::Matrix2d J = OpenCvJacobian(c, ab.x(), ab.y());
       const Eigen::Vector2d step = J.lu().solve(f);
       ab -= step;
       if (step.squaredNorm() < 1e-30) break;
@@ -285,7 +276,7 @@ bool PinholeCamera::Project(const Eigen::Vector3d& X, Eigen::Vector3d* uvd) cons
   if (!(x.z() > 0)) return false;
   const double a = x.x() / x.z(), b = x.y() / x.z();
   if (!(a * a + b * b <= valid_radius_ * valid_radius_)) return false;
-  if (brown_) {
+  if (opencv_) {
     const Eigen::Vector2d ab = Distort({a, b});
     *uvd = {fx_ * ab.x() + cx_, fy_ * ab.y() + cy_, x.z()};
     return true;

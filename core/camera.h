@@ -49,13 +49,16 @@ class Camera {
 // principal point moved (exact); other models are wrapped. Tiled matching runs on these.
 std::unique_ptr<Camera> CropCamera(std::shared_ptr<const Camera> whole, int x0, int y0, int width, int height);
 
-// OpenCV's Brown distortion model, coefficients as formats.md names them.
-struct Distortion {
+// OpenCV's lens model (its five coefficients; the formula is core/opencv_lens.h), as formats.md
+// names them. One name for this model everywhere: "opencv" in files, OpenCv* in code.
+struct OpenCvDistortion {
   double k1 = 0, k2 = 0, p1 = 0, p2 = 0, k3 = 0;
   bool IsZero() const { return k1 == 0 && k2 == 0 && p1 == 0 && p2 == 0 && k3 == 0; }
 };
+// In OpenCV's order {k1, k2, p1, p2, k3, k4, k5, k6}, for OpenCvDistort.
+inline std::array<double, 8> OpenCvArray(const OpenCvDistortion& d) { return {d.k1, d.k2, d.p1, d.p2, d.k3, 0, 0, 0}; }
 // The lens holding exactly these five coefficients (model opencv, or none when all are zero).
-Lens BrownLens(const Distortion& d);
+Lens OpenCvLens(const OpenCvDistortion& d);
 
 // Pinhole camera of formats.md: x_cam = R (X - C), camera x right, y down, z forward;
 // (a, b) = (x/z, y/z) through the lens (core/lens.h) to the pixel; with OpenCV's model
@@ -68,9 +71,9 @@ Lens BrownLens(const Distortion& d);
 class PinholeCamera : public Camera {
  public:
   PinholeCamera(int width, int height, double fx, double fy, double cx, double cy,
-                const Distortion& distortion, const Eigen::Matrix3d& cam_from_world_rotation,
+                const OpenCvDistortion& distortion, const Eigen::Matrix3d& cam_from_world_rotation,
                 const Eigen::Vector3d& center);
-  // A camera with any lens (a separate name: a braced {} argument stays a Distortion).
+  // A camera with any lens (a separate name: a braced {} argument stays a OpenCvDistortion).
   static PinholeCamera WithLens(int width, int height, double fx, double fy, double cx, double cy, const Lens& lens,
                                 const Eigen::Matrix3d& cam_from_world_rotation, const Eigen::Vector3d& center);
 
@@ -86,8 +89,8 @@ class PinholeCamera : public Camera {
   double cx() const { return cx_; }
   double cy() const { return cy_; }
   const Lens& lens() const { return lens_; }
-  // OpenCV's five coefficients when lens().IsBrown(), zeros otherwise.
-  Distortion distortion() const;
+  // OpenCV's five coefficients when lens().IsOpenCv(), zeros otherwise.
+  OpenCvDistortion distortion() const;
   // World-to-camera rotation R.
   const Eigen::Matrix3d& rotation() const { return rotation_; }
   // Camera centre C in world coordinates (metres).
@@ -123,8 +126,8 @@ class PinholeCamera : public Camera {
   int width_, height_;
   double fx_, fy_, cx_, cy_;
   Lens lens_;
-  bool brown_ = true;  // the lens is OpenCV's five coefficients (or none): the fast path
-  Distortion brown_coefficients_;
+  bool opencv_ = true;  // the lens is OpenCV's five coefficients (or none): the fast path
+  OpenCvDistortion opencv_coefficients_;
   double valid_radius_ = std::numeric_limits<double>::infinity();
   Eigen::Matrix3d rotation_;
   Eigen::Vector3d center_;
@@ -137,6 +140,18 @@ struct RpcCoefficients {
   double line_scale = 1, samp_scale = 1, lat_scale = 1, long_scale = 1, height_scale = 1;
   std::array<double, 20> line_num{}, line_den{}, samp_num{}, samp_den{};
 };
+
+// The image-space bias of an RPC image, the one formula (RpcCamera, the tie-point solve of
+// gt/rpc_tie_points and the GCP solve of gt/coregister): (u', v') = (u, v) after the RPC moved
+// by u' = u + c0 + c1 u + c2 v, v' = v + c3 + c4 u + c5 v. Templated for Ceres' jets; linear in
+// c, so its derivative by c is the row RpcBiasRow(u, v) for u' (c0..c2) and for v' (c3..c5).
+using RpcBias = std::array<double, 6>;
+template <typename T, typename C>
+inline void ApplyRpcBias(const C& c, const T& u0, const T& v0, T* u, T* v) {
+  *u = u0 + c[0] + c[1] * u0 + c[2] * v0;
+  *v = v0 + c[3] + c[4] * u0 + c[5] * v0;
+}
+inline std::array<double, 3> RpcBiasRow(double u0, double v0) { return {1, u0, v0}; }
 
 // RPC camera on GDAL's RPC transformer. World X, Y, Z in the scene CRS are converted to WGS84
 // (lon, lat, ellipsoidal height) through PROJ without ballpark transformations, so a missing

@@ -60,7 +60,7 @@ bool Lens::IsNone() const {
   return true;
 }
 
-bool Lens::IsBrown() const {
+bool Lens::IsOpenCv() const {
   return model == LensModel::kNone || IsNone() || (model == LensModel::kOpenCv && c[5] == 0 && c[6] == 0 && c[7] == 0);
 }
 

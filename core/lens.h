@@ -65,7 +65,7 @@ struct Lens {
 
   bool IsNone() const;
   // No lens, or OpenCV's with k4-k6 zero: what OpenCV's own functions (5 coefficients) hold.
-  bool IsBrown() const;
+  bool IsOpenCv() const;
   bool AllFinite() const;
   // The same lens for a window whose (0, 0) is pixel (x0, y0), or for a pyramid level s (pixel
   // centres: u_s = (u + 0.5) / s - 0.5).

@@ -5,34 +5,33 @@
 
 #include <Eigen/Dense>
 
+#include "core/opencv_lens.h"
+
 namespace dimkit {
 namespace {
 constexpr int kParams = 9;
 
-BrownIntrinsics FromVector(const Eigen::Matrix<double, kParams, 1>& v) {
-  BrownIntrinsics m;
+OpenCvIntrinsics FromVector(const Eigen::Matrix<double, kParams, 1>& v) {
+  OpenCvIntrinsics m;
   m.fx = v[0], m.fy = v[1], m.cx = v[2], m.cy = v[3];
   m.distortion = {v[4], v[5], v[6], v[7], v[8]};
   return m;
 }
-Eigen::Matrix<double, kParams, 1> ToVector(const BrownIntrinsics& m) {
+Eigen::Matrix<double, kParams, 1> ToVector(const OpenCvIntrinsics& m) {
   Eigen::Matrix<double, kParams, 1> v;
   v << m.fx, m.fy, m.cx, m.cy, m.distortion.k1, m.distortion.k2, m.distortion.p1, m.distortion.p2, m.distortion.k3;
   return v;
 }
 }  // namespace
 
-Eigen::Vector2d BrownIntrinsics::Project(double a, double b) const {
-  const Distortion& d = distortion;
-  const double r2 = a * a + b * b;
-  const double radial = 1 + r2 * (d.k1 + r2 * (d.k2 + r2 * d.k3));
-  const double ad = a * radial + 2 * d.p1 * a * b + d.p2 * (r2 + 2 * a * a);
-  const double bd = b * radial + d.p1 * (r2 + 2 * b * b) + 2 * d.p2 * a * b;
+Eigen::Vector2d OpenCvIntrinsics::Project(double a, double b) const {
+  double ad = 0, bd = 0;
+  OpenCvDistort(OpenCvArray(distortion), a, b, &ad, &bd);
   return {fx * ad + cx, fy * bd + cy};
 }
 
 LensFit FitLensModel(const std::function<Eigen::Vector2d(double a, double b)>& project, int width, int height,
-                     const BrownIntrinsics& start) {
+                     const OpenCvIntrinsics& start) {
   // Rays through a grid of the image under the starting model (undistorted: the start is only
   // a guide for where the image is).
   std::vector<Eigen::Vector2d> rays, target;
@@ -46,7 +45,7 @@ LensFit FitLensModel(const std::function<Eigen::Vector2d(double a, double b)>& p
   const size_t n = rays.size();
   Eigen::Matrix<double, kParams, 1> x = ToVector(start);
   auto residuals = [&](const Eigen::Matrix<double, kParams, 1>& p) {
-    const BrownIntrinsics m = FromVector(p);
+    const OpenCvIntrinsics m = FromVector(p);
     Eigen::VectorXd r(2 * n);
     for (size_t k = 0; k < n; ++k) r.segment<2>(2 * k) = m.Project(rays[k].x(), rays[k].y()) - target[k];
     return r;

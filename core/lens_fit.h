@@ -12,14 +12,14 @@
 
 namespace dimkit {
 
-struct BrownIntrinsics {
+struct OpenCvIntrinsics {
   double fx = 1, fy = 1, cx = 0, cy = 0;
-  Distortion distortion;
+  OpenCvDistortion distortion;
   Eigen::Vector2d Project(double a, double b) const;  // normalised ray (x/z, y/z) -> pixel
 };
 
 struct LensFit {
-  BrownIntrinsics model;
+  OpenCvIntrinsics model;
   double max_residual_px = 0, rms_residual_px = 0;
   int samples = 0;
 };
@@ -28,6 +28,6 @@ struct LensFit {
 // those `start` sends to a 41 x 31 grid over the width x height image (edges included), so the
 // fit covers the image; Levenberg-Marquardt from `start`.
 LensFit FitLensModel(const std::function<Eigen::Vector2d(double a, double b)>& project, int width, int height,
-                     const BrownIntrinsics& start);
+                     const OpenCvIntrinsics& start);
 
 }  // namespace dimkit

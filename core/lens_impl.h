@@ -9,6 +9,7 @@
 #include <ceres/jet.h>
 
 #include "core/lens.h"
+#include "core/opencv_lens.h"
 
 namespace dimkit::lens_impl {
 
@@ -28,14 +29,9 @@ void DistortNormalised(const Lens& lens, const T& a, const T& b, T* ad, T* bd) {
     case LensModel::kMicmac:
       *ad = a, *bd = b;
       return;
-    case LensModel::kOpenCv: {
-      const T r2 = a * a + b * b;
-      T radial = T(1) + r2 * (c[0] + r2 * (c[1] + r2 * c[4]));
-      if (c[5] != 0 || c[6] != 0 || c[7] != 0) radial /= T(1) + r2 * (c[5] + r2 * (c[6] + r2 * c[7]));
-      *ad = a * radial + T(2) * c[2] * a * b + c[3] * (r2 + T(2) * a * a);
-      *bd = b * radial + c[2] * (r2 + T(2) * b * b) + T(2) * c[3] * a * b;
+    case LensModel::kOpenCv:
+      OpenCvDistort(c, a, b, ad, bd);
       return;
-    }
     case LensModel::kOpenCvFisheye: {
       const T r2 = a * a + b * b;
       if (Value(r2) < 1e-30) { *ad = a, *bd = b; return; }

@@ -20,11 +20,11 @@ cv::Mat CvK(const PinholeCamera& c) {
   return cv::Mat((cv::Mat_<double>(3, 3) << c.fx(), 0, c.cx(), 0, c.fy(), c.cy(), 0, 0, 1));
 }
 cv::Mat CvD(const PinholeCamera& c) {
-  Distortion t = c.distortion();
-  if (!c.lens().IsBrown()) {
+  OpenCvDistortion t = c.distortion();
+  if (!c.lens().IsOpenCv()) {
     // stereoRectify uses the distortion only to size the rectified cameras (alpha); OpenCV's
     // model fitted to the lens over the image is enough for that. The maps use the lens itself.
-    BrownIntrinsics start;
+    OpenCvIntrinsics start;
     start.fx = c.fx(), start.fy = c.fy(), start.cx = c.cx(), start.cy = c.cy();
     const LensFit fit = FitLensModel(
         [&](double a, double b) {
@@ -124,7 +124,7 @@ AlignMaps RectifiedPair::Maps(int i) const {
   // undistorting every pixel (undistortPoints).
   cv::Mat mx, my;
   std::vector<cv::Point2f> native, rect;
-  if (cam.lens().IsBrown()) {
+  if (cam.lens().IsOpenCv()) {
     cv::initUndistortRectifyMap(CvK(cam), CvD(cam), Ri, Pi, cv::Size(w, h), CV_32FC1, mx, my);
     if (std::isfinite(cam.valid_radius())) {
       // OpenCV's polynomial folds rays beyond the lens's one-to-one radius back into the image:

@@ -9,6 +9,7 @@
 #include <ogr_spatialref.h>
 
 #include "core/camera.h"
+#include "core/crs_transform.h"
 #include "core/rpc_gdal.h"
 #include "core/error.h"
 
@@ -64,17 +65,15 @@ constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 // GDAL puts pixel 0 at the corner of the top-left pixel; dimkit at its centre.
 constexpr double kGdalToDimkit = -0.5;
 
+// No ballpark (core/crs_transform.h): if PROJ lacks the grid for a vertical datum or a datum
+// shift, fail loudly instead of returning coordinates tens of metres off.
 OGRCoordinateTransformation* MakeTransform(const OGRSpatialReference& from,
                                            const OGRSpatialReference& to,
                                            const std::string& crs) {
-  OGRCoordinateTransformationOptions options;
-  // No ballpark: if PROJ lacks the grid for a vertical datum or a datum shift, fail loudly
-  // instead of returning coordinates tens of metres off.
-  options.SetBallparkAllowed(false);
-  OGRCoordinateTransformation* t = OGRCreateCoordinateTransformation(&from, &to, options);
+  OgrTransform t = ExactTransform(from, to);
   DIMKIT_REQUIRE(t != nullptr, "rpc camera: no exact transformation between CRS '", crs,
                  "' and WGS84 (EPSG:4979); a geoid grid or datum shift is probably missing");
-  return t;
+  return t.release();
 }
 
 }  // namespace
@@ -90,14 +89,8 @@ RpcCamera::RpcCamera(int width, int height, const RpcCoefficients& rpc,
   DIMKIT_REQUIRE(std::abs(det) > 1e-9, "rpc camera: field 'correction' is not invertible");
 
   OGRSpatialReference world, wgs84;
-  CPLPushErrorHandler(CPLQuietErrorHandler);  // dimkit reports the bad CRS itself
-  const OGRErr crs_ok = world.SetFromUserInput(world_crs.c_str());
-  CPLPopErrorHandler();
-  DIMKIT_REQUIRE(crs_ok == OGRERR_NONE,
-                 "rpc camera: crs '", world_crs, "' is not a CRS that PROJ knows");
-  wgs84.importFromEPSG(4979);
-  world.SetAxisMappingStrategy(OAMS_TRADITIONAL_GIS_ORDER);
-  wgs84.SetAxisMappingStrategy(OAMS_TRADITIONAL_GIS_ORDER);
+  DIMKIT_REQUIRE(ReadCrs(world_crs, &world), "rpc camera: crs '", world_crs, "' is not a CRS that PROJ knows");
+  DIMKIT_CHECK(ReadCrs("EPSG:4979", &wgs84));
   world_to_wgs84_ = MakeTransform(world, wgs84, world_crs);
   wgs84_to_world_ = MakeTransform(wgs84, world, world_crs);
 
@@ -110,15 +103,13 @@ RpcCamera::RpcCamera(int width, int height, const RpcCoefficients& rpc,
 
 RpcCamera::~RpcCamera() {
   if (transformer_) GDALDestroyRPCTransformer(transformer_);
-  delete static_cast<OGRCoordinateTransformation*>(world_to_wgs84_);
-  delete static_cast<OGRCoordinateTransformation*>(wgs84_to_world_);
+  OgrTransformDeleter()(static_cast<OGRCoordinateTransformation*>(world_to_wgs84_));
+  OgrTransformDeleter()(static_cast<OGRCoordinateTransformation*>(wgs84_to_world_));
 }
 
 void RpcCamera::ApplyCorrection(double* u, double* v) const {
-  const auto& c = correction_;
   const double u0 = *u, v0 = *v;
-  *u = u0 + c[0] + c[1] * u0 + c[2] * v0;
-  *v = v0 + c[3] + c[4] * u0 + c[5] * v0;
+  ApplyRpcBias(correction_, u0, v0, u, v);
 }
 
 void RpcCamera::RemoveCorrection(double* u, double* v) const {

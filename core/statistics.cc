@@ -6,7 +6,10 @@
 
 namespace dimkit {
 
-double MedianInPlace(std::vector<float>* v) {
+namespace {
+
+template <typename T>
+double Median(std::vector<T>* v) {
   const size_t n = v->size();
   if (n == 0) return std::numeric_limits<double>::quiet_NaN();
   auto mid = v->begin() + n / 2;
@@ -16,6 +19,11 @@ double MedianInPlace(std::vector<float>* v) {
   const double lower = *std::max_element(v->begin(), mid);
   return 0.5 * (lower + upper);
 }
+
+}  // namespace
+
+double MedianInPlace(std::vector<float>* v) { return Median(v); }
+double MedianInPlace(std::vector<double>* v) { return Median(v); }
 
 double Nmad(std::vector<float> e) {
   if (e.empty()) return std::numeric_limits<double>::quiet_NaN();

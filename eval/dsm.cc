@@ -11,6 +11,7 @@
 #include "core/counting_sort.h"
 #include "core/error.h"
 #include "core/memory.h"
+#include "core/statistics.h"
 
 namespace dimkit::eval {
 
@@ -136,11 +137,7 @@ DsmRasters DsmRasterizer::Finish() {
         const double mean = sum / n;
         double ss = 0;
         for (float x : v) ss += (x - mean) * (x - mean);
-        // The median of an even count is the mean of the two middle values (as numpy's).
-        std::nth_element(v.begin(), v.begin() + n / 2, v.end());
-        double med = v[n / 2];
-        if (n % 2 == 0) med = 0.5 * (med + *std::max_element(v.begin(), v.begin() + n / 2));
-        out.height.Data()[c] = static_cast<float>(med);
+        out.height.Data()[c] = static_cast<float>(MedianInPlace(&v));
         out.count.Data()[c] = static_cast<float>(n);
         out.spread.Data()[c] = static_cast<float>(std::sqrt(ss / n));
       }
@@ -242,6 +239,12 @@ size_t FilterChunk(const PointFilter& f, PointChunk* c) {
   if (has_int) c->intensity.resize(k);
   return k;
 }
+
+double PointSpacing(double points, double area) {
+  return points > 0 && area > 0 ? std::sqrt(area / points) : 0;
+}
+
+double DsmCellSize(double gsd, double spacing) { return std::max(2 * gsd, 1.5 * spacing); }
 
 int64_t FillSmallHoles(RasterF* height, int max_gap) {
   DIMKIT_REQUIRE(max_gap >= 0, "--fill: expected a gap of 0 or more cells, got ", max_gap);

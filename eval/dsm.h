@@ -82,10 +82,20 @@ struct PointFilter {
 size_t FilterChunk(const PointFilter& f, PointChunk* c);
 
 // Fills the holes (4-connected NaN regions) that touch no grid border and fit in max_gap x
-// max_gap cells, each cell by inverse-square-distance weighting of the first valid cell in each
-// of the 8 directions. Larger holes and those open to the border stay NaN (no extrapolation).
-// Returns the number of cells filled.
+// max_gap cells. Each cell of such a hole takes, along its row, its column and both diagonals,
+// the linear interpolation between the first valid cells on either side (exact on a plane);
+// the lines that have both sides are averaged with weights 1 / span^2 (span: the distance
+// between those two cells). Larger holes and those open to the border stay NaN (no
+// extrapolation). Returns the number of cells filled.
 int64_t FillSmallHoles(RasterF* height, int max_gap);
+
+// The mean spacing of `points` Lidar returns spread over `area` square metres (sqrt(area /
+// points)); 0 when either is not positive.
+double PointSpacing(double points, double area);
+
+// A DSM cell for maps of `gsd` against a Lidar of `spacing`: twice the GSD (a cell gathers a
+// few matched pixels), but at least 1.5 point spacings (so that most Lidar cells hold a return).
+double DsmCellSize(double gsd, double spacing);
 
 // World points of every valid pixel of a depth (pinhole) or height (RPC) map, seen through its
 // camera at the pixel centres; appended to *xyz (interleaved). Returns the number of points.

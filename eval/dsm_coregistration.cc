@@ -9,7 +9,9 @@
 #include <tbb/parallel_reduce.h>
 
 #include "core/error.h"
+#include "core/statistics.h"
 #include "eval/dsm.h"
+#include "eval/resample.h"
 
 namespace dimkit::eval {
 
@@ -24,15 +26,12 @@ void NuthKaabOptions::Check() const {
 
 namespace {
 
-// Median and NMAD of the valid dh (copy, nth_element).
+// Median and NMAD of the valid dh, by core/statistics' rule (the mean of the two middle values
+// for an even count): the same figures plain eval reports for the same cells.
 std::pair<double, double> MedianNmad(std::vector<float> v) {
   if (v.empty()) return {0, 0};
-  const size_t m = v.size() / 2;
-  std::nth_element(v.begin(), v.begin() + m, v.end());
-  const double med = v[m];
-  for (float& x : v) x = std::abs(x - static_cast<float>(med));
-  std::nth_element(v.begin(), v.begin() + m, v.end());
-  return {med, 1.4826 * v[m]};
+  const double nmad = Nmad(v);
+  return {MedianInPlace(&v), nmad};
 }
 
 struct Normal {
@@ -163,6 +162,21 @@ std::vector<std::pair<std::string, RasterF>> SlopeClassMasks(const RasterF& slop
     out.emplace_back(name, std::move(m));
   }
   return out;
+}
+
+std::function<RasterF(double dx, double dy)> ShiftedSampler(const RasterF& source,
+                                                            const std::array<double, 6>& source_transform,
+                                                            const MapGrid& grid, const RasterF* offset) {
+  DIMKIT_CHECK_MSG(!offset || (offset->Width() == grid.width && offset->Height() == grid.height),
+                   "offset raster of ", offset->Width(), "x", offset->Height(), " for a grid of ", grid.width, "x",
+                   grid.height);
+  const std::array<double, 6> t = grid.Geo().transform;
+  return [&source, source_transform, t, w = grid.width, h = grid.height, offset](double dx, double dy) {
+    RasterF r = ResampleBilinear(source, source_transform, {t[0] + dx, t[1], 0, t[3] + dy, 0, t[5]}, w, h);
+    if (offset)
+      for (size_t i = 0; i < r.Size(); ++i) r.Data()[i] += offset->Data()[i];
+    return r;
+  };
 }
 
 }  // namespace dimkit::eval

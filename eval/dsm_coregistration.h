@@ -13,6 +13,7 @@
 #include <string>
 #include <vector>
 
+#include "core/map_grid.h"
 #include "core/raster.h"
 
 namespace dimkit::eval {
@@ -52,6 +53,15 @@ struct NuthKaabResult {
 // min_cells cells qualify (the message says how many were needed and found).
 NuthKaabResult NuthKaab(const std::function<RasterF(double dx, double dy)>& sample, const RasterF& reference,
                         double resolution, const NuthKaabOptions& options);
+
+// The `sample` of eval --dsm: the evaluated DSM `source` (on its own north-up geotransform,
+// GDAL's corner convention) read on `grid` shifted by (dx, dy) in the grid's units, bilinearly
+// and nodata-aware (eval/resample.h), with `offset` (optional, grid-sized, e.g. +-N of a geoid)
+// added to every cell. Each call resamples from the source once: shifts never compound.
+// `source` and `offset` must outlive the function.
+std::function<RasterF(double dx, double dy)> ShiftedSampler(const RasterF& source,
+                                                            const std::array<double, 6>& source_transform,
+                                                            const MapGrid& grid, const RasterF* offset = nullptr);
 
 // Masks of slope classes on the reference's slope, demcompare's convention: slope in percent
 // (100 tan a), classes [r_k, r_k+1) and the last [r_n, inf); names "slope [0%;5%[".

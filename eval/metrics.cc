@@ -16,13 +16,12 @@
 #include "core/memory.h"
 
 namespace dimkit::eval {
-namespace {
 
-// Applies scale and zero-invalid to one stored value; NaN when invalid.
-inline float Clean(float v, double scale, bool zero_invalid) {
-  if (!std::isfinite(v) || (zero_invalid && v == 0)) return kInvalidDepth;
-  return scale == 1 ? v : static_cast<float>(v / scale);
+void CleanRaster(RasterF* raster, double scale, bool zero_invalid) {
+  for (float& v : raster->Vector()) v = CleanValue(v, scale, zero_invalid);
 }
+
+namespace {
 
 // Running sums for one mask.
 struct Accumulator {
@@ -150,8 +149,8 @@ EvalResult Evaluate(RasterSource& pred, RasterSource& gt, const std::vector<Name
     tbb::parallel_for(0, kParts, [&](int q) {
       const size_t begin = n * q / kParts, end = n * (q + 1) / kParts;
       for (size_t i = begin; i < end; ++i) {
-        p[i] = Clean(p[i], o.pred_scale, o.zero_invalid);
-        g[i] = Clean(g[i], o.gt_scale, o.zero_invalid);
+        p[i] = CleanValue(p[i], o.pred_scale, o.zero_invalid);
+        g[i] = CleanValue(g[i], o.gt_scale, o.zero_invalid);
       }
       for (size_t k = 0; k < masks.size(); ++k) {
         Accumulator& a = part[q][k];
@@ -210,8 +209,8 @@ Metrics EvaluateNaive(const std::vector<float>& pred, const std::vector<float>& 
   int64_t ne = 0, npred = 0;
   std::vector<int64_t> within(o.multipliers.size(), 0);
   for (size_t i = 0; i < gt.size(); ++i) {
-    const float g = Clean(gt[i], o.gt_scale, o.zero_invalid);
-    const float p = Clean(pred[i], o.pred_scale, o.zero_invalid);
+    const float g = CleanValue(gt[i], o.gt_scale, o.zero_invalid);
+    const float p = CleanValue(pred[i], o.pred_scale, o.zero_invalid);
     if (!std::isfinite(g) || (mask && !((*mask)[i] >= o.mask_min))) continue;
     ++ne;
     if (!std::isfinite(p)) continue;

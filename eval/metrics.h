@@ -6,6 +6,7 @@
 // that buffer, never a full sort.
 #pragma once
 
+#include <cmath>
 #include <map>
 #include <optional>
 #include <string>
@@ -13,6 +14,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "core/raster.h"
 #include "core/raster_source.h"
 
 namespace dimkit::eval {
@@ -29,6 +31,16 @@ struct EvalOptions {
   // Throws InputError naming the flag.
   void Check() const;
 };
+
+// The one "clean" rule of every input value: a stored value that is not finite, or 0 with
+// zero_invalid, is invalid (NaN); any other is divided by its scale. Evaluate applies it to
+// what it reads; whoever resamples or draws a raster applies it first (CleanRaster), so that a
+// "no data" 0 never enters a bilinear neighbourhood.
+inline float CleanValue(float v, double scale, bool zero_invalid) {
+  if (!std::isfinite(v) || (zero_invalid && v == 0)) return kInvalidDepth;
+  return scale == 1 ? v : static_cast<float>(v / scale);
+}
+void CleanRaster(RasterF* raster, double scale, bool zero_invalid);
 
 // The statistics over the inliers I (null when N_I = 0) and the counts over E.
 struct Metrics {

@@ -2,6 +2,7 @@
 
 #include <cmath>
 
+#include "core/bilinear.h"
 #include "core/error.h"
 
 namespace dimkit::eval {
@@ -21,20 +22,8 @@ RasterF ResampleBilinear(const RasterF& src, const std::array<double, 6>& s,
       // Source pixel coordinates with the centre of the top-left pixel at (0, 0).
       const double px = (s[5] * dx - s[2] * dy) / det - 0.5;
       const double py = (-s[4] * dx + s[1] * dy) / det - 0.5;
-      if (px < -0.5 || py < -0.5 || px > src.Width() - 0.5 || py > src.Height() - 0.5) continue;
-      const int x0 = static_cast<int>(std::floor(px)), y0 = static_cast<int>(std::floor(py));
-      const double fx = px - x0, fy = py - y0;
-      double sum = 0, weight = 0;
-      for (int k = 0; k < 4; ++k) {
-        const int x = x0 + (k & 1), y = y0 + (k >> 1);
-        if (!src.Contains(x, y)) continue;
-        const float val = src.At(x, y);
-        if (!IsValid(val)) continue;
-        const double wgt = ((k & 1) ? fx : 1 - fx) * ((k >> 1) ? fy : 1 - fy);
-        sum += wgt * val;
-        weight += wgt;
-      }
-      if (weight > 1e-9) out.At(u, v) = static_cast<float>(sum / weight);
+      const double value = SampleBilinear(src, px, py, BilinearNodata::kValidCorners);
+      if (!std::isnan(value)) out.At(u, v) = static_cast<float>(value);
     }
   return out;
 }

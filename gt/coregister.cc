@@ -97,9 +97,9 @@ PinholeCamera ToCamera(const PinholeCamera& like, const PoseBlock& p, const doub
   for (int c = 0; c < 3; ++c)
     for (int r = 0; r < 3; ++r) R(r, c) = Rm[c * 3 + r];
   const Eigen::Vector3d C = Eigen::Vector3d(p.centre[0], p.centre[1], p.centre[2]) + origin;
-  if (!like.lens().IsBrown())
+  if (!like.lens().IsOpenCv())
     return PinholeCamera::WithLens(like.Width(), like.Height(), K[kFx], K[kFy], K[kCx], K[kCy], like.lens(), R, C);
-  Distortion d{K[kK1], K[kK2], K[kP1], K[kP2], K[kK3]};
+  OpenCvDistortion d{K[kK1], K[kK2], K[kP1], K[kP2], K[kK3]};
   return PinholeCamera(like.Width(), like.Height(), K[kFx], K[kFy], K[kCx], K[kCy], d, R, C);
 }
 
@@ -295,9 +295,9 @@ std::vector<std::unique_ptr<Camera>> Coregister(
       if (ob.image == images[i].id && by_id[ob.id]->role == GroundPoint::Role::kGcp) ++images[i].observations;
     const auto* p = dynamic_cast<const PinholeCamera*>(cams[i]);
     if (!p) continue;
-    const Distortion d = p->distortion();
+    const OpenCvDistortion d = p->distortion();
     intr[i] = {p->fx(), p->fy(), p->cx(), p->cy(), d.k1, d.k2, d.p1, d.p2, d.k3};
-    if (!p->lens().IsBrown()) {
+    if (!p->lens().IsOpenCv()) {
       lens_of[i] = &p->lens();
       // --refine-intrinsics adjusts OpenCV's coefficients; another model's own are held, so
       // it runs only with all of them frozen (then f, cx, cy alone move).
@@ -596,7 +596,8 @@ std::vector<std::unique_ptr<Camera>> Coregister(
         Eigen::MatrixXd A(rows.size(), 3);
         Eigen::VectorXd bu(rows.size()), bv(rows.size());
         for (size_t k = 0; k < rows.size(); ++k) {
-          A.row(k) << 1, rows[k][0], rows[k][1];
+          const std::array<double, 3> row = RpcBiasRow(rows[k][0], rows[k][1]);
+          A.row(k) << row[0], row[1], row[2];
           bu[k] = rows[k][2] - rows[k][0];
           bv[k] = rows[k][3] - rows[k][1];
         }

@@ -13,7 +13,12 @@
 // With 0.3 px noise a radial 3 su test would flag ~1% of clean observations; the flag uses the
 // RMS of the residual's length, sqrt(2) su, instead. Check points never enter the adjustment; they are triangulated
 // from the corrected cameras and compared with their ground coordinates in metres.
-// RPC images: an image-space bias (shift, or the 6-parameter affine) by linear least squares.
+// RPC images: an image-space bias (shift, or the 6-parameter affine; core/camera.h's
+// ApplyRpcBias) by linear least squares on their GCP observations. With tie_points, RPC images
+// are oriented on SIFT tie tracks between them instead (gt/tie_points.h finds the tracks,
+// gt/rpc_tie_points.h solves every bias jointly with the tracks' ground positions, GCPs fixed
+// when there are, else one image held; a DEM, when given, ties the tracks' heights). That path
+// needs no GCP file.
 #pragma once
 
 #include <array>

@@ -15,10 +15,7 @@ namespace {
 
 using Correction = std::array<double, 6>;
 
-void Apply(const Correction& c, double u0, double v0, double* u, double* v) {
-  *u = u0 + c[0] + c[1] * u0 + c[2] * v0;
-  *v = v0 + c[3] + c[4] * u0 + c[5] * v0;
-}
+void Apply(const Correction& c, double u0, double v0, double* u, double* v) { ApplyRpcBias(c, u0, v0, u, v); }
 
 // Residual of one observation: the plain RPC's projection of the point, moved by the image's
 // bias, minus the observed pixel, over sigma. The bias enters linearly (exact derivatives);
@@ -34,12 +31,17 @@ class RpcObservationCost : public ceres::SizedCostFunction<2, 6, 3> {
     Eigen::Vector3d uvh;
     if (!plain_->Project(X, &uvh)) return false;
     const double u0 = uvh.x(), v0 = uvh.y();
-    r[0] = (u0 + c[0] + c[1] * u0 + c[2] * v0 - u_) * inv_;
-    r[1] = (v0 + c[3] + c[4] * u0 + c[5] * v0 - v_) * inv_;
+    double u = 0, v = 0;
+    ApplyRpcBias(c, u0, v0, &u, &v);
+    r[0] = (u - u_) * inv_;
+    r[1] = (v - v_) * inv_;
     if (!jac) return true;
     if (jac[0]) {
-      const double row0[6] = {1, u0, v0, 0, 0, 0}, row1[6] = {0, 0, 0, 1, u0, v0};
-      for (int k = 0; k < 6; ++k) { jac[0][k] = row0[k] * inv_; jac[0][6 + k] = row1[k] * inv_; }
+      const std::array<double, 3> row = RpcBiasRow(u0, v0);
+      for (int k = 0; k < 3; ++k) {
+        jac[0][k] = row[k] * inv_, jac[0][3 + k] = 0;
+        jac[0][6 + k] = 0, jac[0][9 + k] = row[k] * inv_;
+      }
     }
     if (jac[1]) {
       constexpr double kStep = 0.05;  // metres

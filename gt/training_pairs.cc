@@ -10,6 +10,7 @@
 #include <tbb/parallel_for.h>
 
 #include "core/error.h"
+#include "core/statistics.h"
 #include "core/view_geometry.h"
 #include "core/rectification.h"
 
@@ -20,11 +21,7 @@ constexpr float kNone = std::numeric_limits<float>::quiet_NaN();
 
 const PinholeCamera* AsPinhole(const Camera* c) { return dynamic_cast<const PinholeCamera*>(c); }
 
-double Median(std::vector<double> v) {
-  if (v.empty()) return 0;
-  std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
-  return v[v.size() / 2];
-}
+double Median(std::vector<double> v) { return v.empty() ? 0 : MedianInPlace(&v); }
 
 // The native image resampled on the aligned grid (bilinear, 0 outside) and where it is inside.
 void Resample(const Image8& native, const AlignMaps& m, Image8* out, Mask* valid) {

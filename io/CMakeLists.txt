@@ -26,6 +26,7 @@ dimkit_add_library(dimkit_io
     grey_io.cc
     raster_io.cc
     scene_io.cc
+    sidecar.cc
   PUBLIC_DEPS
     dimkit_core
     nlohmann_json::nlohmann_json

@@ -121,38 +121,33 @@ std::atomic<unsigned> g_counter{0};
 
 }  // namespace
 
-AtomicOutput::AtomicOutput(std::string final_path) : final_path_(std::move(final_path)) {
-  const fs::path p(final_path_);
-  std::error_code ec;
-  if (p.has_parent_path()) {
-    fs::create_directories(p.parent_path(), ec);
-    DIMKIT_REQUIRE(!ec, final_path_, ": cannot create folder '", p.parent_path().string(),
-                   "': ", ec.message());
+bool IsStagedPath(const std::string& path) {
+  const std::string p = fs::absolute(path).lexically_normal().string();
+  std::lock_guard<std::mutex> lock(g_table_mutex);
+  for (int i = 0; i < kMaxTemps; ++i) {
+    if (!g_used[i]) continue;
+    const size_t n = std::strlen(g_temps[i]);
+    if (p.compare(0, n, g_temps[i]) != 0) continue;
+    if (p.size() == n || (g_is_folder[i] && p[n] == '/')) return true;
   }
-  // The temporary name keeps the final extension last so that extension-sniffing writers
-  // (GDAL's drivers, PCL) behave the same as on the final name.
-  temp_path_ = (p.parent_path() /
-                (".partial-" + std::to_string(getpid()) + "-" + std::to_string(g_counter++) +
-                 "-" + p.filename().string()))
-                   .string();
-  if (!p.has_parent_path()) temp_path_ = fs::path(temp_path_).filename().string();
-  slot_ = Register(temp_path_);
+  return false;
 }
 
-AtomicOutput::~AtomicOutput() {
-  if (!committed_) {
+AtomicOutput::AtomicOutput(std::string final_path)
+    : final_path_(std::move(final_path)), staged_(IsStagedPath(final_path_)) {
+  if (staged_) {
     std::error_code ec;
-    fs::remove(temp_path_, ec);
+    const fs::path p(final_path_);
+    if (p.has_parent_path()) fs::create_directories(p.parent_path(), ec);
+    DIMKIT_REQUIRE(!ec, final_path_, ": cannot create folder '", p.parent_path().string(), "': ", ec.message());
+    temp_path_ = final_path_;
+  } else {
+    temp_path_ = set_.File(final_path_);
   }
-  Unregister(slot_);
 }
 
 void AtomicOutput::Commit() {
-  std::error_code ec;
-  fs::rename(temp_path_, final_path_, ec);
-  if (ec) throw Error(StrCat(final_path_, ": cannot move the finished file into place: ",
-                             ec.message()));
-  committed_ = true;
+  if (!staged_) set_.Commit();
 }
 
 namespace {

@@ -10,27 +10,6 @@
 
 namespace dimkit::io {
 
-class AtomicOutput {
- public:
-  // Creates the folder of final_path if needed (throws InputError when it cannot).
-  explicit AtomicOutput(std::string final_path);
-  ~AtomicOutput();  // removes the temporary file unless Commit() succeeded
-  AtomicOutput(const AtomicOutput&) = delete;
-  AtomicOutput& operator=(const AtomicOutput&) = delete;
-
-  // Where to write.
-  const std::string& TempPath() const { return temp_path_; }
-  const std::string& FinalPath() const { return final_path_; }
-  // Renames the temporary file to the final path (replacing it).
-  void Commit();
-
- private:
-  std::string final_path_;
-  std::string temp_path_;
-  bool committed_ = false;
-  int slot_ = -1;  // entry in the interrupt-cleanup table
-};
-
 // Several outputs of one command committed as a unit: a failure, or SIGINT / SIGTERM before
 // Commit(), leaves every earlier output as it was and no new one; Commit() moves them all in
 // with the signals deferred, so an interrupt cannot leave some new and some old.
@@ -68,6 +47,34 @@ class OutputSet {
   std::vector<Entry> entries_;
   bool committed_ = false;
 };
+
+// One file written whole or not at all: an OutputSet of one file, so that temporary names,
+// interrupt clean-up and the replacement of an earlier file follow one rule. A path that is
+// already a temporary of an OutputSet (or lies in one's staging folder) is written in place:
+// the set it belongs to commits it, and no second temporary is nested in the first.
+class AtomicOutput {
+ public:
+  // Creates the folder of final_path if needed (throws InputError when it cannot).
+  explicit AtomicOutput(std::string final_path);
+  AtomicOutput(const AtomicOutput&) = delete;
+  AtomicOutput& operator=(const AtomicOutput&) = delete;
+
+  // Where to write.
+  const std::string& TempPath() const { return temp_path_; }
+  const std::string& FinalPath() const { return final_path_; }
+  // Moves the temporary file to the final path (replacing it); nothing for a staged path.
+  void Commit();
+
+ private:
+  std::string final_path_;
+  OutputSet set_;
+  bool staged_ = false;  // final_path_ is an OutputSet's temporary already
+  std::string temp_path_;
+};
+
+// True when `path` is a temporary file of an OutputSet still uncommitted, or lies inside one's
+// staging folder.
+bool IsStagedPath(const std::string& path);
 
 // One folder written whole or not at all (an OutputSet of one folder).
 class StagedFolder {

@@ -349,7 +349,7 @@ PinholeCamera ColmapToPinhole(const ColmapCamera& c, const ColmapImage& im, cons
   // x_cam = Rc X + tc: the centre is -Rc^T tc.
   const Eigen::Matrix3d rc = im.q.normalized().toRotationMatrix();
   const Eigen::Vector3d cc = -rc.transpose() * im.t;
-  PinholeCamera cam = PinholeCamera::WithLens(c.width, c.height, fx, fy, cx - 0.5, cy - 0.5, lens,
+  PinholeCamera cam = PinholeCamera::WithLens(c.width, c.height, fx, fy, cx + kColmapToDimkitPx, cy + kColmapToDimkitPx, lens,
                                               to_world.MoveRotation(rc), to_world.MoveCentre(cc));
   const std::string problem = cam.LensProblem();
   DIMKIT_REQUIRE(problem.empty(), c.source.empty() ? name : c.source, ": camera ", c.id, " (", c.model, "): ", problem);
@@ -383,8 +383,7 @@ ColmapErrorCheck CheckColmapPointErrors(const ColmapModel& model, const std::str
       DIMKIT_REQUIRE(key < im.xy.size(), name, ": point ", p.id, " names keypoint ", key, " of image ", image,
                      ", which has ", im.xy.size());
       Eigen::Vector3d uvd;
-      // COLMAP pixels sit at +0.5 px from dimkit's.
-      const Eigen::Vector2d obs = im.xy[key] - Eigen::Vector2d(0.5, 0.5);
+      const Eigen::Vector2d obs = ColmapToDimkitPixel(im.xy[key]);
       sum += cams[it->second].Project(p.xyz, &uvd) ? (uvd.head<2>() - obs).norm()
                                                    : std::numeric_limits<double>::infinity();
     }

@@ -62,6 +62,14 @@ ColmapModel ReadColmapModel(const std::string& dir);
 // rotation with det +1 to 1e-6 after removing the scale, last row 0 0 0 1).
 Similarity SimilarityFromMatrix(const std::vector<double>& m, const std::string& what);
 
+// COLMAP's pixel convention: (0, 0) is the top-left corner of the top-left pixel, dimkit puts
+// its centre there. The one place the half pixel is applied: principal points, keypoints and
+// tie observations all go through it.
+constexpr double kColmapToDimkitPx = -0.5;
+inline Eigen::Vector2d ColmapToDimkitPixel(const Eigen::Vector2d& uv) {
+  return uv + Eigen::Vector2d(kColmapToDimkitPx, kColmapToDimkitPx);
+}
+
 // dimkit's camera for an image: COLMAP's intrinsics (SIMPLE_PINHOLE, PINHOLE, SIMPLE_RADIAL,
 // RADIAL, OPENCV, and FULL_OPENCV when its rational terms are zero; others refused by name),
 // principal point moved to dimkit's pixel convention, pose moved into the target frame.

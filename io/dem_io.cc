@@ -8,6 +8,7 @@
 #include <gdal_priv.h>
 #include <ogr_spatialref.h>
 
+#include "core/crs_transform.h"
 #include "core/error.h"
 #include "io/grid_sample.h"
 #include "io/raster_io.h"
@@ -30,17 +31,10 @@ class Grid {
     DIMKIT_REQUIRE(t[2] == 0 && t[4] == 0, path, ": rotated geotransforms are not supported for a ", what);
     t_ = t;
     OGRSpatialReference world, own;
-    CPLPushErrorHandler(CPLQuietErrorHandler);
-    const bool ok = world.SetFromUserInput(world_crs.c_str()) == OGRERR_NONE &&
-                    own.importFromWkt(info.geo->crs_wkt.c_str()) == OGRERR_NONE;
-    CPLPopErrorHandler();
+    const bool ok = ReadCrs(world_crs, &world) && ReadCrsWkt(info.geo->crs_wkt, &own);
     DIMKIT_REQUIRE(ok, path, ": cannot read its CRS or the scene's '", world_crs, "'");
-    world.SetAxisMappingStrategy(OAMS_TRADITIONAL_GIS_ORDER);
-    own.SetAxisMappingStrategy(OAMS_TRADITIONAL_GIS_ORDER);
     geographic_ = own.IsGeographic();
-    OGRCoordinateTransformationOptions o;
-    o.SetBallparkAllowed(false);
-    to_own_.reset(OGRCreateCoordinateTransformation(&world, &own, o));
+    to_own_ = ExactTransform(world, own);
     DIMKIT_REQUIRE(to_own_ != nullptr, path, ": no exact transformation from the scene CRS '", world_crs, "' to its CRS");
   }
 
@@ -60,8 +54,7 @@ class Grid {
   RasterF values_;
   std::array<double, 6> t_{};
   bool geographic_ = false;
-  struct Free { void operator()(OGRCoordinateTransformation* t) const { OGRCoordinateTransformation::DestroyCT(t); } };
-  std::unique_ptr<OGRCoordinateTransformation, Free> to_own_;
+  OgrTransform to_own_;
   mutable std::mutex mutex_;
 };
 

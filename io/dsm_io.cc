@@ -11,6 +11,7 @@
 #include <ogr_spatialref.h>
 
 #include "core/error.h"
+#include "core/crs_transform.h"
 #include "io/gdal_dataset.h"
 #include "io/grid_sample.h"
 #include "io/raster_io.h"
@@ -18,25 +19,17 @@
 namespace dimkit::io {
 namespace {
 
-struct FreeCt {
-  void operator()(OGRCoordinateTransformation* t) const { OGRCoordinateTransformation::DestroyCT(t); }
-};
-using CtPtr = std::unique_ptr<OGRCoordinateTransformation, FreeCt>;
+using CtPtr = OgrTransform;
 
 OGRSpatialReference FromWkt(const std::string& wkt, const std::string& what) {
   OGRSpatialReference s;
-  DIMKIT_REQUIRE(s.importFromWkt(wkt.c_str()) == OGRERR_NONE, what, ": PROJ cannot read the CRS");
-  s.SetAxisMappingStrategy(OAMS_TRADITIONAL_GIS_ORDER);
+  DIMKIT_REQUIRE(ReadCrsWkt(wkt, &s), what, ": PROJ cannot read the CRS");
   return s;
 }
 
 CtPtr ExactTransform(const std::string& from, const std::string& to, const std::string& what) {
   OGRSpatialReference a = FromWkt(from, what), b = FromWkt(to, what);
-  OGRCoordinateTransformationOptions o;
-  o.SetBallparkAllowed(false);
-  CPLPushErrorHandler(CPLQuietErrorHandler);
-  CtPtr ct(OGRCreateCoordinateTransformation(&a, &b, o));
-  CPLPopErrorHandler();
+  CtPtr ct = dimkit::ExactTransform(a, b);
   DIMKIT_REQUIRE(ct != nullptr, what, ": PROJ has no transformation from ", CrsName(from), " to ", CrsName(to),
                  " without a ballpark step (a missing datum or geoid grid would shift the data silently)");
   return ct;

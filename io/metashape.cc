@@ -8,6 +8,7 @@
 #include <cpl_error.h>
 #include <ogr_spatialref.h>
 
+#include "core/crs_transform.h"
 #include "core/error.h"
 #include "io/xml.h"
 
@@ -190,16 +191,9 @@ PinholeCamera MetashapeToPinhole(const MetashapeChunk& m, const MetashapeCamera&
     DIMKIT_REQUIRE(!crs.empty(), m.file, ": the chunk is referenced (", m.reference.substr(0, 60),
                    "...): its transform gives geocentric coordinates; give --crs to convert them, or --transform");
     OGRSpatialReference ecef, target;
-    ecef.importFromEPSG(4978);
-    CPLPushErrorHandler(CPLQuietErrorHandler);
-    const OGRErr ok = target.SetFromUserInput(crs.c_str());
-    CPLPopErrorHandler();
-    DIMKIT_REQUIRE(ok == OGRERR_NONE, "--crs: '", crs, "' is not a CRS that PROJ knows");
-    ecef.SetAxisMappingStrategy(OAMS_TRADITIONAL_GIS_ORDER);
-    target.SetAxisMappingStrategy(OAMS_TRADITIONAL_GIS_ORDER);
-    OGRCoordinateTransformationOptions options;
-    options.SetBallparkAllowed(false);
-    std::unique_ptr<OGRCoordinateTransformation> t(OGRCreateCoordinateTransformation(&ecef, &target, options));
+    DIMKIT_CHECK(ReadCrs("EPSG:4978", &ecef));
+    DIMKIT_REQUIRE(ReadCrs(crs, &target), "--crs: '", crs, "' is not a CRS that PROJ knows");
+    const OgrTransform t = ExactTransform(ecef, target);
     DIMKIT_REQUIRE(t != nullptr, "--crs: no exact transformation from geocentric WGS84 (EPSG:4978) to '", crs, "'");
     // The centre exactly; the axes through the CRS's local frame at the centre (its Jacobian,
     // made a rotation): a map projection's scale change (< 1e-3 for UTM) is left out, as every

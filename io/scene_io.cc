@@ -16,6 +16,7 @@
 #include <gdal_priv.h>
 
 #include "core/error.h"
+#include "core/json_fields.h"
 #include "core/rpc_gdal.h"
 #include "io/atomic_file.h"
 #include "io/raster_io.h"
@@ -26,89 +27,7 @@ using nlohmann::json;
 
 namespace {
 
-std::string TypeName(const json& j) {
-  if (j.is_null()) return "null";
-  if (j.is_boolean()) return "a boolean";
-  if (j.is_number()) return "a number";
-  if (j.is_string()) return "a string";
-  if (j.is_array()) return "an array";
-  return "an object";
-}
-
-// A strict view of one JSON object: every accessor names file and field in its errors, and
-// Finish() rejects keys nobody asked for (typos must not pass silently).
-class Fields {
- public:
-  Fields(const json& j, std::string file, std::string prefix)
-      : j_(j), file_(std::move(file)), prefix_(std::move(prefix)) {
-    DIMKIT_REQUIRE(j.is_object(), file_, ": ", prefix_.empty() ? "top level" : "field '" + prefix_ + "'",
-                   ": expected an object, got ", TypeName(j));
-  }
-
-  std::string Name(const std::string& key) const {
-    return prefix_.empty() ? key : prefix_ + "." + key;
-  }
-  bool Has(const std::string& key) {
-    seen_.insert(key);
-    return j_.contains(key) && !j_.at(key).is_null();
-  }
-  const json& Get(const std::string& key) {
-    seen_.insert(key);
-    DIMKIT_REQUIRE(j_.contains(key), file_, ": field '", Name(key), "' is missing");
-    return j_.at(key);
-  }
-  double Number(const std::string& key) {
-    const json& v = Get(key);
-    DIMKIT_REQUIRE(v.is_number(), file_, ": field '", Name(key), "': expected a number, got ",
-                   TypeName(v));
-    const double d = v.get<double>();
-    DIMKIT_REQUIRE(std::isfinite(d), file_, ": field '", Name(key), "': not a finite number");
-    return d;
-  }
-  double Positive(const std::string& key) {
-    const double d = Number(key);
-    DIMKIT_REQUIRE(d > 0, file_, ": field '", Name(key), "': expected a positive number, got ", d);
-    return d;
-  }
-  int PositiveInt(const std::string& key) {
-    const json& v = Get(key);
-    DIMKIT_REQUIRE(v.is_number_integer() && v.get<int64_t>() > 0 && v.get<int64_t>() < (1 << 30),
-                   file_, ": field '", Name(key), "': expected a positive integer, got ",
-                   v.dump());
-    return v.get<int>();
-  }
-  std::string String(const std::string& key) {
-    const json& v = Get(key);
-    DIMKIT_REQUIRE(v.is_string(), file_, ": field '", Name(key), "': expected a string, got ",
-                   TypeName(v));
-    return v.get<std::string>();
-  }
-  std::vector<double> Numbers(const std::string& key, size_t n) {
-    const json& v = Get(key);
-    DIMKIT_REQUIRE(v.is_array() && v.size() == n, file_, ": field '", Name(key),
-                   "': expected an array of ", n, " numbers");
-    std::vector<double> out;
-    for (size_t i = 0; i < n; ++i) {
-      DIMKIT_REQUIRE(v[i].is_number() && std::isfinite(v[i].get<double>()), file_, ": field '",
-                     Name(key), "[", i, "]': expected a number, got ", TypeName(v[i]));
-      out.push_back(v[i].get<double>());
-    }
-    return out;
-  }
-  void Finish() const {
-    for (auto it = j_.begin(); it != j_.end(); ++it) {
-      DIMKIT_REQUIRE(seen_.count(it.key()), file_, ": unknown field '", Name(it.key()),
-                     "' (misspelt? see formats.md)");
-    }
-  }
-  const std::string& File() const { return file_; }
-
- private:
-  const json& j_;
-  std::string file_;
-  std::string prefix_;
-  std::set<std::string> seen_;
-};
+using Fields = JsonFields;
 
 std::string RelativeTo(const std::string& path, const std::string& dir) {
   if (path.empty()) return path;
@@ -127,7 +46,7 @@ Eigen::Matrix3d ParseRotation(Fields& f) {
                    "]': expected 3 numbers");
     for (int k = 0; k < 3; ++k) {
       DIMKIT_REQUIRE(r[i][k].is_number(), f.File(), ": field 'rotation[", i, "][", k,
-                     "]': expected a number, got ", TypeName(r[i][k]));
+                     "]': expected a number, got ", JsonTypeName(r[i][k]));
       R(i, k) = r[i][k].get<double>();
     }
   }
@@ -713,8 +632,8 @@ json PinholeToJson(const PinholeCamera& cam) {
   j["width"] = cam.Width();
   j["height"] = cam.Height();
   j["fx"] = cam.fx(); j["fy"] = cam.fy(); j["cx"] = cam.cx(); j["cy"] = cam.cy();
-  if (cam.lens().IsBrown()) {
-    const Distortion d = cam.distortion();
+  if (cam.lens().IsOpenCv()) {
+    const OpenCvDistortion d = cam.distortion();
     j["distortion"] = {{"k1", d.k1}, {"k2", d.k2}, {"p1", d.p1}, {"p2", d.p2}, {"k3", d.k3}};
   } else {
     j["lens"] = LensToJson(cam);
@@ -788,7 +707,7 @@ Scene ReadScene(const std::string& path) {
     DIMKIT_REQUIRE(l.is_array(), path, ": field 'lidar': expected an array of paths");
     for (size_t i = 0; i < l.size(); ++i) {
       DIMKIT_REQUIRE(l[i].is_string(), path, ": field 'lidar[", i, "]': expected a string, got ",
-                     TypeName(l[i]));
+                     JsonTypeName(l[i]));
       s.lidar.push_back(ResolvePath(path, l[i].get<std::string>()));
     }
   }

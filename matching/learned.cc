@@ -11,47 +11,39 @@
 #include <opencv2/dnn.hpp>
 
 #include "core/error.h"
+#include "core/json_fields.h"
 
 namespace dimkit::matching {
 
-namespace {
-
-template <typename T>
-T Field(const nlohmann::json& j, const char* key, const std::string& where, T fallback, bool required) {
-  if (!j.contains(key)) {
-    DIMKIT_REQUIRE(!required, where, ": field '", key, "' is missing");
-    return fallback;
-  }
-  try {
-    return j.at(key).get<T>();
-  } catch (const std::exception&) {
-    throw InputError(StrCat(where, ": field '", key, "': expected a ", typeid(T) == typeid(std::string) ? "string" : "number"));
-  }
-}
-
-}  // namespace
-
 ModelSpec ModelSpec::FromJson(const nlohmann::json& j, const std::string& where) {
-  DIMKIT_REQUIRE(j.is_object(), where, ": expected a JSON object");
+  // Strict (core/json_fields.h): a misspelt key would silently leave a default in place.
+  JsonFields f(j, where, "");
   ModelSpec s;
-  s.name = Field<std::string>(j, "name", where, "", false);
-  s.feature_dim = Field<int>(j, "feature_dim", where, 0, true);
-  s.tile = Field<int>(j, "tile", where, 0, true);
-  s.overlap = Field<int>(j, "overlap", where, 0, true);
-  s.pad_multiple = Field<int>(j, "pad_multiple", where, 8, false);
+  if (f.Has("name")) s.name = f.String("name");
+  s.feature_dim = f.PositiveInt("feature_dim");
+  s.tile = f.PositiveInt("tile");
+  s.overlap = f.Int("overlap");
+  if (f.Has("pad_multiple")) s.pad_multiple = f.PositiveInt("pad_multiple");
   DIMKIT_REQUIRE(s.feature_dim >= 1 && s.feature_dim <= 1024, where, ": field 'feature_dim': expected 1..1024, got ", s.feature_dim);
   DIMKIT_REQUIRE(s.pad_multiple >= 1 && s.tile % s.pad_multiple == 0, where, ": field 'tile': expected a multiple of ",
                  s.pad_multiple, ", got ", s.tile);
   DIMKIT_REQUIRE(s.overlap >= 0 && 2 * s.overlap < s.tile, where, ": field 'overlap': expected 0 <= overlap < tile / 2, got ",
                  s.overlap);
-  if (j.contains("input")) {
-    const nlohmann::json& in = j["input"];
-    s.scale = Field<double>(in, "scale", where + " input", s.scale, false);
-    s.mean = Field<double>(in, "mean", where + " input", s.mean, false);
-    s.std = Field<double>(in, "std", where + " input", s.std, false);
+  if (f.Has("input")) {
+    JsonFields in(f.Get("input"), where, "input");
+    if (in.Has("scale")) s.scale = in.Number("scale");
+    if (in.Has("mean")) s.mean = in.Number("mean");
+    if (in.Has("std")) s.std = in.Number("std");
+    in.Finish();
     DIMKIT_REQUIRE(s.std > 0, where, ": field 'input.std': expected > 0");
   }
-  s.has_mlp = j.contains("mlp") && !j["mlp"].is_null();
+  s.has_mlp = f.Has("mlp");
+  if (f.Has("features")) f.String("features");
+  if (s.has_mlp) f.String("mlp");
+  // What the converters and the trainer record for people and for the tests (docs/formats.md,
+  // "model.json"): known, not read here.
+  for (const char* record : {"mlp_layers", "reference", "training", "checks", "converted_from"}) f.Allow(record);
+  f.Finish();
   return s;
 }
 

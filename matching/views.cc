@@ -8,6 +8,7 @@
 #include <opencv2/features2d.hpp>
 
 #include "core/error.h"
+#include "core/statistics.h"
 #include "core/view_geometry.h"
 #include "matching/sift.h"
 
@@ -210,9 +211,8 @@ std::pair<double, double> ValueRangeFromMatches(const MatchView& ref,
   // by a few pixels (a real Pleiades pair: every match 2.2-2.5 px off), within 3x the median
   // miss: a systematic pointing error shifts every match alike and leaves the heights usable,
   // where a wrong match misses by far more. Capped at 20 px.
-  std::vector<double> sorted = residual;
-  std::nth_element(sorted.begin(), sorted.begin() + std::ptrdiff_t(sorted.size() / 2), sorted.end());
-  const double tolerance = sorted.empty() ? 2.0 : std::clamp(3 * sorted[sorted.size() / 2], 2.0, 20.0);
+  std::vector<double> misses = residual;
+  const double tolerance = misses.empty() ? 2.0 : std::clamp(3 * MedianInPlace(&misses), 2.0, 20.0);
   std::vector<double> values;
   for (size_t k = 0; k < residual.size(); ++k)
     if (residual[k] <= tolerance) values.push_back(value[k]);

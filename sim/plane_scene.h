@@ -53,7 +53,7 @@ RasterF RenderPlane(int w, int h, double plane_z, double cell, RayFn ray, int ss
 inline PinholeCamera NadirPinhole(int w, int h, double f, double x, double height, double k1) {
   Eigen::Matrix3d R;
   R << 1, 0, 0, 0, -1, 0, 0, 0, -1;  // camera x = east, y = south, z = down
-  Distortion dist;
+  OpenCvDistortion dist;
   dist.k1 = k1;
   dist.k2 = 0.2 * k1 * k1;
   return PinholeCamera(w, h, f, f, (w - 1) / 2.0, (h - 1) / 2.0, dist, R, Eigen::Vector3d(x, 0, height));

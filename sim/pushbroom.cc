@@ -7,6 +7,7 @@
 #include <Eigen/Dense>
 #include <ogr_spatialref.h>
 
+#include "core/crs_transform.h"
 #include "core/error.h"
 
 namespace dimkit::sim {
@@ -95,12 +96,12 @@ void FitRatio(const std::vector<std::array<double, 20>>& T, const std::vector<do
 RpcCoefficients FitRpc(const PushbroomSensor& s, const Eigen::Vector3d& origin, const std::string& crs,
                        double h_min, double h_max, double* residual_px) {
   OGRSpatialReference world, wgs84;
-  DIMKIT_REQUIRE(world.SetFromUserInput(crs.c_str()) == OGRERR_NONE, "crs: '", crs, "' is not a CRS PROJ knows");
-  wgs84.importFromEPSG(4979);
-  world.SetAxisMappingStrategy(OAMS_TRADITIONAL_GIS_ORDER);
-  wgs84.SetAxisMappingStrategy(OAMS_TRADITIONAL_GIS_ORDER);
-  std::unique_ptr<OGRCoordinateTransformation> to_wgs(OGRCreateCoordinateTransformation(&world, &wgs84));
-  DIMKIT_REQUIRE(to_wgs != nullptr, "crs: no transformation from '", crs, "' to WGS84");
+  DIMKIT_REQUIRE(ReadCrs(crs, &world), "crs: '", crs, "' is not a CRS PROJ knows");
+  DIMKIT_CHECK(ReadCrs("EPSG:4979", &wgs84));
+  // Exact only, as the RPC camera that will read these RPCs transforms (core/crs_transform.h):
+  // with a ballpark step here, the fitted RPCs and the camera would disagree by that step.
+  const OgrTransform to_wgs = ExactTransform(world, wgs84);
+  DIMKIT_REQUIRE(to_wgs != nullptr, "crs: no exact transformation from '", crs, "' to WGS84 (EPSG:4979)");
   // Ground samples: rays of a grid of pixels intersected with planes of constant height.
   auto sample = [&](int nu, int nv, int nh, std::vector<Eigen::Vector3d>* geo, std::vector<Eigen::Vector2d>* px) {
     for (int k = 0; k < nh; ++k)

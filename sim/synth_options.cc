@@ -67,10 +67,10 @@ json WriteObject(const std::map<std::string, Field<T>>& fields, const T& o) {
   return j;
 }
 
-const std::map<std::string, Field<Distortion>>& DistortionFields() {
-  static const std::map<std::string, Field<Distortion>> f = {
-      {"k1", Num(&Distortion::k1)}, {"k2", Num(&Distortion::k2)}, {"k3", Num(&Distortion::k3)},
-      {"p1", Num(&Distortion::p1)}, {"p2", Num(&Distortion::p2)}};
+const std::map<std::string, Field<OpenCvDistortion>>& DistortionFields() {
+  static const std::map<std::string, Field<OpenCvDistortion>> f = {
+      {"k1", Num(&OpenCvDistortion::k1)}, {"k2", Num(&OpenCvDistortion::k2)}, {"k3", Num(&OpenCvDistortion::k3)},
+      {"p1", Num(&OpenCvDistortion::p1)}, {"p2", Num(&OpenCvDistortion::p2)}};
   return f;
 }
 

@@ -51,7 +51,7 @@ struct CameraSynthOptions {
                                     // perfectly nadir)
   int oblique_views = 0;          // extra views tilted by `oblique_tilt_deg`
   double oblique_tilt_deg = 35;
-  Distortion distortion;          // OpenCV Brown coefficients applied to every view
+  OpenCvDistortion distortion;          // OpenCV Brown coefficients applied to every view
   bool Check(std::string* error) const;
 };
 

@@ -6,6 +6,23 @@ dimkit_add_test(core_counting_sort_test SRCS core/counting_sort_test.cc DEPS dim
 dimkit_add_test(core_memory_test SRCS core/memory_test.cc DEPS dimkit_core)
 dimkit_add_test(core_radiometry_test SRCS core/radiometry_test.cc DEPS dimkit_core)
 dimkit_add_test(core_rpc_camera_test SRCS core/rpc_camera_test.cc DEPS dimkit_core dimkit_io GDAL::GDAL)
+dimkit_add_test(core_statistics_test SRCS core/statistics_test.cc DEPS dimkit_core)
+dimkit_add_test(core_bilinear_test SRCS core/bilinear_test.cc DEPS dimkit_core)
+dimkit_add_test(core_json_fields_test SRCS core/json_fields_test.cc DEPS dimkit_core)
+dimkit_add_test(core_crs_transform_test SRCS core/crs_transform_test.cc DEPS dimkit_core GDAL::GDAL)
+dimkit_add_test(io_sidecar_test SRCS io/sidecar_test.cc DEPS dimkit_io)
+dimkit_add_test(io_atomic_file_test SRCS io/atomic_file_test.cc DEPS dimkit_io)
+dimkit_add_test(io_dsm_io_test SRCS io/dsm_io_test.cc DEPS dimkit_io)
+dimkit_add_test(io_dem_io_test SRCS io/dem_io_test.cc DEPS dimkit_io)
+dimkit_add_test(core_view_geometry_test SRCS core/view_geometry_test.cc DEPS dimkit_core)
+dimkit_add_test(core_rectification_test SRCS core/rectification_test.cc DEPS dimkit_core)
+dimkit_add_test(core_lens_fit_test SRCS core/lens_fit_test.cc DEPS dimkit_core)
+dimkit_add_test(gt_reproject_test SRCS gt/reproject_test.cc DEPS dimkit_gt dimkit_sim)
+dimkit_add_test(gt_quality_test SRCS gt/quality_test.cc DEPS dimkit_gt dimkit_sim dimkit_io)
+dimkit_add_test(gt_tie_points_test SRCS gt/tie_points_test.cc DEPS dimkit_gt dimkit_sim)
+dimkit_add_test(gt_rpc_tie_points_test SRCS gt/rpc_tie_points_test.cc DEPS dimkit_gt dimkit_sim)
+dimkit_add_test(gt_coregister_test SRCS gt/coregister_test.cc DEPS dimkit_gt dimkit_sim)
+dimkit_add_test(matching_views_test SRCS matching/views_test.cc DEPS dimkit_matching dimkit_sim)
 dimkit_add_test(io_las_test SRCS io/las_test.cc DEPS dimkit_io)
 dimkit_add_test(io_laz_test SRCS io/laz_test.cc DEPS dimkit_io)
 dimkit_add_test(io_laz_roundtrip_test SRCS io/laz_roundtrip_test.cc DEPS dimkit_io)
@@ -65,6 +82,18 @@ dimkit_add_test(matching_learned_test SRCS matching/learned_test.cc DEPS dimkit_
 dimkit_add_test(matching_mosaic_test SRCS matching/mosaic_test.cc DEPS dimkit_matching)
 dimkit_add_test(matching_plan_test SRCS matching/plan_test.cc DEPS dimkit_matching dimkit_sim)
 dimkit_add_test(matching_priors_test SRCS matching/priors_test.cc DEPS dimkit_matching dimkit_sim)
+
+# The pipelines as a library (pipelines/), and the C++ example of docs/ built and run on the
+# embedded sample, so that it keeps compiling and working.
+dimkit_add_test(pipelines_eval_test SRCS pipelines/eval_test.cc DEPS dimkit_pipelines)
+add_executable(gt_match_eval ${PROJECT_SOURCE_DIR}/docs/examples/gt_match_eval.cc)
+dimkit_target_defaults(gt_match_eval)
+target_link_libraries(gt_match_eval PRIVATE dimkit_pipelines)
+add_test(NAME docs_example_test
+  COMMAND gt_match_eval ${PROJECT_SOURCE_DIR}/data-samples/default/scene.json v02
+    ${CMAKE_CURRENT_BINARY_DIR}/docs_example)
+set_tests_properties(docs_example_test PROPERTIES TIMEOUT 300
+  PASS_REGULAR_EXPRESSION "completeness [0-9.]+ %" FAIL_REGULAR_EXPRESSION "error:")
 
 # tools/train (Python, Debian's /usr/bin/python3) against real export-pairs output.
 add_test(NAME tools_train_test COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/tests/tools/train_test.py)

@@ -3,7 +3,7 @@
 
 #include <gtest/gtest.h>
 
-#include "apps/gt_command.h"
+#include "pipelines/gt.h"
 #include "io/raster_io.h"
 #include "io/scene_io.h"
 #include "tests/apps/cli_runner.h"
@@ -30,12 +30,11 @@ struct QualityBounds {
 
 // `dimkit gt --report` (true cameras) into `out_dir`, every view checked against `b`.
 void ExpectQuality(const std::string& truth_scene, const std::string& out_dir, const QualityBounds& b) {
-  apps::GtArgs a;
+  pipelines::GtOptions a;
   a.scene = truth_scene;
   a.out = out_dir;
   a.report = true;
-  std::ostringstream out;
-  const apps::GtQualityList quality = apps::MakeGt(a, out, out);
+  const auto quality = pipelines::RunGt(a).quality;
   ASSERT_EQ(quality.size(), 5u);
   for (const auto& [id, q] : quality) {
     SCOPED_TRACE(id);

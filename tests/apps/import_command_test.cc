@@ -135,7 +135,7 @@ TEST(ImportCommand, BadInputsExit2) {
   EXPECT_EQ(bad_t.code, 2);
   EXPECT_NE(bad_t.err.find("16 numbers"), std::string::npos) << bad_t.err;
   // MicMac: a <Verif> pair 0.01 px off, and an AutoCal whose SzIm is not the image's.
-  cams.emplace_back("b", PinholeCamera(64, 48, 100, 100, 31.5, 23.5, Distortion{-0.05, 0, 0, 0, 0},
+  cams.emplace_back("b", PinholeCamera(64, 48, 100, 100, 31.5, 23.5, OpenCvDistortion{-0.05, 0, 0, 0, 0},
                                        Eigen::Matrix3d::Identity(), Eigen::Vector3d(1, 0, -10)));
   std::filesystem::create_directories(dir.Path("img"));
   for (const char* id : {"a", "b"}) {

@@ -22,7 +22,7 @@ using testing::RunCli;
 
 // OpenCV's k1 k2 p1 p2 k3 as MicMac's Fraser about PP (pixels) or Metashape's model.
 Lens AsMicmac(const PinholeCamera& c) {
-  const Distortion d = c.distortion();
+  const OpenCvDistortion d = c.distortion();
   const double f = c.fx(), f2 = f * f;
   Lens l;
   l.model = LensModel::kMicmac;
@@ -37,7 +37,7 @@ Lens AsMicmac(const PinholeCamera& c) {
 }
 
 Lens AsMetashape(const PinholeCamera& c) {
-  const Distortion d = c.distortion();
+  const OpenCvDistortion d = c.distortion();
   Lens l;
   l.model = LensModel::kMetashape;
   l.c = {d.k1, d.k2, d.k3, 0, d.p2, d.p1, 0, 0, 0, 0};

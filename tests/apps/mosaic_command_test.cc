@@ -78,6 +78,18 @@ TEST(MosaicCommand, TiledMatchingAgainstTheUntiledRun) {
   const double d3_full = eval::EvaluateNaive(full.Vector(), gt.Vector(), nullptr, options).d[3];
   const double d3_tiled = eval::EvaluateNaive(mosaic.Vector(), gt.Vector(), nullptr, options).d[3];
   EXPECT_NEAR(d3_tiled, d3_full, 1.0) << "D_3xGSD, %";
+  // The mosaic's sidecar names the scene and the reference again (io/sidecar.h): dsm lifts the
+  // mosaic as it lifts a whole match, and gets the same DSM.
+  const nlohmann::json ms = io::ReadJsonFile(dir.Path("mosaic_core.json"));
+  EXPECT_EQ(ms["dimkit"], "mosaic");
+  EXPECT_EQ(ms["reference"], "v02");
+  EXPECT_EQ(ms["tiles"].size(), 4u);
+  ASSERT_EQ(RunCli({"dsm", dir.Path("mosaic_core.tif"), "--out", dir.Path("dsm_mosaic.tif"), "--resolution", "0.5",
+                    "-q"}).code, 0);
+  ASSERT_EQ(RunCli({"dsm", dir.Path("full.tif"), "--out", dir.Path("dsm_full.tif"), "--like",
+                    dir.Path("dsm_mosaic.tif"), "-q"}).code, 0);
+  EXPECT_GT(Identical(io::ReadFloatRaster(dir.Path("dsm_full.tif")), io::ReadFloatRaster(dir.Path("dsm_mosaic.tif"))),
+            0.8);
   // Bad input: a sidecar-less raster, a tile outside the image.
   EXPECT_EQ(RunCli({"mosaic", dir.Path("full.tif"), "--out", dir.Path("x.tif")}).code, 2);
   const testing::CliResult outside = RunCli({"match", kScene, "--ref", "v02", "--views", "v01", "--tile",

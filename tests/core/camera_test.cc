@@ -22,7 +22,7 @@ TEST(PinholeCamera, MatchesOpenCvProjectPoints) {
   std::mt19937 rng(42);
   std::uniform_real_distribution<double> k(-0.2, 0.2), p(-0.01, 0.01), off(-200, 200);
   for (int trial = 0; trial < 50; ++trial) {
-    Distortion d{k(rng), k(rng) * 0.3, p(rng), p(rng), k(rng) * 0.1};
+    OpenCvDistortion d{k(rng), k(rng) * 0.3, p(rng), p(rng), k(rng) * 0.1};
     // Both sides use the rotation OpenCV rebuilds from rvec, so that only the projection
     // model is compared.
     cv::Mat rvec, Rcv;
@@ -65,7 +65,7 @@ TEST(PinholeCamera, MatchesOpenCvProjectPoints) {
 TEST(PinholeCamera, UnprojectInvertsProject) {
   std::mt19937 rng(7);
   std::uniform_real_distribution<double> u01(0, 1);
-  Distortion d{-0.12, 0.05, 0.001, -0.0015, -0.01};
+  OpenCvDistortion d{-0.12, 0.05, 0.001, -0.0015, -0.01};
   const Eigen::Matrix3d R = RandomRotation(rng);
   const Eigen::Vector3d C(612345.25, 6812345.75, 950.0);
   PinholeCamera cam(6000, 4000, 5000, 5000, 2999.5, 1999.5, d, R, C);

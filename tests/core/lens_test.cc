@@ -99,7 +99,7 @@ TEST(Lens, SceneFilesHoldEveryModel) {
 // The drone camera, forced through OpenCV's model: k1 -0.36, k2 0.19, k3 -0.08 fitted
 // over the image turns over at r ~ 1.1, beyond the image's 0.73.
 PinholeCamera Drone(const Eigen::Vector3d& centre) {
-  Distortion d;
+  OpenCvDistortion d;
   d.k1 = -0.36, d.k2 = 0.19, d.k3 = -0.08;
   return PinholeCamera(1280, 960, 1100, 1100, 639.5, 479.5, d, Nadir(), centre);
 }

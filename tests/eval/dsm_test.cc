@@ -9,6 +9,7 @@
 #include "core/map_grid.h"
 #include "eval/dsm.h"
 #include "eval/dsm_coregistration.h"
+#include "eval/metrics.h"
 #include "eval/resample.h"
 #include "tests/test_util.h"
 
@@ -211,11 +212,8 @@ TEST(NuthKaab, RecoversAKnownShiftToATenthOfACell) {
   dg.x0 = -3.3, dg.y0 = 203.1, dg.resolution = 1.25, dg.width = 170, dg.height = 170;
   const double sx = 2.4, sy = -1.3, sz = 0.7;
   const RasterF d = Sampled(dg, sx, sy, sz);
-  auto sample = [&](double dx, double dy) {
-    const auto t = ref_grid.Geo().transform;
-    return ResampleBilinear(d, dg.Geo().transform, {t[0] + dx, t[1], 0, t[3] + dy, 0, t[5]}, ref_grid.width,
-                            ref_grid.height);
-  };
+  // eval --dsm's own sampler: the DSM read from its grid at each shift.
+  const auto sample = ShiftedSampler(d, dg.Geo().transform, ref_grid);
   const NuthKaabResult r = NuthKaab(sample, ref, ref_grid.resolution, NuthKaabOptions{});
   EXPECT_TRUE(r.converged);
   EXPECT_NEAR(r.dx, sx, 0.1);
@@ -223,8 +221,36 @@ TEST(NuthKaab, RecoversAKnownShiftToATenthOfACell) {
   EXPECT_NEAR(r.dz, sz, 0.05);
   EXPECT_GT(r.nmad_before, 5 * r.nmad_after);
   EXPECT_GE(r.iterations.size(), 2u);
-  // Without the shift, the fit starts from nothing: the first step alone is not the answer.
-  EXPECT_GT(std::abs(r.iterations.front().dx - sx) + std::abs(r.iterations.front().dy - sy), 0.0);
+  // The iterations after the first step bring the shift closer (the linearisation holds only near
+  // the answer), and the misfit down.
+  const double first = std::hypot(r.iterations.front().dx - sx, r.iterations.front().dy - sy);
+  EXPECT_LT(std::hypot(r.dx - sx, r.dy - sy), first);
+  EXPECT_GT(r.iterations.front().nmad, 2 * r.iterations.back().nmad);
+}
+
+// dz and the NMADs of the co-registration are core/statistics' median and NMAD, the figures
+// plain eval reports: on an even number of cells, the mean of the two middle values, not the
+// upper one. The sampler here ignores the shift, so dh is the same raster at every step.
+TEST(NuthKaab, DzAndNmadAreEvalsMedianAndNmad) {
+  MapGrid g;
+  g.x0 = 0, g.y0 = 100, g.resolution = 1, g.width = 100, g.height = 100;
+  const RasterF ref = Sampled(g, 0, 0, 0);
+  RasterF d = ref;
+  std::mt19937 rng(5);
+  std::normal_distribution<float> noise(0.4f, 0.3f);
+  for (float& v : d.Vector()) v += std::round(noise(rng) * 8) / 8;  // ties: the middle two differ often
+  d.At(0, 0) = kInvalidDepth;  // 9999 valid cells
+  d.At(1, 0) = kInvalidDepth;  // 9998: an even count
+  const NuthKaabResult r = NuthKaab([&](double, double) { return d; }, ref, g.resolution, NuthKaabOptions{});
+  EvalOptions o;
+  o.gsd = 1;
+  o.threshold = 100;  // every cell an inlier
+  MemoryRasterSource ps(&d, "pred"), gs(&ref, "gt");
+  const Metrics m = Evaluate(ps, gs, {}, o).Headline();
+  ASSERT_EQ(m.n_inliers, 9998);
+  EXPECT_NEAR(r.dz, *m.median, 1e-6);
+  EXPECT_NEAR(r.nmad_before, *m.nmad, 1e-6);
+  EXPECT_NEAR(r.nmad_after, *m.nmad, 1e-6);
 }
 
 TEST(NuthKaab, FlatTerrainIsRefusedWithTheCountsNeeded) {
@@ -254,7 +280,7 @@ TEST(SlopeClasses, PartitionTheValidCellsInDemcomparesPercentClasses) {
 TEST(LiftDepthMap, PixelsReturnToTheSurfaceTheyCameFrom) {
   // A nadir pinhole 100 m above a plane z = 20: depth 80 everywhere.
   const Eigen::Matrix3d R = Eigen::Vector3d(1, -1, -1).asDiagonal();  // x right, y down = south, z down
-  PinholeCamera cam(64, 48, 100, 100, 31.5, 23.5, Distortion{}, R, {1000, 2000, 100});
+  PinholeCamera cam(64, 48, 100, 100, 31.5, 23.5, OpenCvDistortion{}, R, {1000, 2000, 100});
   RasterF depth(64, 48, 80.f);
   depth.At(3, 3) = kInvalidDepth;
   std::vector<double> xyz;

@@ -13,7 +13,7 @@ namespace dimkit::gt {
 namespace {
 
 PinholeCamera Oblique() {
-  Distortion d;
+  OpenCvDistortion d;
   d.k1 = -0.12, d.k2 = 0.04, d.p1 = 0.001;
   const Eigen::Matrix3d r = (Eigen::AngleAxisd(0.5, Eigen::Vector3d::UnitX()) *
                              Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitX()) *

@@ -26,7 +26,7 @@ PinholeCamera TiltedCamera(double x, double roll_deg, double pitch_deg) {
   const Eigen::Matrix3d R = (Eigen::AngleAxisd(roll_deg * M_PI / 180, Eigen::Vector3d::UnitX()) *
                              Eigen::AngleAxisd(pitch_deg * M_PI / 180, Eigen::Vector3d::UnitY()))
                                 .toRotationMatrix() * nadir;
-  Distortion d;
+  OpenCvDistortion d;
   d.k1 = -0.05;
   d.p1 = 0.001;
   return PinholeCamera(240, 180, 400, 402, 121, 88, d, R, Eigen::Vector3d(x, 0.5 * x, 100));

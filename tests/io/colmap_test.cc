@@ -17,7 +17,7 @@ namespace {
 using testing::MaxProjectionGap;
 using testing::NamedCameras;
 
-NamedCameras Cameras(const Distortion& d, bool square) {
+NamedCameras Cameras(const OpenCvDistortion& d, bool square) {
   NamedCameras cams;
   for (int i = 0; i < 3; ++i) {
     const Eigen::Matrix3d r = (Eigen::AngleAxisd(0.3 * i, Eigen::Vector3d::UnitZ()) *
@@ -31,8 +31,8 @@ NamedCameras Cameras(const Distortion& d, bool square) {
   return cams;
 }
 
-Distortion For(const std::string& model) {
-  Distortion d;
+OpenCvDistortion For(const std::string& model) {
+  OpenCvDistortion d;
   if (model == "SIMPLE_RADIAL" || model == "RADIAL" || model == "OPENCV") d.k1 = -0.09;
   if (model == "RADIAL" || model == "OPENCV") d.k2 = 0.03;
   if (model == "OPENCV") d.p1 = 0.0012, d.p2 = -0.0008;
@@ -138,7 +138,7 @@ TEST(Colmap, FisheyeFovThinPrismAndRationalModelsAreExact) {
   };
   for (const auto& [model, params] : models) {
     testing::ScratchDir dir;
-    const NamedCameras cams = Cameras(Distortion(), false);
+    const NamedCameras cams = Cameras(OpenCvDistortion(), false);
     testing::WriteColmapModel(dir.Path("m"), cams, "PINHOLE", false);
     std::ostringstream line;
     line << std::setprecision(17) << "1 " << model << " 640 480";

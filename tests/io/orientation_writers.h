@@ -35,7 +35,7 @@ inline ColmapPose ToColmapPose(const PinholeCamera& c, double s, const Eigen::Ma
 // COLMAP's parameters of a camera for `model`; `shift` is what is added to the principal point
 // (0.5 for COLMAP's convention; 0 to write a deliberately wrong model).
 inline std::vector<double> ColmapParams(const PinholeCamera& c, const std::string& model, double shift) {
-  const Distortion& d = c.distortion();
+  const OpenCvDistortion& d = c.distortion();
   const double cx = c.cx() + shift, cy = c.cy() + shift;
   if (model == "SIMPLE_PINHOLE") return {c.fx(), cx, cy};
   if (model == "PINHOLE") return {c.fx(), c.fy(), cx, cy};
@@ -151,7 +151,7 @@ inline void WriteMicmacOrientation(const std::string& project, const std::string
   std::filesystem::create_directories(dir);
   for (const auto& [id, c] : cams) {
     const double f = c.fx();
-    const Distortion& d = c.distortion();
+    const OpenCvDistortion& d = c.distortion();
     const std::string cal = "Ori-" + ori + "/AutoCal-" + id + ".xml";
     std::ofstream k(project + "/" + cal);
     k << std::setprecision(17) << "<?xml version=\"1.0\" ?>\n<ExportAPERO>\n  <CalibrationInternConique>\n"

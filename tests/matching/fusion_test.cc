@@ -38,7 +38,7 @@ PinholeCamera Pitched(double x, double z) {
   Eigen::Matrix3d nadir;
   nadir << 1, 0, 0, 0, -1, 0, 0, 0, -1;
   const Eigen::Matrix3d R = Eigen::AngleAxisd(10 * M_PI / 180, Eigen::Vector3d::UnitY()).toRotationMatrix() * nadir;
-  Distortion d;
+  OpenCvDistortion d;
   d.k1 = -0.02;
   return PinholeCamera(200, 150, 300, 300, 99.5, 74.5, d, R, Eigen::Vector3d(x, 0, z));
 }

@@ -218,6 +218,15 @@ TEST(ShippedModel, ModelsThatDisagreeWithModelJsonAreRefused) {
                      StrCat("made for ", dim, "-dimensional features"));
   j.erase("overlap");
   EXPECT_INPUT_ERROR(ModelSpec::FromJson(j, "m.json"), "m.json", "'overlap'");
+  // A misspelt key would leave a default in place without a word: refused, as scene files are.
+  j["overlap"] = 64;
+  j["input"]["sdt"] = 0.2;
+  EXPECT_INPUT_ERROR(ModelSpec::FromJson(j, "m.json"), "m.json", "unknown field 'input.sdt'");
+  j["input"].erase("sdt");
+  j["tile_size"] = 512;
+  EXPECT_INPUT_ERROR(ModelSpec::FromJson(j, "m.json"), "unknown field 'tile_size'");
+  j.erase("tile_size");
+  ModelSpec::FromJson(j, "m.json");  // the records the tools write (training, checks...) are known
 }
 
 }  // namespace
