@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <filesystem>
+#include <map>
 
 #include "core/error.h"
 #include "core/version.h"
@@ -19,6 +20,51 @@ std::array<int, 4> RectOf(const json& j, const std::string& file, const char* ke
   for (const char* f : {"x0", "y0", "width", "height"})
     DIMKIT_REQUIRE(r.contains(f) && r[f].is_number_integer(), file, ": field '", key, ".", f, "': expected an integer");
   return {r["x0"].get<int>(), r["y0"].get<int>(), r["width"].get<int>(), r["height"].get<int>()};
+}
+
+enum class Type { kString, kArray, kObject, kNumber };
+
+struct Required {
+  const char* key;
+  Type type;
+};
+
+// The fields each kind's readers may rely on (io/sidecar.h).
+const std::vector<Required>& RequiredFields(const std::string& kind) {
+  static const std::map<std::string, std::vector<Required>> kFields = {
+      {"match", {{"scene", Type::kString}, {"reference", Type::kString}, {"output", Type::kString},
+                 {"queries", Type::kArray}, {"range", Type::kObject}}},
+      {"fuse", {{"scene", Type::kString}, {"reference", Type::kString}, {"output", Type::kString},
+                {"queries", Type::kArray}, {"range", Type::kObject}}},
+      {"stereo", {{"left", Type::kString}, {"right", Type::kString}, {"output", Type::kString},
+                  {"disparities", Type::kArray}}},
+      {"mosaic", {{"reference", Type::kString}, {"output", Type::kString}, {"image_size", Type::kArray},
+                  {"tiles", Type::kArray}}},
+      {"dsm", {{"grid", Type::kObject}, {"cells", Type::kObject}, {"points", Type::kObject},
+               {"statistic", Type::kString}, {"source", Type::kString}}},
+      {"gt", {{"scene", Type::kString}, {"images", Type::kArray}, {"options", Type::kObject}}},
+      {"export-pairs", {{"scene", Type::kString}, {"pairs", Type::kArray}, {"candidates", Type::kArray},
+                        {"tiles", Type::kNumber}}},
+      {"eval", {{"label", Type::kString}, {"metrics", Type::kObject}}},
+      {"coregister", {{"rmse_before_px", Type::kNumber}, {"rmse_after_px", Type::kNumber},
+                      {"observations", Type::kArray}}},
+  };
+  return kFields.at(kind);
+}
+
+// "" when every required field is there with its type, else what is wrong.
+std::string MissingField(const json& j, const std::string& kind) {
+  for (const Required& r : RequiredFields(kind)) {
+    const char* expected = r.type == Type::kString ? "a string" : r.type == Type::kArray ? "an array"
+                           : r.type == Type::kObject ? "an object" : "a number";
+    const bool ok = j.contains(r.key) &&
+                    (r.type == Type::kString   ? j[r.key].is_string()
+                     : r.type == Type::kArray  ? j[r.key].is_array()
+                     : r.type == Type::kObject ? j[r.key].is_object()
+                                               : j[r.key].is_number());
+    if (!ok) return StrCat("field '", r.key, "': expected ", expected, " (a '", kind, "' sidecar holds it)");
+  }
+  return "";
 }
 
 std::string OptionalString(const json& j, const std::string& file, const char* key) {
@@ -53,7 +99,20 @@ json ReadSidecar(const std::string& path, const std::vector<std::string>& kinds)
   }
   DIMKIT_REQUIRE(j.contains("version") && j["version"].is_string(), path,
                  ": field 'version': expected the dimkit version that wrote it");
+  const std::string missing = MissingField(j, kind);
+  DIMKIT_REQUIRE(missing.empty(), path, ": ", missing);
   return j;
+}
+
+void WriteSidecar(const std::string& path, const json& j) {
+  DIMKIT_CHECK_MSG(j.is_object() && j.contains("dimkit") && j["dimkit"].is_string() && j.contains("version"),
+                   path, ": a sidecar without its header");
+  const std::string kind = j["dimkit"].get<std::string>();
+  DIMKIT_CHECK_MSG(std::find(SidecarKinds().begin(), SidecarKinds().end(), kind) != SidecarKinds().end(), path,
+                   ": no sidecar kind '", kind, "'");
+  const std::string missing = MissingField(j, kind);
+  DIMKIT_CHECK_MSG(missing.empty(), path, ": ", missing);
+  WriteJsonFile(path, j);
 }
 
 MapSidecar ReadMapSidecar(const std::string& path) {

@@ -31,8 +31,22 @@ nlohmann::json SidecarHeader(const std::string& command);
 // replaced by .json.
 std::string SidecarPath(const std::string& output, const std::string& explicit_path = "");
 
-// Reads a sidecar and checks its header: a JSON object whose "dimkit" is one of `kinds` (any
-// kind when empty) and whose "version" is a string. InputError naming the file otherwise.
+// Writes sidecar `j` to `path` (a temporary of the command's OutputSet). An internal error
+// (DIMKIT_CHECK) unless it starts with SidecarHeader and holds the fields its kind's reader
+// requires: what one command writes, another can read.
+void WriteSidecar(const std::string& path, const nlohmann::json& j);
+
+// Reads a sidecar and checks it: a JSON object whose "dimkit" is one of `kinds` (any kind when
+// empty), whose "version" is a string, and which holds its kind's fields with their types:
+//   match, fuse    scene, reference, output (strings), queries (array), range (object)
+//   stereo         left, right, output (strings), disparities (array)
+//   mosaic         reference, output (strings), image_size, tiles (arrays)
+//   dsm            grid, cells, points (objects), statistic, source (strings)
+//   gt             scene (string), images (array), options (object)
+//   export-pairs   scene (string), pairs, candidates (arrays), tiles (number)
+//   eval           label (string), metrics (object)
+//   coregister     rmse_before_px, rmse_after_px (numbers), observations (array)
+// InputError naming the file, the field and what was expected otherwise.
 nlohmann::json ReadSidecar(const std::string& path, const std::vector<std::string>& kinds = {});
 
 // What a depth, height or disparity map's sidecar tells the commands that read the map.

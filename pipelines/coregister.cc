@@ -9,6 +9,7 @@
 #include "io/grey_io.h"
 #include "io/raster_io.h"
 #include "io/scene_io.h"
+#include "io/sidecar.h"
 #include "pipelines/output_checks.h"
 
 namespace dimkit::pipelines {
@@ -118,8 +119,9 @@ CoregisterResult RunCoregister(const CoregisterOptions& a, const Log& /*log*/) {
   io::WriteScene(files.File(out_path.string()), s);
   if (!report_dir.empty()) {
     nlohmann::json j = report.ToJson();
+    j.update(io::SidecarHeader("coregister"));
     if (o.tie_points) j["radiometry"] = grey.Json();
-    io::WriteJsonFile(files.File((fs::path(report_dir) / "coregister.json").string()), j);
+    io::WriteSidecar(files.File((fs::path(report_dir) / "coregister.json").string()), j);
     io::WriteTextFile(files.File((fs::path(report_dir) / "coregister.md").string()), report.Markdown());
   }
   files.Commit();

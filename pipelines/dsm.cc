@@ -308,7 +308,7 @@ DsmResult RunDsm(const DsmOptions& a, const Log& /*log*/) {
   if (!a.count_out.empty()) io::WriteFloatGeoTiff(files.File(a.count_out), r.count);
   if (!a.spread_out.empty()) io::WriteFloatGeoTiff(files.File(a.spread_out), r.spread);
   const std::string sidecar = io::SidecarPath(a.out);
-  io::WriteJsonFile(files.File(sidecar), j);
+  io::WriteSidecar(files.File(sidecar), j);
   files.Commit();
 
   DsmResult res;

@@ -4,7 +4,6 @@
 #include <sstream>
 
 #include "core/error.h"
-#include "core/version.h"
 #include "eval/masks.h"
 #include "eval/resample.h"
 #include "eval/visualize.h"
@@ -12,6 +11,7 @@
 #include "io/grey_io.h"
 #include "io/raster_io.h"
 #include "io/scene_io.h"
+#include "io/sidecar.h"
 #include "pipelines/output_checks.h"
 
 namespace dimkit::pipelines {
@@ -169,8 +169,7 @@ EvalResult RunEval(const EvalOptions& a, const Log& log) {
 
   // Everything is computed: now write the outputs.
   json j = result.ToJson(o, !masks.empty());
-  j["dimkit"] = "eval";
-  j["version"] = Version();
+  j.update(io::SidecarHeader("eval"));
   j["label"] = a.label.empty() ? fs::path(a.pred).stem().string() : a.label;
   j["tags"] = tags;
   j["inputs"] = {{"pred", fs::absolute(a.pred).string()}, {"gt", fs::absolute(a.gt).string()},
@@ -208,7 +207,7 @@ EvalResult RunEval(const EvalOptions& a, const Log& log) {
   }
   j["outputs"] = outputs;
   if (!radiometry.is_null()) j["radiometry"] = radiometry;
-  if (!a.json_out.empty()) io::WriteJsonFile(files.File(a.json_out), j);
+  if (!a.json_out.empty()) io::WriteSidecar(files.File(a.json_out), j);
   files.Commit();
   res.header = {"eval " + j["label"].get<std::string>() + " (" + a.pred + " vs " + a.gt + ")\n"};
   res.json = std::move(j);

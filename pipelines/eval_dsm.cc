@@ -8,7 +8,6 @@
 
 #include "core/error.h"
 #include "core/map_grid.h"
-#include "core/version.h"
 #include "eval/dsm.h"
 #include "eval/dsm_coregistration.h"
 #include "eval/resample.h"
@@ -17,6 +16,7 @@
 #include "io/dsm_io.h"
 #include "io/raster_io.h"
 #include "io/scene_io.h"
+#include "io/sidecar.h"
 #include "pipelines/eval.h"
 #include "pipelines/output_checks.h"
 
@@ -188,8 +188,7 @@ EvalResult RunEvalDsm(const EvalOptions& a, const Log& /*log*/) {
   const eval::EvalResult raw = eval::Evaluate(before_src, gt_src, {{"all", nullptr}}, applied);
 
   json j = result.ToJson(om, true);
-  j["dimkit"] = "eval";
-  j["version"] = Version();
+  j.update(io::SidecarHeader("eval"));
   j["label"] = a.label.empty() ? fs::path(a.pred).stem().string() : a.label;
   j["tags"] = tags;
   j["inputs"] = {{"pred", fs::absolute(a.pred).string()}, {"gt", fs::absolute(a.gt).string()},
@@ -250,7 +249,7 @@ EvalResult RunEvalDsm(const EvalOptions& a, const Log& /*log*/) {
     outputs["histogram_csv"] = fs::absolute(a.histogram_csv).string();
   }
   j["outputs"] = outputs;
-  if (!a.json_out.empty()) io::WriteJsonFile(files.File(a.json_out), j);
+  if (!a.json_out.empty()) io::WriteSidecar(files.File(a.json_out), j);
   files.Commit();
 
   std::ostringstream head;

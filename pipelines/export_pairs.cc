@@ -193,7 +193,7 @@ ExportPairsResult RunExportPairs(const ExportPairsOptions& a, const Log& log) {
                   {"candidates", cand_json}, {"pairs", pairs_json}, {"tiles", tiles_written},
                   {"tiles_skipped_low_valid", tiles_skipped}, {"radiometry", grey.Json()}, {"seconds", seconds},
                   {"inputs", {{"scene", io::HashFile(a.scene)}}}});
-  io::WriteJsonFile((root / "export.json").string(), summary);
+  io::WriteSidecar((root / "export.json").string(), summary);
   io::WriteTextFile((root / "index.csv").string(), index.str());
   stage.Commit();
   ExportPairsResult res;

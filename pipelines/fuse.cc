@@ -119,7 +119,7 @@ FuseResult RunFuse(const FuseOptions& a, const Log& log) {
             {"pairs", pairs}, {"options", a.options.ToJson()}, {"valid_pixels", st.fused},
             {"pixels", int64_t(pixels)}, {"reference_nodata_removed", nodata_taken}, {"radiometry", files.RadiometryJson()}, {"seconds", seconds}, {"inputs", {{"scene", io::HashFile(a.scene)}}}});
   const std::string sidecar = io::SidecarPath(a.out, a.sidecar);
-  io::WriteJsonFile(outputs.File(sidecar), j);
+  io::WriteSidecar(outputs.File(sidecar), j);
   outputs.Commit();
   FuseResult res;
   res.out = a.out;

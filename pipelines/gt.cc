@@ -163,7 +163,7 @@ GtResult RunGt(const GtOptions& a, const Log& log) {
     io::WriteTextFile((root / "report.md").string(), md);
     res.report_markdown = md;
   }
-  io::WriteJsonFile((root / "gt.json").string(), summary);
+  io::WriteSidecar((root / "gt.json").string(), summary);
   stage.Commit();
   res.summary = (fs::path(a.out) / "gt.json").string();
   res.summary_json = std::move(summary);

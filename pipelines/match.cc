@@ -130,7 +130,7 @@ MatchResult RunMatch(const MatchOptions& a, const Log& log) {
   j["reference_nodata_removed"] = nodata_taken;
   if (plan.tile) j["tile_margin"] = a.plan.tile_margin;
   if (!j["consistency"].is_null()) j["consistency"]["dir"] = fs::absolute(a.consistency_dir).string();
-  io::WriteJsonFile(outputs.File(sidecar), j);
+  io::WriteSidecar(outputs.File(sidecar), j);
   outputs.Commit();
   MatchResult res;
   res.out = a.out;

@@ -98,13 +98,11 @@ MosaicResult RunMosaic(const MosaicOptions& a, const Log& /*log*/) {
   j.update({{"output", fs::absolute(a.out).string()}, {"scene", scene}, {"reference", reference},
             {"image_size", {width, height}}, {"blend", res.blend}, {"tiles", tiles_json},
             {"pixels_owned", m.owned}, {"pixels_owned_twice", m.overlaps}});
-  if (scene.empty()) j.erase("scene");
-  if (reference.empty()) j.erase("reference");
   res.sidecar_json = j;
   // The mosaic and its sidecar together or not at all.
   io::OutputSet outputs;
   io::WriteFloatRaster(outputs.File(a.out), m.value);
-  io::WriteJsonFile(outputs.File(sidecar), j);
+  io::WriteSidecar(outputs.File(sidecar), j);
   outputs.Commit();
   return res;
 }

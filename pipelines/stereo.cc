@@ -82,7 +82,7 @@ StereoResult RunStereo(const StereoOptions& a, const Log& log) {
             {"inputs", {{"left", io::HashFile(a.left)}, {"right", io::HashFile(a.right)}}}});
   if (!a.confidence.empty()) j["confidence"] = fs::absolute(a.confidence).string();
   j["reference_nodata_removed"] = nodata_taken;
-  io::WriteJsonFile(outputs.File(sidecar), j);
+  io::WriteSidecar(outputs.File(sidecar), j);
   outputs.Commit();
   StereoResult res;
   res.out = a.out;

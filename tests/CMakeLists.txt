@@ -86,6 +86,7 @@ dimkit_add_test(matching_priors_test SRCS matching/priors_test.cc DEPS dimkit_ma
 # The pipelines as a library (pipelines/), and the C++ example of docs/ built and run on the
 # embedded sample, so that it keeps compiling and working.
 dimkit_add_test(pipelines_eval_test SRCS pipelines/eval_test.cc DEPS dimkit_pipelines)
+dimkit_add_test(pipelines_sidecars_test SRCS pipelines/sidecars_test.cc DEPS dimkit_pipelines)
 add_executable(gt_match_eval ${PROJECT_SOURCE_DIR}/docs/examples/gt_match_eval.cc)
 dimkit_target_defaults(gt_match_eval)
 target_link_libraries(gt_match_eval PRIVATE dimkit_pipelines)

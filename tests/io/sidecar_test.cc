@@ -29,7 +29,10 @@ TEST(Sidecar, ReaderChecksTheHeader) {
   EXPECT_INPUT_ERROR(ReadSidecar(write("a.json", json::array())), "a.json", "JSON object");
   EXPECT_INPUT_ERROR(ReadSidecar(write("b.json", {{"scene", "s.json"}})), "b.json", "'dimkit'", "not a dimkit sidecar");
   EXPECT_INPUT_ERROR(ReadSidecar(write("c.json", {{"dimkit", "match"}})), "c.json", "'version'");
-  const std::string eval = write("d.json", {{"dimkit", "eval"}, {"version", "0.1.0"}});
+  EXPECT_INPUT_ERROR(ReadSidecar(write("e.json", {{"dimkit", "eval"}, {"version", "0.1.0"}})), "e.json", "'label'",
+                     "a string");
+  const std::string eval =
+      write("d.json", {{"dimkit", "eval"}, {"version", "0.1.0"}, {"label", "ncc"}, {"metrics", json::object()}});
   EXPECT_EQ(ReadSidecar(eval)["dimkit"], "eval");
   EXPECT_INPUT_ERROR(ReadSidecar(eval, {"match", "fuse"}), "d.json", "a sidecar of 'eval'", "match, fuse");
   EXPECT_INPUT_ERROR(ReadMapSidecar(eval), "a sidecar of 'eval'");
@@ -38,7 +41,8 @@ TEST(Sidecar, ReaderChecksTheHeader) {
 TEST(Sidecar, MapSidecarsOfWholeMapsAndTiles) {
   testing::ScratchDir dir;
   json whole = SidecarHeader("match");
-  whole.update({{"scene", "/s/scene.json"}, {"reference", "v02"}});
+  whole.update({{"scene", "/s/scene.json"}, {"reference", "v02"}, {"output", "/r/v02.tif"}, {"queries", {"v01"}},
+                {"range", {{"min", 100}, {"max", 140}}}});
   WriteJsonFile(dir.Path("m.json"), whole);
   const MapSidecar m = ReadMapSidecar(dir.Path("m.json"));
   EXPECT_EQ(m.command, "match");
@@ -75,6 +79,17 @@ TEST(Sidecar, MapSidecarsOfWholeMapsAndTiles) {
   bad["reference"] = 2;
   WriteJsonFile(dir.Path("b4.json"), bad);
   EXPECT_INPUT_ERROR(ReadMapSidecar(dir.Path("b4.json")), "'reference'", "a string");
+}
+
+TEST(Sidecar, TheWriterRefusesWhatItsReaderWouldNot) {
+  testing::ScratchDir dir;
+  json j = SidecarHeader("dsm");
+  EXPECT_THROW(WriteSidecar(dir.Path("a.json"), j), std::logic_error);  // no grid, cells... (an internal error)
+  j.update({{"grid", json::object()}, {"cells", json::object()}, {"points", json::object()}, {"statistic", "max"},
+            {"source", "lidar"}});
+  WriteSidecar(dir.Path("a.json"), j);
+  EXPECT_EQ(ReadSidecar(dir.Path("a.json"), {"dsm"})["statistic"], "max");
+  EXPECT_THROW(WriteSidecar(dir.Path("b.json"), {{"grid", 1}}), std::logic_error);  // no header
 }
 
 }  // namespace
