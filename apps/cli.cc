@@ -28,6 +28,40 @@ void AddCommand(CLI::App* app, const char* name, const char* summary, void (*add
   sub->callback([args, command, global, run, out, err] { (*run)(command, args.get(), *global, *out, *err); });
 }
 
+// What an option takes, in words, from CLI11's type name ("INT", "UINT", "FLOAT", "TEXT"...).
+std::string Expected(const CLI::Option& opt) {
+  const std::string t = opt.get_type_name();
+  auto word = [&t]() -> std::string {
+    if (t.rfind("UINT", 0) == 0) return "a whole number >= 0";
+    if (t.rfind("INT", 0) == 0) return "an integer";
+    if (t.rfind("FLOAT", 0) == 0 || t.rfind("NUMBER", 0) == 0) return "a number";
+    if (t.rfind("BOOLEAN", 0) == 0) return "true or false";
+    return t.empty() ? std::string("a value") : t;
+  };
+  const int n = opt.get_items_expected_max();
+  if (n > 1 && n < 1000) return StrCat(n, " comma-separated values, each ", word());
+  return word();
+}
+
+// A parse error as one line: the flag, what it takes and what it got where CLI11 says "Could not
+// convert", and where the usage is.
+std::string ParseErrorLine(const CLI::App& app, const CLI::ParseError& e) {
+  std::string msg = e.what();
+  const CLI::App* sub = nullptr;
+  for (const CLI::App* s : app.get_subcommands()) sub = s;
+  const std::string convert = "Could not convert: ";
+  const size_t eq = msg.find(" = ");
+  if (msg.rfind(convert, 0) == 0 && eq != std::string::npos) {
+    const std::string name = msg.substr(convert.size(), eq - convert.size()), value = msg.substr(eq + 3);
+    const CLI::Option* opt = sub ? sub->get_option_no_throw(name) : nullptr;
+    if (!opt) opt = app.get_option_no_throw(name);
+    if (opt) msg = StrCat(name, ": expected ", Expected(*opt), ", got '", value, "'");
+  }
+  for (char& c : msg)
+    if (c == '\n') c = ' ';
+  return StrCat(msg, " (see 'dimkit ", sub ? sub->get_name() + " " : std::string(), "--help')");
+}
+
 }  // namespace
 
 int RunCli(int argc, const char* const* argv, std::ostream& out, std::ostream& err, const CommandRunner& run) {
@@ -61,8 +95,7 @@ int RunCli(int argc, const char* const* argv, std::ostream& out, std::ostream& e
   } catch (const CLI::ParseError& e) {
     // Subcommand help: CLI11 raises CallForHelp from within the sub-app, handled above; any other
     // parse error is bad usage.
-    err << "dimkit: " << e.what() << "\n";
-    err << "run 'dimkit --help' or 'dimkit <command> --help' for usage\n";
+    err << "dimkit: " << ParseErrorLine(app, e) << "\n";
     return kExitBadInput;
   } catch (const InputError& e) {
     err << "dimkit: " << e.what() << "\n";

@@ -58,7 +58,7 @@ void AddEvalFlags(CLI::App* sub, EvalArgs* a) {
       ->delimiter(',')
       ->capture_default_str();
   eval::NuthKaabOptions& nk = a->nuth_kaab;
-  sub->add_option("--nk-iterations", nk.max_iterations, "--dsm: most Nuth & Kaab iterations")->capture_default_str();
+  sub->add_option("--nk-iterations", nk.max_iterations, "--dsm: most Nuth & Kaab iterations (1 to 100)")->capture_default_str();
   sub->add_option("--nk-tolerance", nk.tolerance_cells, "--dsm: stop when a step moves less (cells)")
       ->capture_default_str();
   sub->add_option("--nk-min-cells", nk.min_cells, "--dsm: sloped cells Nuth & Kaab needs")->capture_default_str();

@@ -32,6 +32,32 @@ MapGrid MapGrid::FromBounds(double min_x, double min_y, double max_x, double max
   return g;
 }
 
+MapGrid MapGrid::Containing(double min_x, double min_y, double max_x, double max_y, double resolution,
+                            const std::string& crs_wkt, int64_t max_cells) {
+  DIMKIT_REQUIRE(resolution > 0 && std::isfinite(resolution), "resolution: expected a positive number, got ",
+                 resolution);
+  DIMKIT_REQUIRE(std::isfinite(min_x) && std::isfinite(min_y) && std::isfinite(max_x) && std::isfinite(max_y) &&
+                     max_x >= min_x && max_y >= min_y,
+                 "bounds: expected min_x <= max_x and min_y <= max_y, got ", min_x, ",", min_y, ",", max_x, ",", max_y);
+  MapGrid g;
+  g.resolution = resolution;
+  g.crs_wkt = crs_wkt;
+  // Edges on multiples, moved out by a cell wherever rounding would leave a corner outside.
+  g.x0 = std::floor(min_x / resolution) * resolution;
+  if ((min_x - g.x0) / resolution < 0) g.x0 -= resolution;
+  g.y0 = std::ceil(max_y / resolution) * resolution;
+  if ((g.y0 - max_y) / resolution < 0) g.y0 += resolution;
+  const double w = std::floor((max_x - g.x0) / resolution) + 1, h = std::floor((g.y0 - min_y) / resolution) + 1;
+  DIMKIT_REQUIRE(w * h <= static_cast<double>(max_cells) && w < 2e9 && h < 2e9, "the grid of ", w, " x ", h,
+                 " cells at resolution ", resolution, " exceeds ", max_cells,
+                 " cells: give a coarser --resolution or smaller --bounds");
+  g.width = static_cast<int>(w);
+  g.height = static_cast<int>(h);
+  DIMKIT_CHECK(g.CellOf(min_x, min_y) >= 0 && g.CellOf(max_x, max_y) >= 0 && g.CellOf(min_x, max_y) >= 0 &&
+               g.CellOf(max_x, min_y) >= 0);
+  return g;
+}
+
 MapGrid MapGrid::FromGeo(const GeoReference& geo, int width, int height, const std::string& what) {
   const auto& t = geo.transform;
   DIMKIT_REQUIRE(t[2] == 0 && t[4] == 0 && t[1] > 0 && t[5] < 0, what,

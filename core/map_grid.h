@@ -45,6 +45,13 @@ struct MapGrid {
   // Throws InputError when the bounds are empty or the grid would exceed max_cells.
   static MapGrid FromBounds(double min_x, double min_y, double max_x, double max_y, double resolution,
                             const std::string& crs_wkt, int64_t max_cells = int64_t{1} << 32);
+  // The smallest grid aligned on multiples of the resolution whose cells hold every point of the
+  // closed box [min_x, max_x] x [min_y, max_y] by CellOf's rule: what a grid made from the data's
+  // own extent needs (FromBounds is a half-open box: a point on its east or south edge is
+  // outside, as a LAS tile's last column of points is when its bounds fall on a multiple).
+  // Throws InputError as FromBounds does; min may equal max (one cell).
+  static MapGrid Containing(double min_x, double min_y, double max_x, double max_y, double resolution,
+                            const std::string& crs_wkt, int64_t max_cells = int64_t{1} << 32);
   // The grid of a georeferenced raster; InputError unless it is north-up with square cells.
   static MapGrid FromGeo(const GeoReference& geo, int width, int height, const std::string& what);
 };

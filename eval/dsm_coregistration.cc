@@ -16,7 +16,8 @@
 namespace dimkit::eval {
 
 void NuthKaabOptions::Check() const {
-  DIMKIT_REQUIRE(max_iterations >= 1, "--nk-iterations: expected 1 or more, got ", max_iterations);
+  DIMKIT_REQUIRE(max_iterations >= 1 && max_iterations <= kMaxNuthKaabIterations, "--nk-iterations: expected 1 to ",
+                 kMaxNuthKaabIterations, ", got ", max_iterations);
   DIMKIT_REQUIRE(tolerance_cells > 0, "--nk-tolerance: expected a positive number of cells, got ", tolerance_cells);
   DIMKIT_REQUIRE(min_slope_deg >= 0 && max_slope_deg > min_slope_deg && max_slope_deg < 90,
                  "--nk-slopes: expected 0 <= min < max < 90 degrees, got ", min_slope_deg, ", ", max_slope_deg);
@@ -75,6 +76,15 @@ NuthKaabResult NuthKaab(const std::function<RasterF(double, double)>& sample, co
     return MedianNmad(valid);
   };
   double dx = 0, dy = 0;
+  // Converging steps shrink geometrically. On DSMs whose misfit is not a shift (a DSM from
+  // matching against a Lidar's, with their different edges) the linearised steps can circle
+  // between a few shifts for ever: once kNuthKaabPatience steps in a row are no smaller than the
+  // smallest so far, the iterations stop and keep the shift that smallest step led to (where the
+  // fit found the least shift left). The NMAD of dh is no guide here: on urban DSMs most cells
+  // agree exactly whatever the shift.
+  double min_step = INFINITY, best_dx = 0, best_dy = 0;
+  int since_min = 0;
+  r.stop = "max_iterations";
   for (int it = 0; it < o.max_iterations; ++it) {
     const auto [med, nmad] = differences(dx, dy);
     if (it == 0) r.nmad_before = nmad;
@@ -124,17 +134,42 @@ NuthKaabResult NuthKaab(const std::function<RasterF(double, double)>& sample, co
     dy += x[1];
     NuthKaabIteration step{dx, dy, eq.n, nmad};
     r.iterations.push_back(step);
-    if (std::hypot(x[0], x[1]) < o.tolerance_cells * resolution) {
+    const double length = std::hypot(x[0], x[1]);
+    if (length < o.tolerance_cells * resolution) {
       r.converged = true;
+      r.stop = "converged";
+      break;
+    }
+    if (length < min_step * (1 - 1e-3)) {
+      min_step = length, best_dx = dx, best_dy = dy, since_min = 0;
+    } else if (++since_min >= kNuthKaabPatience) {
+      r.stop = "steps_not_shrinking";
+      break;
+    }
+    bool back = false;  // the new shift is one visited before (the start or an earlier step's)
+    for (size_t k = 0; k + 1 < r.iterations.size() && !back; ++k)
+      back = std::hypot(dx - r.iterations[k].dx, dy - r.iterations[k].dy) < o.tolerance_cells * resolution;
+    if (back || std::hypot(dx, dy) < o.tolerance_cells * resolution) {
+      r.stop = "cycle";
       break;
     }
   }
+  if (!r.converged && r.stop != "max_iterations") dx = best_dx, dy = best_dy;
   const auto [med, nmad] = differences(dx, dy);
   r.dx = dx;
   r.dy = dy;
   r.dz = med;
   r.nmad_after = nmad;
   return r;
+}
+
+std::string NuthKaabResult::StopText() const {
+  if (stop == "converged") return "converged";
+  if (stop == "steps_not_shrinking")
+    return StrCat("stopped: ", kNuthKaabPatience, " steps in a row no smaller than the smallest (the steps circle); "
+                  "the shift after the smallest step is kept");
+  if (stop == "cycle") return "stopped: a step came back to a shift already visited; the shift after the smallest step is kept";
+  return "not converged within the iterations allowed; the last shift is kept";
 }
 
 std::vector<std::pair<std::string, RasterF>> SlopeClassMasks(const RasterF& slope_deg,

@@ -19,7 +19,7 @@
 namespace dimkit::eval {
 
 struct NuthKaabOptions {
-  int max_iterations = 15;
+  int max_iterations = 15;         // at most kMaxNuthKaabIterations
   double tolerance_cells = 0.005;  // stop when an iteration moves less than this (cells)
   double min_slope_deg = 1;        // flatter cells tell nothing of a horizontal shift
   double max_slope_deg = 70;       // steeper ones are walls and edges
@@ -34,9 +34,20 @@ struct NuthKaabIteration {
   double nmad = 0;                // NMAD of dh over all valid cells before the iteration's step
 };
 
+// The bound on --nk-iterations: a shift that has not settled in 100 linearised steps will not.
+constexpr int kMaxNuthKaabIterations = 100;
+// Steps in a row that may fail to be the smallest yet before the iterations stop.
+constexpr int kNuthKaabPatience = 3;
+
 struct NuthKaabResult {
   double dx = 0, dy = 0, dz = 0;
   bool converged = false;
+  // Why the iterations ended: "converged" (a step below the tolerance), "steps_not_shrinking"
+  // (kNuthKaabPatience steps in a row no smaller than the smallest), "cycle" (a step came back to
+  // a shift already visited) or "max_iterations". When they circle, the shift kept is the one
+  // the smallest step led to, not the last.
+  std::string stop;
+  std::string StopText() const;  // one phrase for reports
   std::vector<NuthKaabIteration> iterations;
   double nmad_before = 0, nmad_after = 0;  // of dh over the valid cells
 };
@@ -49,7 +60,8 @@ struct NuthKaabResult {
 //   dh = D' - R = rx tan(a) sin(asp) + ry tan(a) cos(asp) + c
 // (Nuth & Kaab's equation 3, dh / tan(a) = A cos(B - asp) + C, multiplied by tan(a) so that flat
 // cells do not blow up; A sin B = rx, A cos B = ry) by linear least squares, and adds (rx, ry)
-// to the shift. dz is the median of dh after the last shift. InputError when fewer than
+// to the shift, until a step is below the tolerance, the NMAD stops falling, a shift comes
+// back, or max_iterations. dz is the median of dh at the shift kept. InputError when fewer than
 // min_cells cells qualify (the message says how many were needed and found).
 NuthKaabResult NuthKaab(const std::function<RasterF(double dx, double dy)>& sample, const RasterF& reference,
                         double resolution, const NuthKaabOptions& options);

@@ -180,14 +180,25 @@ std::string Joined(const std::vector<std::string>& v) {
 }
 }  // namespace
 
+void OutputSet::MakeFolders(const fs::path& dir, const std::string& what) {
+  std::vector<fs::path> missing;
+  std::error_code ec;
+  for (fs::path p = dir; !p.empty() && !fs::exists(p, ec); p = p.parent_path()) {
+    missing.push_back(p);
+    if (p == p.parent_path()) break;
+  }
+  fs::create_directories(dir, ec);
+  DIMKIT_REQUIRE(!ec, what, ": cannot create folder '", dir.string(), "': ", ec.message());
+  created_.insert(created_.end(), missing.rbegin(), missing.rend());
+}
+
 std::string OutputSet::File(const std::string& final_path) {
   Entry e;
   e.final_path = fs::absolute(final_path).lexically_normal();
   for (const Entry& o : entries_)
     DIMKIT_REQUIRE(o.final_path != e.final_path, final_path, ": written twice by one command");
   std::error_code ec;
-  fs::create_directories(e.final_path.parent_path(), ec);
-  DIMKIT_REQUIRE(!ec, final_path, ": cannot create folder '", e.final_path.parent_path().string(), "': ", ec.message());
+  MakeFolders(e.final_path.parent_path(), final_path);
   DIMKIT_REQUIRE(!fs::is_directory(e.final_path, ec), final_path, ": is a folder (expected a file name)");
   const std::string tag = std::to_string(getpid()) + "-" + std::to_string(g_counter++);
   const std::string name = e.final_path.filename().string();
@@ -216,9 +227,7 @@ std::string OutputSet::Folder(const std::string& final_dir, const std::string& m
                    marker.empty() ? std::string("other than ") + Joined(replaceable_extensions) : marker,
                    " (not an earlier output): refusing to replace it");
   }
-  fs::create_directories(e.final_path.parent_path(), ec);
-  DIMKIT_REQUIRE(!ec, e.final_path.string(), ": cannot create folder '", e.final_path.parent_path().string(), "': ",
-                 ec.message());
+  MakeFolders(e.final_path.parent_path(), e.final_path.string());
   const std::string tag = std::to_string(getpid()) + "-" + std::to_string(g_counter++);
   const std::string name = e.final_path.filename().string();
   e.temp = e.final_path.parent_path() / StrCat(".", name, ".staging-", tag);
@@ -236,6 +245,11 @@ OutputSet::~OutputSet() {
     if (!committed_) fs::remove_all(e.temp, ec);
     Unregister(e.slot);
   }
+  // The folders made for outputs that never came: deepest first, each only when empty (another
+  // command may have put something there meanwhile).
+  if (!committed_)
+    for (auto it = created_.rbegin(); it != created_.rend(); ++it)
+      if (fs::is_empty(*it, ec)) fs::remove(*it, ec);
 }
 
 void OutputSet::Commit() {

@@ -44,7 +44,11 @@ class OutputSet {
     bool folder = false;
     int slot = -1;
   };
+  // Creates `dir` and its missing parents, remembering those it made: an output set that never
+  // commits removes them again (when empty), so a refused or failed command leaves no folder.
+  void MakeFolders(const std::filesystem::path& dir, const std::string& what);
   std::vector<Entry> entries_;
+  std::vector<std::filesystem::path> created_;  // in the order made (parents first)
   bool committed_ = false;
 };
 

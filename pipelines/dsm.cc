@@ -108,26 +108,16 @@ DsmResult RunDsm(const DsmOptions& a, const Log& /*log*/) {
       clouds.push_back(p);
     }
   }
-  {
-    NamedPaths inputs;
-    for (const auto& p : a.maps) inputs.emplace_back("map", p);
-    for (const auto& p : clouds) inputs.emplace_back("--lidar", p);
-    inputs.emplace_back("--like", a.like);
-    inputs.emplace_back("--scene", a.scene);
-    const std::string side = io::SidecarPath(a.out);
-    CheckOutputPaths(inputs, {{"--out", a.out}, {"the sidecar of --out", side}, {"--count", a.count_out},
-                              {"--spread", a.spread_out}});
-  }
-
-  // The maps, lifted to world points of their scene's CRS.
-  std::vector<double> xyz;
+  // Each map's scene and image (from its sidecar unless --scene / --ref), read before any work:
+  // they, the sidecars and every file of those scenes are inputs no output may replace.
   std::vector<LiftedMap> lifted;
-  std::string world_wkt;  // the CRS the points are in
-  bool world_known = false;
+  NamedPaths inputs;
   for (const std::string& p : a.maps) {
     DIMKIT_REQUIRE(fs::exists(p), p, ": no such file (map)");
     const std::string side = io::SidecarPath(p);
     LiftedMap m{p, a.scene, a.ref, "", 0};
+    inputs.emplace_back("map", p);
+    if (fs::exists(side)) inputs.emplace_back("the sidecar of map " + p, side);
     if (fs::exists(side) && (m.scene.empty() || m.ref.empty())) {
       const io::MapSidecar s = io::ReadMapSidecar(side);
       DIMKIT_REQUIRE(!s.tile, side, ": a tile of match --tile: join the tiles with dimkit mosaic first");
@@ -142,6 +132,22 @@ DsmResult RunDsm(const DsmOptions& a, const Log& /*log*/) {
     }
     DIMKIT_REQUIRE(!m.scene.empty() && !m.ref.empty(), p, ": no sidecar ", side,
                    " names its scene and image: pass --scene SCENE.json --ref ID");
+    const NamedPaths scene_files = SceneInputs(io::ReadScene(m.scene), m.scene);
+    for (const auto& [role, path] : scene_files) inputs.emplace_back(role + " (the scene of map " + p + ")", path);
+    lifted.push_back(m);
+  }
+  for (const auto& p : clouds) inputs.emplace_back("--lidar", p);
+  inputs.emplace_back("--like", a.like);
+  inputs.emplace_back("--scene", a.scene);
+  CheckOutputPaths(inputs, {{"--out", a.out}, {"the sidecar of --out", io::SidecarPath(a.out)},
+                            {"--count", a.count_out}, {"--spread", a.spread_out}});
+
+  // The maps, lifted to world points of their scene's CRS.
+  std::vector<double> xyz;
+  std::string world_wkt;  // the CRS the points are in
+  bool world_known = false;
+  for (LiftedMap& m : lifted) {
+    const std::string& p = m.path;
     const Scene scene = io::ReadScene(m.scene);
     const int k = scene.FindImage(m.ref);
     DIMKIT_REQUIRE(k >= 0, m.scene, ": no image '", m.ref, "' (the image of ", p, ")");
@@ -159,7 +165,6 @@ DsmResult RunDsm(const DsmOptions& a, const Log& /*log*/) {
                    values.Width(), " x ", values.Height(), " but image ", m.ref, " of ", m.scene, " is ",
                    camera->Width(), " x ", camera->Height(), " (a tile? join tiles with dimkit mosaic first)");
     m.points = eval::LiftDepthMap(*camera, values, &xyz);
-    lifted.push_back(m);
   }
 
   // The grid.
@@ -217,9 +222,12 @@ DsmResult RunDsm(const DsmOptions& a, const Log& /*log*/) {
     DIMKIT_REQUIRE(std::isfinite(b[0]) && std::isfinite(b[1]) && std::isfinite(b[2]) && std::isfinite(b[3]),
                    "the data's bounds do not transform from ", io::CrsName(lidar ? lidar_wkt : world_wkt), " to ",
                    io::CrsName(grid.crs_wkt), " (coordinates outside that CRS's domain: wrong --lidar-crs or --crs?)");
-    if (b[0] == b[2]) b[2] += *a.resolution;
-    if (b[1] == b[3]) b[3] += *a.resolution;
-    grid = MapGrid::FromBounds(b[0], b[1], b[2], b[3], *a.resolution, grid.crs_wkt);
+    if (!a.bounds.empty()) {
+      grid = MapGrid::FromBounds(b[0], b[1], b[2], b[3], *a.resolution, grid.crs_wkt);  // the box asked for
+    } else {
+      // The data's own extent: every point must have its cell, on the east and south edges too.
+      grid = MapGrid::Containing(b[0], b[1], b[2], b[3], *a.resolution, grid.crs_wkt);
+    }
   }
 
   eval::DsmRasterizer raster(grid, statistic);

@@ -218,7 +218,8 @@ EvalResult RunEvalDsm(const EvalOptions& a, const Log& /*log*/) {
                                       "pred(x + dx, y + dy) - dz"},
                   {"dx_m", nk.dx}, {"dy_m", nk.dy}, {"dz_m", nk.dz},
                   {"dx_px", nk.dx / grid.resolution}, {"dy_px", nk.dy / grid.resolution},
-                  {"converged", nk.converged}, {"iterations", iters},
+                  {"converged", nk.converged}, {"stop", nk.stop}, {"stop_reason", nk.StopText()},
+                  {"iterations", iters},
                   {"nmad_before", nk.nmad_before}, {"nmad_after", nk.nmad_after}, {"seconds", nk_seconds},
                   {"slopes_deg", {a.nuth_kaab.min_slope_deg, a.nuth_kaab.max_slope_deg}}}},
       {"slope_classes", {{"bounds_percent", a.slope_classes}, {"on", "the reference's slope (Horn)"},
@@ -258,7 +259,7 @@ EvalResult RunEvalDsm(const EvalOptions& a, const Log& /*log*/) {
   if (!a.no_coregister)
     head << "nuth & kaab: dx " << nk.dx << " dy " << nk.dy << " dz " << nk.dz << " (" << nk.dx / grid.resolution
          << ", " << nk.dy / grid.resolution << " cells), " << nk.iterations.size() << " iterations"
-         << (nk.converged ? "" : " (not converged)") << ", nmad " << nk.nmad_before << " -> " << nk.nmad_after
+         << (nk.converged ? "" : " (" + nk.StopText() + ")") << ", nmad " << nk.nmad_before << " -> " << nk.nmad_after
          << "\n";
   res.header = {head.str()};
   res.json = std::move(j);

@@ -146,6 +146,24 @@ void StageSceneWithCameras(const ImportOptions& a, StagedScene* stage,
 void StageTiePoints(const ImportOptions& a, const io::ColmapModel& model, const Similarity& to_world,
                     const std::map<uint32_t, std::string>& id_of, StagedScene* stage, std::ostream& out);
 
+// The outputs against every input, found ones included: the images located under --images
+// (an --out inside it must not replace one), the source and the Lidar. Checked once the
+// orientations are read, before anything is staged.
+void CheckImportOutputs(const ImportOptions& a, const std::vector<std::string>& images,
+                        const std::vector<std::pair<std::string, PinholeCamera>>& cams) {
+  NamedPaths inputs = {{"the source", a.source}, {"--transform", a.transform}};
+  for (const std::string& l : a.lidar) inputs.emplace_back("--lidar", l);
+  for (const std::string& im : images) inputs.emplace_back("an image found in --images", im);
+  const fs::path dir = fs::absolute(a.out).parent_path();
+  NamedPaths outputs = {{"--out", a.out}};
+  for (const auto& [id, cam] : cams) outputs.emplace_back("the camera of " + id, (dir / "cameras" / (id + ".json")).string());
+  if (a.tie_points) {
+    outputs.emplace_back("the tie points", (dir / "tie_points.csv").string());
+    outputs.emplace_back("the tie observations", (dir / "tie_observations.csv").string());
+  }
+  CheckOutputPaths(inputs, outputs);
+}
+
 // What every importer shares: the orientations' images located under --images, given ids, and
 // each kept orientation's camera made (`make(i)` for orientation i) and checked against its
 // image's size (`where(i)` names the orientation in that message).
@@ -191,6 +209,7 @@ size_t RunColmap(const ImportOptions& a, std::ostream& out) {
   std::map<uint32_t, std::string> id_of;
   for (size_t k = 0; k < located.kept.size(); ++k) id_of[model.images[located.kept[k]].id] = cams[k].first;
   const io::ColmapErrorCheck errors = io::CheckColmapPointErrors(model, a.source);
+  CheckImportOutputs(a, located.paths, cams);
   StagedScene stage(a.out);
   StageSceneWithCameras(a, &stage, cams, located.paths, fs::path(fs::absolute(a.source)).filename().string());
   if (a.tie_points) StageTiePoints(a, model, to_world, id_of, &stage, out);
@@ -277,6 +296,7 @@ size_t RunMicmac(const ImportOptions& a, std::ostream& out) {
       });
   const Located& located = oriented.located;
   const auto& cams = oriented.cams;
+  CheckImportOutputs(a, located.paths, cams);
   StagedScene stage(a.out);
   StageSceneWithCameras(a, &stage, cams, located.paths, fs::path(fs::absolute(a.source)).filename().string());
   stage.Commit();
@@ -324,6 +344,7 @@ size_t RunMetashape(const ImportOptions& a, std::ostream& out) {
       });
   const Located& located = oriented.located;
   const auto& cams = oriented.cams;
+  CheckImportOutputs(a, located.paths, cams);
   StagedScene stage(a.out);
   StageSceneWithCameras(a, &stage, cams, located.paths, chunk.label.empty() ? "metashape" : chunk.label);
   stage.Commit();

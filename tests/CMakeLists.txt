@@ -109,6 +109,7 @@ dimkit_add_test(robustness_clouds_test SRCS robustness/clouds_test.cc DEPS dimki
 dimkit_add_test(robustness_staging_test SRCS robustness/staging_test.cc DEPS dimkit_apps)
 dimkit_add_test(robustness_outputs_test SRCS robustness/outputs_test.cc DEPS dimkit_apps)
 dimkit_add_test(robustness_messages_test SRCS robustness/messages_test.cc DEPS dimkit_apps)
+dimkit_add_test(robustness_derived_inputs_test SRCS robustness/derived_inputs_test.cc DEPS dimkit_apps)
 
 # libFuzzer targets, in the sanitizer build only (scripts/fuzz, scripts/test).
 if(DIMKIT_FUZZ)

@@ -38,6 +38,31 @@ TEST(MapGrid, CellsPartitionTheBoundsCornerConvention) {
   EXPECT_EQ(t[5], -2);
 }
 
+// A LAS tile's bounds are its points' own extremes, often on a multiple of the cell size: the
+// grid of the data's extent must give the points on its east and south edges a cell too.
+TEST(MapGrid, ContainingHoldsThePointsOnEveryEdge) {
+  const MapGrid g = MapGrid::Containing(0, 0, 10, 10, 1.0, "");
+  EXPECT_EQ(g.x0, 0);
+  EXPECT_EQ(g.y0, 10);
+  for (double x : {0.0, 10.0})
+    for (double y : {0.0, 10.0}) EXPECT_GE(g.CellOf(x, y), 0) << x << ", " << y;
+  const MapGrid box = MapGrid::FromBounds(0, 0, 10, 10, 1.0, "");
+  EXPECT_LT(box.CellOf(10, 5), 0);  // the half-open box the premise is about
+  EXPECT_LT(box.CellOf(5, 0), 0);
+  // Awkward resolutions and large coordinates, where rounding decides.
+  std::mt19937 rng(8);
+  std::uniform_real_distribution<double> u(-1, 1);
+  for (int k = 0; k < 2000; ++k) {
+    const double r = 0.1 + 0.01 * (k % 37), x = 6.5e5 + 1e4 * u(rng), y = 6.8e6 + 1e4 * u(rng);
+    const double x1 = std::round((x + 50 * std::abs(u(rng))) / r) * r, y1 = std::round(y / r) * r;  // on multiples
+    const MapGrid c = MapGrid::Containing(std::min(x, x1), std::min(y, y1), std::max(x, x1), std::max(y, y1), r, "");
+    ASSERT_GE(c.CellOf(std::max(x, x1), std::min(y, y1)), 0) << k;
+    ASSERT_GE(c.CellOf(std::min(x, x1), std::max(y, y1)), 0) << k;
+  }
+  const MapGrid one = MapGrid::Containing(3.2, 4.7, 3.2, 4.7, 0.5, "");  // a single point
+  EXPECT_EQ(one.Cells(), 1);
+}
+
 TEST(MapGrid, FromBoundsSnapsToTheResolutionsMultiples) {
   const MapGrid g = MapGrid::FromBounds(10.3, 20.1, 19.9, 25.0, 1.0, "");
   EXPECT_EQ(g.x0, 10);
@@ -216,6 +241,7 @@ TEST(NuthKaab, RecoversAKnownShiftToATenthOfACell) {
   const auto sample = ShiftedSampler(d, dg.Geo().transform, ref_grid);
   const NuthKaabResult r = NuthKaab(sample, ref, ref_grid.resolution, NuthKaabOptions{});
   EXPECT_TRUE(r.converged);
+  EXPECT_EQ(r.stop, "converged");
   EXPECT_NEAR(r.dx, sx, 0.1);
   EXPECT_NEAR(r.dy, sy, 0.1);
   EXPECT_NEAR(r.dz, sz, 0.05);
@@ -251,6 +277,28 @@ TEST(NuthKaab, DzAndNmadAreEvalsMedianAndNmad) {
   EXPECT_NEAR(r.dz, *m.median, 1e-6);
   EXPECT_NEAR(r.nmad_before, *m.nmad, 1e-6);
   EXPECT_NEAR(r.nmad_after, *m.nmad, 1e-6);
+}
+
+// A misfit that no shift explains: the sampler ignores the shift, so every step fits the same
+// residual and the steps never shrink. The iterations must stop on their own, however many are
+// allowed, say why, and keep the shift the first (smallest) step led to; more than the cap is
+// refused.
+TEST(NuthKaab, StopsWhenTheNmadNoLongerFallsAndCapsTheIterations) {
+  MapGrid g;
+  g.x0 = 0, g.y0 = 100, g.resolution = 1, g.width = 100, g.height = 100;
+  const RasterF ref = Sampled(g, 0, 0, 0);
+  const RasterF d = Sampled(g, 1.5, -0.5, 0.2);  // a real shift, but never resampled
+  NuthKaabOptions o;
+  o.max_iterations = kMaxNuthKaabIterations;
+  const NuthKaabResult r = NuthKaab([&](double, double) { return d; }, ref, g.resolution, o);
+  EXPECT_FALSE(r.converged);
+  EXPECT_EQ(r.stop, "steps_not_shrinking");
+  EXPECT_EQ(r.iterations.size(), size_t(kNuthKaabPatience) + 1);
+  EXPECT_EQ(r.dx, r.iterations.front().dx);
+  EXPECT_EQ(r.dy, r.iterations.front().dy);
+  EXPECT_NE(r.StopText().find("circle"), std::string::npos);
+  o.max_iterations = kMaxNuthKaabIterations + 1;
+  EXPECT_INPUT_ERROR(o.Check(), "--nk-iterations", "1 to 100");
 }
 
 TEST(NuthKaab, FlatTerrainIsRefusedWithTheCountsNeeded) {
