@@ -19,6 +19,14 @@ using testing::CommandLine;
 using testing::LineCount;
 using testing::RunCli;
 
+// The scene's cameras as a COLMAP text model in `folder`.
+void WriteColmapOf(const Scene& s, const std::string& folder) {
+  testing::NamedCameras cams;
+  for (const SceneImage& im : s.images)
+    cams.emplace_back(im.id, *dynamic_cast<const PinholeCamera*>(io::ReadCamera(im.camera_path, s.crs).get()));
+  testing::WriteColmapModel(folder, cams, "OPENCV", false);
+}
+
 TEST(DerivedInputs, DsmNeverWritesOverTheFilesItsMapsLeadTo) {
   testing::ScratchDir dir;
   const std::string scene = testing::TinyScene(dir);
@@ -55,10 +63,7 @@ TEST(DerivedInputs, ImportNeverReplacesAnImageItFound) {
   const std::string scene = testing::TinyScene(dir);
   ASSERT_FALSE(scene.empty());
   const Scene s = io::ReadScene(scene);
-  testing::NamedCameras cams;
-  for (const SceneImage& im : s.images)
-    cams.emplace_back(im.id, *dynamic_cast<const PinholeCamera*>(io::ReadCamera(im.camera_path, s.crs).get()));
-  testing::WriteColmapModel(dir.Path("colmap"), cams, "OPENCV", false);
+  WriteColmapOf(s, dir.Path("colmap"));
   const std::string image = io::ReadTextFile(dir.Path("s/images/v00.tif"));
   const std::vector<std::string> args = {"import", "colmap", dir.Path("colmap"), "--images", dir.Path("s/images"),
                                          "--out", dir.Path("s/images/v00.tif")};
@@ -117,10 +122,7 @@ TEST(DerivedInputs, FailuresLeaveNoNewFolders) {
   const std::string scene = testing::TinyScene(dir);
   ASSERT_FALSE(scene.empty());
   const Scene s = io::ReadScene(scene);
-  testing::NamedCameras cams;
-  for (const SceneImage& im : s.images)
-    cams.emplace_back(im.id, *dynamic_cast<const PinholeCamera*>(io::ReadCamera(im.camera_path, s.crs).get()));
-  testing::WriteColmapModel(dir.Path("colmap"), cams, "OPENCV", false);
+  WriteColmapOf(s, dir.Path("colmap"));
   // The manifest named like the cameras folder beside it: refused once both are staged.
   auto r = RunCli({"import", "colmap", dir.Path("colmap"), "--images", dir.Path("s/images"), "--out",
                    dir.Path("new/a/cameras")});
