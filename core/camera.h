@@ -140,6 +140,10 @@ struct RpcCoefficients {
   double line_scale = 1, samp_scale = 1, lat_scale = 1, long_scale = 1, height_scale = 1;
   std::array<double, 20> line_num{}, line_den{}, samp_num{}, samp_den{};
 };
+// Why these coefficients cannot describe a camera ("" when they can): a coefficient that is not
+// finite, a zero scale, or a denominator whose 20 terms are all zero. Each reader of RPC files
+// refuses such coefficients where it reads them, naming its file and this.
+std::string RpcProblem(const RpcCoefficients& rpc);
 
 // The image-space bias of an RPC image, the one formula (RpcCamera, the tie-point solve of
 // gt/rpc_tie_points and the GCP solve of gt/coregister): (u', v') = (u, v) after the RPC moved

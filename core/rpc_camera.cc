@@ -59,6 +59,30 @@ RpcCoefficients RpcFromGdal(const GDALRPCInfoV2& info) {
   return c;
 }
 
+std::string RpcProblem(const RpcCoefficients& c) {
+  const std::pair<const char*, double> scalars[] = {
+      {"LINE_OFF", c.line_off},       {"SAMP_OFF", c.samp_off},       {"LAT_OFF", c.lat_off},
+      {"LONG_OFF", c.long_off},       {"HEIGHT_OFF", c.height_off},   {"LINE_SCALE", c.line_scale},
+      {"SAMP_SCALE", c.samp_scale},   {"LAT_SCALE", c.lat_scale},     {"LONG_SCALE", c.long_scale},
+      {"HEIGHT_SCALE", c.height_scale}};
+  for (const auto& [name, v] : scalars)
+    if (!std::isfinite(v)) return StrCat("coefficient ", name, " is not a finite number (", v, ")");
+  for (size_t k = 5; k < 10; ++k)
+    if (scalars[k].second == 0) return StrCat("coefficient ", scalars[k].first, " is 0 (a scale divides)");
+  const std::pair<const char*, const std::array<double, 20>*> lists[] = {
+      {"LINE_NUM_COEFF", &c.line_num}, {"LINE_DEN_COEFF", &c.line_den},
+      {"SAMP_NUM_COEFF", &c.samp_num}, {"SAMP_DEN_COEFF", &c.samp_den}};
+  for (const auto& [name, list] : lists)
+    for (size_t i = 0; i < 20; ++i)
+      if (!std::isfinite((*list)[i])) return StrCat("coefficient ", name, "_", i + 1, " is not a finite number");
+  for (const auto& [name, list] : {lists[1], lists[3]}) {
+    bool all_zero = true;
+    for (double v : *list) all_zero = all_zero && v == 0;
+    if (all_zero) return StrCat("coefficients ", name, "_1..20 are all 0 (a denominator of 0 everywhere)");
+  }
+  return "";
+}
+
 namespace {
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();

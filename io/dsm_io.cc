@@ -99,6 +99,12 @@ bool CrsIsGeographic(const std::string& wkt) {
   return s.importFromWkt(wkt.c_str()) == OGRERR_NONE && s.IsGeographic();
 }
 
+bool CrsIsGeocentric(const std::string& wkt) {
+  if (wkt.empty()) return false;
+  OGRSpatialReference s;
+  return s.importFromWkt(wkt.c_str()) == OGRERR_NONE && s.IsGeocentric();
+}
+
 std::unique_ptr<PointTransform> MakePointTransform(const std::string& from, const std::string& to,
                                                    const std::string& what) {
   if (from.empty() && to.empty()) return nullptr;

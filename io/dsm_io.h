@@ -19,6 +19,8 @@ std::string CrsName(const std::string& wkt);
 
 // True for a geographic CRS (cells in degrees).
 bool CrsIsGeographic(const std::string& wkt);
+// True for a geocentric CRS (x, y, z from the Earth's centre: no heights, no map grid).
+bool CrsIsGeocentric(const std::string& wkt);
 
 // nullptr when both CRSs are the same (or both empty). InputError when one is empty and the
 // other is not, or when PROJ has only a ballpark transformation between them (a silent offset

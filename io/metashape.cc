@@ -37,19 +37,19 @@ int IntAttribute(const CPLXMLNode* n, const char* name, const std::string& file,
 // <transform><rotation>9</rotation><translation>3</translation><scale>1</scale></transform>.
 Similarity ReadSimilarity(const CPLXMLNode* t, const std::string& file, const std::string& what) {
   Similarity s;
-  if (const CPLXMLNode* r = Child(t, "rotation")) {
+  if (const CPLXMLNode* r = OnlyChild(t, "rotation", file, what)) {
     const std::vector<double> v = Numbers(r, file, (what + ".rotation").c_str(), 9);
     for (int i = 0; i < 9; ++i) s.rotation(i / 3, i % 3) = v[size_t(i)];
     const double err = (s.rotation * s.rotation.transpose() - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff();
     DIMKIT_REQUIRE(s.rotation.allFinite() && err < 1e-6 && s.rotation.determinant() > 0, file, ": field '", what,
                    ".rotation': not a rotation (R R^T differs from I by ", err, ")");
   }
-  if (const CPLXMLNode* tr = Child(t, "translation")) {
+  if (const CPLXMLNode* tr = OnlyChild(t, "translation", file, what)) {
     const std::vector<double> v = Numbers(tr, file, (what + ".translation").c_str(), 3);
     s.translation = {v[0], v[1], v[2]};
     DIMKIT_REQUIRE(s.translation.allFinite(), file, ": field '", what, ".translation': not finite");
   }
-  if (const CPLXMLNode* sc = Child(t, "scale")) {
+  if (const CPLXMLNode* sc = OnlyChild(t, "scale", file, what)) {
     s.scale = Number(sc, file, what + ".scale");
     DIMKIT_REQUIRE(s.scale > 0, file, ": field '", what, ".scale': expected a positive scale, got ", s.scale);
   }
@@ -72,33 +72,36 @@ MetashapeChunk ReadMetashapeCameras(const std::string& path) {
   m.file = path;
   const CPLXMLNode* doc = Find(xml.get(), "document");
   DIMKIT_REQUIRE(doc != nullptr, path, ": no <document> element (expected Metashape's camera XML export)");
-  const CPLXMLNode* chunk = Child(doc, "chunk");
+  const CPLXMLNode* chunk = OnlyChild(doc, "chunk", path, "<document>");
   DIMKIT_REQUIRE(chunk != nullptr, path, ": no <chunk> element in <document>");
   m.label = Attribute(chunk, "label");
-  const CPLXMLNode* sensors = Child(chunk, "sensors");
+  const CPLXMLNode* sensors = OnlyChild(chunk, "sensors", path, "<chunk>");
   DIMKIT_REQUIRE(sensors != nullptr, path, ": no <sensors> element in <chunk>");
   for (const CPLXMLNode* sn : ChildrenNamed(sensors, "sensor")) {
     MetashapeSensor s;
     s.id = IntAttribute(sn, "id", path, "<sensor>");
     const std::string where = StrCat("sensor ", s.id);
+    DIMKIT_REQUIRE(!m.sensors.count(s.id), path, ": two sensors with id ", s.id,
+                   " (the cameras name their sensor by id: which would be meant?)");
     s.label = Attribute(sn, "label");
     s.type = Attribute(sn, "type", "frame");
-    if (const CPLXMLNode* res = Child(sn, "resolution")) {
+    if (const CPLXMLNode* res = OnlyChild(sn, "resolution", path, where)) {
       s.width = IntAttribute(res, "width", path, where + " <resolution>");
       s.height = IntAttribute(res, "height", path, where + " <resolution>");
     }
-    if (const CPLXMLNode* cal = Child(sn, "calibration")) {
+    if (const CPLXMLNode* cal = OnlyChild(sn, "calibration", path, where)) {
       s.calibrated = true;
       const std::string ctype = Attribute(cal, "type", s.type);
       if (ctype != "frame") s.type = ctype;
-      if (const CPLXMLNode* res = Child(cal, "resolution")) {
+      if (const CPLXMLNode* res = OnlyChild(cal, "resolution", path, where + " <calibration>")) {
         s.width = IntAttribute(res, "width", path, where + " <calibration><resolution>");
         s.height = IntAttribute(res, "height", path, where + " <calibration><resolution>");
       }
       auto opt = [&](const char* name, double* slot) {
-        if (const CPLXMLNode* n = Child(cal, name)) *slot = Number(n, path, StrCat(where, ".calibration.", name));
+        if (const CPLXMLNode* n = OnlyChild(cal, name, path, where + " <calibration>"))
+          *slot = Number(n, path, StrCat(where, ".calibration.", name));
       };
-      const CPLXMLNode* f = Child(cal, "f");
+      const CPLXMLNode* f = OnlyChild(cal, "f", path, where + " <calibration>");
       DIMKIT_REQUIRE(f != nullptr, path, ": ", where, ": <calibration> has no <f>");
       s.f = Number(f, path, where + ".calibration.f");
       opt("cx", &s.cx), opt("cy", &s.cy), opt("b1", &s.b1), opt("b2", &s.b2);
@@ -108,13 +111,13 @@ MetashapeChunk ReadMetashapeCameras(const std::string& path) {
     }
     m.sensors[s.id] = s;
   }
-  if (const CPLXMLNode* comps = Child(chunk, "components"))
+  if (const CPLXMLNode* comps = OnlyChild(chunk, "components", path, "<chunk>"))
     for (const CPLXMLNode* cn : ChildrenNamed(comps, "component")) {
       const int id = IntAttribute(cn, "id", path, "<component>");
-      const CPLXMLNode* t = Child(cn, "transform");
+      const CPLXMLNode* t = OnlyChild(cn, "transform", path, StrCat("component ", id));
       m.components[id] = t ? ReadSimilarity(t, path, StrCat("component ", id, ".transform")) : Similarity();
     }
-  const CPLXMLNode* cams = Child(chunk, "cameras");
+  const CPLXMLNode* cams = OnlyChild(chunk, "cameras", path, "<chunk>");
   DIMKIT_REQUIRE(cams != nullptr, path, ": no <cameras> element in <chunk>");
   auto read_camera = [&](const CPLXMLNode* cn) {
     MetashapeCamera c;
@@ -124,7 +127,7 @@ MetashapeChunk ReadMetashapeCameras(const std::string& path) {
     c.sensor_id = IntAttribute(cn, "sensor_id", path, StrCat("camera ", c.id));
     if (!Attribute(cn, "component_id").empty()) c.component_id = IntAttribute(cn, "component_id", path, StrCat("camera ", c.id));
     c.enabled = Attribute(cn, "enabled", "true") != "false";
-    if (const CPLXMLNode* t = Child(cn, "transform")) {
+    if (const CPLXMLNode* t = OnlyChild(cn, "transform", path, StrCat("camera ", c.id))) {
       const std::vector<double> v = Numbers(t, path, StrCat("camera ", c.id, ".transform").c_str(), 16);
       Eigen::Matrix4d T;
       for (int i = 0; i < 16; ++i) T(i / 4, i % 4) = v[size_t(i)];
@@ -146,8 +149,8 @@ MetashapeChunk ReadMetashapeCameras(const std::string& path) {
     if (std::string(n->pszValue) == "group")
       for (const CPLXMLNode* cn : ChildrenNamed(n, "camera")) read_camera(cn);
   }
-  if (const CPLXMLNode* r = Child(chunk, "reference")) m.reference = Text(r);
-  if (const CPLXMLNode* t = Child(chunk, "transform")) {
+  if (const CPLXMLNode* r = OnlyChild(chunk, "reference", path, "<chunk>")) m.reference = Text(r);
+  if (const CPLXMLNode* t = OnlyChild(chunk, "transform", path, "<chunk>")) {
     m.transform = ReadSimilarity(t, path, "chunk.transform");
     m.geocentric = IsGeoreferenced(m.reference);
   }
@@ -211,6 +214,9 @@ PinholeCamera MetashapeToPinhole(const MetashapeChunk& m, const MetashapeCamera&
     world_from_cam = R * world_from_cam;
     centre = {x[0], y[0], z[0]};
   }
+  // A chunk scale or transform that overflows (1e308) would write cameras with a centre of null.
+  DIMKIT_REQUIRE(centre.allFinite() && world_from_cam.allFinite(), who, ": its position in the world is not finite "
+                 "(centre ", centre.transpose(), "): check the chunk's <transform> (scale, rotation, translation)");
   Lens lens;
   lens.model = LensModel::kMetashape;
   lens.c = {s.k[0], s.k[1], s.k[2], s.k[3], s.p[0], s.p[1], s.p[2], s.p[3], s.b1 / s.f, s.b2 / s.f};

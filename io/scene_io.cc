@@ -427,11 +427,16 @@ RpcCoefficients ReadRpcCoefficients(const std::string& path) {
   DIMKIT_REQUIRE(fs::exists(path), path, ": no such file");
   const std::string up = Upper(path);
   auto ends = [&](const std::string& s) { return up.size() >= s.size() && up.compare(up.size() - s.size(), s.size(), s) == 0; };
-  if (ends(".TXT")) return ParseRpcTxt(path);
-  if (ends(".RPB")) return ParseRpb(path);
-  if (ends(".GEOM")) return ParseOssimGeom(path);
-  if (ends(".XML")) return ParseDimapRpc(path);
-  return ReadRpcFromRaster(path);
+  const RpcCoefficients c = ends(".TXT")    ? ParseRpcTxt(path)
+                            : ends(".RPB")  ? ParseRpb(path)
+                            : ends(".GEOM") ? ParseOssimGeom(path)
+                            : ends(".XML")  ? ParseDimapRpc(path)
+                                            : ReadRpcFromRaster(path);
+  // Corrupt coefficients refused here, naming the file and the coefficient: later they would
+  // surface as "overlaps no other image" or "0 SIFT matches".
+  const std::string problem = RpcProblem(c);
+  DIMKIT_REQUIRE(problem.empty(), path, ": RPC ", problem);
+  return c;
 }
 
 void WriteRpcTxt(const std::string& path, const RpcCoefficients& rpc) {

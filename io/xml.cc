@@ -61,6 +61,15 @@ const CPLXMLNode* Child(const CPLXMLNode* parent, const char* name) {
   return nullptr;
 }
 
+const CPLXMLNode* OnlyChild(const CPLXMLNode* parent, const char* name, const std::string& file,
+                            const std::string& where) {
+  const CPLXMLNode* first = Child(parent, name);
+  for (const CPLXMLNode* c = first ? first->psNext : nullptr; c; c = c->psNext)
+    DIMKIT_REQUIRE(!(c->eType == CXT_Element && std::string(c->pszValue) == name), file, ": ", where, " has two <",
+                   name, "> elements (one is expected; which would be meant?)");
+  return first;
+}
+
 std::vector<const CPLXMLNode*> ChildrenNamed(const CPLXMLNode* parent, const char* name) {
   std::vector<const CPLXMLNode*> out;
   for (const CPLXMLNode* c = parent ? parent->psChild : nullptr; c; c = c->psNext)

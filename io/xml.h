@@ -21,6 +21,10 @@ const CPLXMLNode* Find(const CPLXMLNode* node, const char* name);
 // The first direct child element of `parent` named `name`, or null; all of them.
 const CPLXMLNode* Child(const CPLXMLNode* parent, const char* name);
 std::vector<const CPLXMLNode*> ChildrenNamed(const CPLXMLNode* parent, const char* name);
+// Child, for an element that may appear once: a second one is an InputError naming `file` and
+// `where` (the first would be read and the other silently ignored).
+const CPLXMLNode* OnlyChild(const CPLXMLNode* parent, const char* name, const std::string& file,
+                            const std::string& where);
 // An element's text ("" when none).
 std::string Text(const CPLXMLNode* n);
 // An attribute's value, or `fallback`.

@@ -161,6 +161,14 @@ DsmResult RunDsm(const DsmOptions& a, const Log& /*log*/) {
     const auto camera = io::ReadCamera(scene.images[k].camera_path, scene.crs, scene.images[k].image_path);
     m.camera_model = camera->Model();
     const RasterF values = io::ReadFloatRaster(p);
+    if (!camera->ValueIsHeight()) {
+      // A pinhole map holds distances in front of the camera: a value <= 0 would put a point
+      // behind it, above the camera in an aerial block (a disparity or height map given?).
+      int64_t bad = 0;
+      for (float v : values.Vector()) bad += IsValid(v) && v <= 0;
+      DIMKIT_REQUIRE(bad == 0, p, ": ", bad, " pixels hold a depth <= 0, but the depth of a pinhole map is a "
+                     "distance in front of the camera (is this a disparity or a height map?)");
+    }
     DIMKIT_REQUIRE(values.Width() == camera->Width() && values.Height() == camera->Height(), p, " is ",
                    values.Width(), " x ", values.Height(), " but image ", m.ref, " of ", m.scene, " is ",
                    camera->Width(), " x ", camera->Height(), " (a tile? join tiles with dimkit mosaic first)");
@@ -178,6 +186,8 @@ DsmResult RunDsm(const DsmOptions& a, const Log& /*log*/) {
     grid.crs_wkt = !a.crs.empty() ? io::CrsWkt(a.crs, "--crs") : world_known ? world_wkt
                                                                : io::CrsWkt(a.lidar_crs, "--lidar-crs");
   }
+  DIMKIT_REQUIRE(!io::CrsIsGeocentric(grid.crs_wkt), "the grid's CRS ", io::CrsName(grid.crs_wkt),
+                 " is geocentric: a DSM needs a map grid with heights (give --crs, e.g. the UTM zone)");
   if (lidar) lidar_wkt = a.lidar_crs.empty() ? grid.crs_wkt : io::CrsWkt(a.lidar_crs, "--lidar-crs");
   const std::unique_ptr<PointTransform> to_grid =
       io::MakePointTransform(lidar ? lidar_wkt : world_wkt, grid.crs_wkt, lidar ? "--lidar-crs to the grid" : "the maps' scene CRS to the grid");

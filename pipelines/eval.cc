@@ -1,5 +1,6 @@
 #include "pipelines/eval.h"
 
+#include <cmath>
 #include <filesystem>
 #include <sstream>
 
@@ -59,6 +60,14 @@ void EvalOptions::Check() const {
     DIMKIT_REQUIRE(masks.empty() && !auto_masks, "--dsm: --mask and --auto-masks are for image-geometry rasters; "
                    "DSMs are evaluated overall and by slope class");
     nuth_kaab.Check();
+    DIMKIT_REQUIRE(!slope_classes.empty(), "--slope-classes: expected at least one bound");
+    for (size_t k = 0; k < slope_classes.size(); ++k) {
+      DIMKIT_REQUIRE(std::isfinite(slope_classes[k]) && slope_classes[k] >= 0,
+                     "--slope-classes: expected bounds of 0 % or more (percent of slope), got ", slope_classes[k]);
+      DIMKIT_REQUIRE(k == 0 || slope_classes[k] > slope_classes[k - 1],
+                     "--slope-classes: expected increasing bounds, got ", slope_classes[k - 1], " then ",
+                     slope_classes[k]);
+    }
   }
   if (auto_masks) radiometry.Check();
 }

@@ -147,6 +147,17 @@ EvalResult RunEvalDsm(const EvalOptions& a, const Log& /*log*/) {
   if (convert) {
     offset = io::GeoidGrid(a.geoid, grid.crs_wkt).UndulationOn(grid);
     for (float& v : offset.Vector()) v = static_cast<float>(geoid_sign * v);
+    // A geoid that does not cover the data would leave every height it misses unconverted, and
+    // the metrics null: refused, as match and coregister refuse a DEM that does not cover.
+    int64_t data = 0, uncovered = 0;
+    for (size_t i = 0; i < ref.Size(); ++i) {
+      if (!IsValid(ref.Data()[i])) continue;
+      ++data;
+      uncovered += !IsValid(offset.Data()[i]);
+    }
+    DIMKIT_REQUIRE(uncovered == 0, "--geoid ", a.geoid, ": does not cover the data (", uncovered, " of the ", data,
+                   " cells of the reference with a height fall outside it or on its nodata; the grid is [", grid.MinX(),
+                   ", ", grid.MaxX(), "] x [", grid.MinY(), ", ", grid.MaxY(), "] in ", io::CrsName(grid.crs_wkt), ")");
   }
   const auto sample = eval::ShiftedSampler(source, source_t, grid, convert ? &offset : nullptr);
 

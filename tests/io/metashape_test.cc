@@ -14,6 +14,7 @@
 #include <gtest/gtest.h>
 #include <ogr_spatialref.h>
 
+#include "io/atomic_file.h"
 #include "tests/test_util.h"
 
 namespace dimkit::io {
@@ -198,6 +199,38 @@ TEST(Metashape, WhatCannotBeHeldIsRefusedByName) {
   EXPECT_INPUT_ERROR(ReadMetashapeCameras(dir.Path("nan.xml")), "nan.xml", "sensor 0.calibration.f");
   std::ofstream(dir.Path("bad.xml")) << "<document><chunk><sensors>";
   EXPECT_INPUT_ERROR(ReadMetashapeCameras(dir.Path("bad.xml")), "bad.xml", "not readable XML");
+}
+
+// What was silently taken or ignored (issue #37): a second <chunk>, two sensors of one id, a
+// second <k1>; a chunk scale that overflows the cameras' centres.
+TEST(Metashape, DuplicatesAndOverflowsAreRefused) {
+  testing::ScratchDir dir;
+  Write(dir.Path("good.xml"), MakeBlock());
+  const std::string good = io::ReadTextFile(dir.Path("good.xml"));
+  auto variant = [&](const std::string& name, const std::string& from, const std::string& to) {
+    std::string x = good;
+    const size_t at = x.find(from);
+    EXPECT_NE(at, std::string::npos) << from;
+    x.replace(at, from.size(), to);
+    std::ofstream(dir.Path(name)) << x;
+    return dir.Path(name);
+  };
+  const size_t chunk = good.find("  <chunk"), end = good.find("</chunk>") + 8;
+  EXPECT_INPUT_ERROR(ReadMetashapeCameras(variant("two_chunks.xml", "</document>",
+                                                  good.substr(chunk, end - chunk) + "\n</document>")),
+                     "two_chunks.xml", "<document> has two <chunk>");
+  const size_t sensor = good.find("      <sensor id"), sensor_end = good.find("</sensor>") + 9;
+  EXPECT_INPUT_ERROR(ReadMetashapeCameras(variant("two_sensors.xml", "    </sensors>",
+                                                  good.substr(sensor, sensor_end - sensor) + "\n    </sensors>")),
+                     "two_sensors.xml", "two sensors with id 0");
+  EXPECT_INPUT_ERROR(ReadMetashapeCameras(variant("two_k1.xml", "<k2>", "<k1>0.3</k1><k2>")), "two_k1.xml",
+                     "sensor 0 <calibration> has two <k1>");
+  Block huge = MakeBlock();
+  huge.chunk.scale = 1e308;
+  Write(dir.Path("huge.xml"), huge);
+  const MetashapeChunk m = ReadMetashapeCameras(dir.Path("huge.xml"));
+  EXPECT_INPUT_ERROR(MetashapeToPinhole(m, m.cameras[0], std::nullopt, ""), "huge.xml", "not finite",
+                     "<transform>");
 }
 
 }  // namespace

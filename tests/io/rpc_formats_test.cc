@@ -115,3 +115,34 @@ TEST(RpcFormats, IncompleteFilesNameTheMissingField) {
 
 }  // namespace
 }  // namespace dimkit::io
+
+namespace dimkit::io {
+namespace {
+
+// Corrupt coefficients are refused where they are read, naming the file and the coefficient
+// (issue #37: they used to surface later as "overlaps no other image" or "0 SIFT matches").
+TEST(RpcFormats, CorruptCoefficientsAreRefusedByName) {
+  testing::ScratchDir dir;
+  RpcCoefficients good;
+  good.line_off = 400, good.samp_off = 400, good.lat_off = 44.1, good.long_off = 5.2, good.height_off = 800;
+  good.line_scale = good.samp_scale = 400, good.lat_scale = good.long_scale = 0.05, good.height_scale = 500;
+  good.line_num[2] = -1, good.samp_num[1] = 1, good.line_den[0] = good.samp_den[0] = 1;
+  WriteRpcTxt(dir.Path("good_RPC.TXT"), good);
+  EXPECT_NO_THROW(ReadRpcCoefficients(dir.Path("good_RPC.TXT")));
+  RpcCoefficients c = good;
+  c.line_scale = 0;
+  WriteRpcTxt(dir.Path("scale_RPC.TXT"), c);
+  EXPECT_INPUT_ERROR(ReadRpcCoefficients(dir.Path("scale_RPC.TXT")), "scale_RPC.TXT", "LINE_SCALE is 0");
+  c = good;
+  c.samp_den.fill(0);
+  WriteRpcTxt(dir.Path("den_RPC.TXT"), c);
+  EXPECT_INPUT_ERROR(ReadRpcCoefficients(dir.Path("den_RPC.TXT")), "den_RPC.TXT", "SAMP_DEN_COEFF_1..20 are all 0");
+  c = good;
+  c.line_num[6] = NAN;
+  WriteRpcTxt(dir.Path("nan_RPC.TXT"), c);
+  EXPECT_INPUT_ERROR(ReadRpcCoefficients(dir.Path("nan_RPC.TXT")), "nan_RPC.TXT", "LINE_NUM_COEFF_7");
+  EXPECT_EQ(RpcProblem(good), "");
+}
+
+}  // namespace
+}  // namespace dimkit::io

@@ -1,13 +1,17 @@
 // Hostile inputs of issue #37: the files a command derives or finds (sidecars, the scene and
 // cameras a sidecar names, images found under --images) are inputs for the output checks; a
-// grid made from the data's extent holds every point; Nuth & Kaab has a bound.
+// grid made from the data's extent holds every point; Nuth & Kaab has a bound; values that
+// cannot be right (negative depths, a geocentric grid, slope classes below 0, a geoid that does
+// not cover) are refused by name.
 #include <filesystem>
 #include <fstream>
 
 #include <gtest/gtest.h>
 
 #include "io/atomic_file.h"
+#include "io/dsm_io.h"
 #include "io/las.h"
+#include "io/raster_io.h"
 #include "io/scene_io.h"
 #include "tests/io/orientation_writers.h"
 #include "tests/robustness/robustness_util.h"
@@ -137,6 +141,45 @@ TEST(DerivedInputs, FailuresLeaveNoNewFolders) {
   EXPECT_EQ(r.code, 2) << r.err;
   EXPECT_NE(r.err.find("nowhere"), std::string::npos) << r.err;
   EXPECT_FALSE(fs::exists(dir.Path("new"))) << r.err;
+}
+
+TEST(DerivedInputs, ValuesThatCannotBeRightAreRefusedByName) {
+  testing::ScratchDir dir;
+  const std::string scene = testing::TinyScene(dir);
+  ASSERT_FALSE(scene.empty());
+  ASSERT_EQ(RunCli({"match", scene, "--ref", "v01", "--out", dir.Path("run/v01.tif"), "-q"}).code, 0);
+  // A depth map with negative depths (a disparity map given as depth?) would put points above
+  // the cameras.
+  RasterF d = io::ReadFloatRaster(dir.Path("run/v01.tif"));
+  for (size_t i = 0; i < d.Size(); i += 50) d.Data()[i] = -d.Data()[i];
+  io::WriteFloatGeoTiff(dir.Path("neg/v01.tif"), d);
+  fs::copy_file(dir.Path("run/v01.json"), dir.Path("neg/v01.json"));
+  const std::vector<std::pair<std::vector<std::string>, std::string>> probes = {
+      {{"dsm", dir.Path("neg/v01.tif"), "--out", dir.Path("a.tif"), "--resolution", "1"}, "depth <= 0"},
+      {{"dsm", dir.Path("run/v01.tif"), "--out", dir.Path("b.tif"), "--resolution", "1", "--crs", "EPSG:4978"},
+       "geocentric"},
+  };
+  for (const auto& [args, message] : probes) {
+    const auto r = RunCli(args);
+    EXPECT_EQ(r.code, 2) << CommandLine(args) << "\n" << r.err;
+    EXPECT_NE(r.err.find(message), std::string::npos) << CommandLine(args) << "\n" << r.err;
+  }
+  ASSERT_EQ(RunCli({"dsm", dir.Path("run/v01.tif"), "--out", dir.Path("dsm.tif"), "--resolution", "1", "-q"}).code, 0);
+  auto r = RunCli({"eval", "--dsm", "--pred", dir.Path("dsm.tif"), "--gt", dir.Path("dsm.tif"), "--slope-classes",
+                   "-5,0,10"});
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("--slope-classes: expected bounds of 0 % or more"), std::string::npos) << r.err;
+  // A geoid grid far from the data: the conversion would leave every height as it was.
+  RasterF n(10, 10, 45.0f);
+  GeoReference g;
+  g.transform = {100, 0.5, 0, -30, 0, -0.5};  // 100-105 E, 30-35 S
+  g.crs_wkt = io::CrsWkt("EPSG:4326", "geoid");
+  n.SetGeo(g);
+  io::WriteFloatGeoTiff(dir.Path("geoid.tif"), n);
+  r = RunCli({"eval", "--dsm", "--pred", dir.Path("dsm.tif"), "--gt", dir.Path("dsm.tif"), "--pred-heights",
+              "ellipsoid", "--gt-heights", "geoid", "--geoid", dir.Path("geoid.tif"), "--no-coregister"});
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("--geoid " + dir.Path("geoid.tif") + ": does not cover the data"), std::string::npos) << r.err;
 }
 
 }  // namespace
