@@ -111,6 +111,7 @@ DsmResult RunDsm(const DsmOptions& a, const Log& /*log*/) {
   // Each map's scene and image (from its sidecar unless --scene / --ref), read before any work:
   // they, the sidecars and every file of those scenes are inputs no output may replace.
   std::vector<LiftedMap> lifted;
+  std::vector<Scene> scenes;  // of each map, read once
   NamedPaths inputs;
   for (const std::string& p : a.maps) {
     DIMKIT_REQUIRE(fs::exists(p), p, ": no such file (map)");
@@ -132,8 +133,9 @@ DsmResult RunDsm(const DsmOptions& a, const Log& /*log*/) {
     }
     DIMKIT_REQUIRE(!m.scene.empty() && !m.ref.empty(), p, ": no sidecar ", side,
                    " names its scene and image: pass --scene SCENE.json --ref ID");
-    const NamedPaths scene_files = SceneInputs(io::ReadScene(m.scene), m.scene);
-    for (const auto& [role, path] : scene_files) inputs.emplace_back(role + " (the scene of map " + p + ")", path);
+    scenes.push_back(io::ReadScene(m.scene));
+    for (const auto& [role, path] : SceneInputs(scenes.back(), m.scene))
+      inputs.emplace_back(role + " (the scene of map " + p + ")", path);
     lifted.push_back(m);
   }
   for (const auto& p : clouds) inputs.emplace_back("--lidar", p);
@@ -146,9 +148,10 @@ DsmResult RunDsm(const DsmOptions& a, const Log& /*log*/) {
   std::vector<double> xyz;
   std::string world_wkt;  // the CRS the points are in
   bool world_known = false;
-  for (LiftedMap& m : lifted) {
+  for (size_t n = 0; n < lifted.size(); ++n) {
+    LiftedMap& m = lifted[n];
     const std::string& p = m.path;
-    const Scene scene = io::ReadScene(m.scene);
+    const Scene& scene = scenes[n];
     const int k = scene.FindImage(m.ref);
     DIMKIT_REQUIRE(k >= 0, m.scene, ": no image '", m.ref, "' (the image of ", p, ")");
     const std::string wkt = io::CrsWkt(scene.crs, m.scene + ": crs");
